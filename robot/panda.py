@@ -1,0 +1,483 @@
+"""The simulated Franka Emika Panda: state, kinematics, velocity control, gripper.
+
+The arm is the ``franka_panda/panda.urdf`` model of ``pybullet_data`` with a fixed
+base. It is commanded in joint velocity: :meth:`Panda.apply` hands the command to
+PyBullet's velocity motors (torque-limited by Franka's torque limits) and steps
+the physics, so that ``q`` advances as ``q + dt * a`` up to a small tracking error
+(measured in ``tests/test_panda.py``). The URDF's inertias are placeholders
+(0.1 kg m^2 for every link, the fingers included), so PyBullet computes them
+from the collision meshes instead; with the placeholders, joint 7 lags a
+0.6 rad/s velocity step by 0.016 rad, with mesh inertias by 1e-5 rad.
+
+Timing: the control period is :data:`CONTROL_DT` = 20 ms (50 Hz), split into
+:data:`PHYSICS_SUBSTEPS` = 2 physics steps of 10 ms. At this rate a control step
+(physics, kinematics and safety filter) costs well under a millisecond, so
+simulated studies run two orders of magnitude faster than real time, while
+velocity tracking stays within a few 1e-4 rad per step (see ``sari bench sim``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pybullet_data
+
+from robot._bullet import connect, pb
+from robot.errors import RobotError, ShapeError, SimulationError
+from robot.limits import N_JOINTS, JointLimits
+from robot.safety import FilterState
+
+CONTROL_DT = 0.02
+"""Control period [s]."""
+
+PHYSICS_SUBSTEPS = 2
+"""Physics steps per control period."""
+
+HOME_Q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+"""Home configuration [rad]: gripper pointing down above the table."""
+
+ARM_JOINTS = tuple(range(N_JOINTS))
+FINGER_JOINTS = (9, 10)
+EE_LINK = 11
+"""``panda_grasptarget``: the point between the fingertips."""
+WRIST_LINK = 6
+"""``panda_link7``: the flange side of the wrist."""
+
+GRIPPER_OPEN = 0.08
+"""Maximum finger opening [m] (both fingers together)."""
+
+SINGULAR_BAND = 0.1
+"""Smallest singular value of the Jacobian [m/rad] below which DLS damping starts."""
+
+_POINT_LINKS = {"ee": EE_LINK, "wrist": WRIST_LINK}
+
+
+def as_vector(x: object, n: int, name: str) -> np.ndarray:
+    """Return ``x`` as a float vector of length ``n`` or raise :class:`ShapeError`."""
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        raise ShapeError(f"{name}: expected shape ({n},), got {arr.shape}")
+    return arr
+
+
+def _rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
+    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+    x, y, z, w = quat
+    vx, vy, vz = v
+    # t = 2 (u x v), v' = v + w t + u x t, written out: np.cross costs 20x more here.
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return np.array(
+        [
+            vx + w * tx + (y * tz - z * ty),
+            vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx),
+        ]
+    )
+
+
+def _frame_from_com(
+    com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
+) -> np.ndarray:
+    """World position of a link frame's origin from its centre-of-mass pose."""
+    return np.asarray(com_pos, dtype=float) + _rotate(com_orn, origin_in_com)
+
+
+class Panda:
+    """A Panda arm in its own PyBullet physics client.
+
+    Args:
+        gui: Open the PyBullet GUI instead of the headless DIRECT client.
+        base_position: Position of the robot base in the world [m].
+        table_z: Height of the table top in the world [m]; guarded points are
+            measured from it.
+        limits: Joint limits (Franka's by default).
+        dt: Control period [s].
+        substeps: Physics steps per control period.
+    """
+
+    def __init__(
+        self,
+        *,
+        gui: bool = False,
+        base_position: Sequence[float] = (0.0, 0.0, 0.0),
+        table_z: float = 0.0,
+        limits: JointLimits | None = None,
+        dt: float = CONTROL_DT,
+        substeps: int = PHYSICS_SUBSTEPS,
+    ) -> None:
+        if dt <= 0 or substeps < 1:
+            raise RobotError(f"dt must be > 0 and substeps >= 1, got dt={dt}, substeps={substeps}")
+        self.limits = limits or JointLimits()
+        self.dt = float(dt)
+        self.substeps = int(substeps)
+        self.table_z = float(table_z)
+        self.client = connect(gui)
+        if self.client < 0:
+            raise SimulationError("could not start a PyBullet client (is a display available?)")
+        self.gui = gui
+        cid = self.client
+        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
+        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.dt / self.substeps, numSubSteps=0, physicsClientId=cid
+        )
+        try:
+            self.body = pb.loadURDF(
+                "franka_panda/panda.urdf",
+                basePosition=list(base_position),
+                useFixedBase=True,
+                physicsClientId=cid,
+            )
+        except pb.error as exc:  # pragma: no cover - pybullet_data ships the model
+            pb.disconnect(cid)
+            raise SimulationError(f"could not load the Panda model: {exc}") from exc
+        for link in range(-1, pb.getNumJoints(self.body, physicsClientId=cid)):
+            pb.changeDynamics(
+                self.body,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=0.0,
+                physicsClientId=cid,
+            )
+        self._movable = [
+            j
+            for j in range(pb.getNumJoints(self.body, physicsClientId=cid))
+            if pb.getJointInfo(self.body, j, physicsClientId=cid)[2] != pb.JOINT_FIXED
+        ]
+        # Where each guarded link's frame origin sits in its centre-of-mass frame
+        # (for forward kinematics from the double-precision COM pose). Note that
+        # calculateJacobian takes its point in link-frame coordinates in this
+        # PyBullet build (checked against finite differences in the tests), so
+        # the Jacobian of a frame origin uses the local point (0, 0, 0).
+        self._com_offsets = {
+            name: self._frame_origin_in_com(link) for name, link in _POINT_LINKS.items()
+        }
+        self._origin = [0.0, 0.0, 0.0]
+        self._guarded_links = [EE_LINK, WRIST_LINK]
+        self._forces = list(self.limits.tau_max)
+        self._zeros9 = [0.0] * len(self._movable)
+        self._attachment: int | None = None
+        self.reset(HOME_Q)
+        self.home_orientation = self.ee_pose()[1]
+        """Hand orientation at :data:`HOME_Q` (gripper down), the default to hold."""
+
+    # ------------------------------------------------------------------ life cycle
+    def close(self) -> None:
+        """Disconnect the physics client (idempotent)."""
+        if self.client >= 0 and pb.isConnected(self.client):
+            pb.disconnect(self.client)
+        self.client = -1
+
+    def __enter__(self) -> Panda:
+        """Use the arm as a context manager that closes its client."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the client."""
+        self.close()
+
+    def _check_open(self) -> None:
+        if self.client < 0:
+            raise SimulationError("this Panda's physics client is closed")
+
+    # ------------------------------------------------------------------ state
+    def reset(
+        self, q: Sequence[float] | np.ndarray = HOME_Q, gripper: float = GRIPPER_OPEN
+    ) -> None:
+        """Teleport the arm to ``q`` at rest, gripper at ``gripper`` [m] opening.
+
+        This bypasses the physics: use it between trials, never to execute a command.
+        """
+        self._check_open()
+        q = as_vector(q, N_JOINTS, "q")
+        for j, qj in zip(ARM_JOINTS, q, strict=True):
+            pb.resetJointState(self.body, j, qj, 0.0, physicsClientId=self.client)
+        for j in FINGER_JOINTS:
+            pb.resetJointState(self.body, j, gripper / 2, 0.0, physicsClientId=self.client)
+        self.hold()
+        self.set_gripper(gripper)
+        self.refresh()
+
+    def hold(self) -> None:
+        """Command zero joint velocity (the motors brake and hold the arm)."""
+        pb.setJointMotorControlArray(
+            self.body,
+            ARM_JOINTS,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=[0.0] * N_JOINTS,
+            forces=self._forces,
+            physicsClientId=self.client,
+        )
+
+    def refresh(self) -> None:
+        """Re-read the joint state from the simulator (after a reset or restore)."""
+        states = pb.getJointStates(self.body, self._movable, physicsClientId=self.client)
+        self._positions = [s[0] for s in states]  # arm and fingers, PyBullet's DoF order
+        self._q = np.array(self._positions[:N_JOINTS])
+        self._dq = np.array([s[1] for s in states[:N_JOINTS]])
+        self._jacobians: dict[str, np.ndarray] = {}
+        self._link_states: dict[int, tuple[Any, ...]] = {}
+
+    def _link_state(self, link: int) -> tuple[Any, ...]:
+        """PyBullet's link state at the current joint state (cached until the state changes)."""
+        state = self._link_states.get(link)
+        if state is None:
+            state = pb.getLinkState(
+                self.body, link, computeForwardKinematics=True, physicsClientId=self.client
+            )
+            self._link_states[link] = state
+        return state
+
+    @property
+    def q(self) -> np.ndarray:
+        """Joint positions [rad] (a copy)."""
+        return self._q.copy()
+
+    @property
+    def dq(self) -> np.ndarray:
+        """Joint velocities [rad/s] (a copy)."""
+        return self._dq.copy()
+
+    # ------------------------------------------------------------------ control
+    def apply(self, a: np.ndarray, dt: float | None = None) -> None:
+        """Execute joint velocity ``a`` [rad/s] for one control period through the physics.
+
+        Args:
+            a: Joint velocity command (7,) [rad/s]; it should come from the safety filter.
+            dt: Must equal the control period the client was set up with (the
+                argument documents intent; a different value is an error).
+        """
+        self._check_open()
+        a = as_vector(a, N_JOINTS, "a")
+        if not np.all(np.isfinite(a)):
+            raise RobotError(f"apply: non-finite joint velocity {a}")
+        if dt is not None and abs(dt - self.dt) > 1e-12:
+            raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
+        pb.setJointMotorControlArray(
+            self.body,
+            ARM_JOINTS,
+            pb.VELOCITY_CONTROL,
+            targetVelocities=a.tolist(),
+            forces=self._forces,
+            physicsClientId=self.client,
+        )
+        for _ in range(self.substeps):
+            pb.stepSimulation(physicsClientId=self.client)
+        self.refresh()
+
+    def set_gripper(self, opening: float) -> None:
+        """Drive the fingers towards ``opening`` [m] (0 closed, 0.08 open)."""
+        width = float(np.clip(opening, 0.0, GRIPPER_OPEN))
+        pb.setJointMotorControlArray(
+            self.body,
+            FINGER_JOINTS,
+            pb.POSITION_CONTROL,
+            targetPositions=[width / 2] * 2,
+            forces=[20.0, 20.0],
+            physicsClientId=self.client,
+        )
+
+    @property
+    def gripper_opening(self) -> float:
+        """Current finger opening [m]."""
+        states = pb.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client)
+        return float(states[0][0] + states[1][0])
+
+    # ------------------------------------------------------------------ kinematics
+    def _frame_origin_in_com(self, link: int) -> list[float]:
+        info = pb.getDynamicsInfo(self.body, link, physicsClientId=self.client)
+        pos, orn = info[3], info[4]
+        inv_pos, _ = pb.invertTransform(pos, orn)
+        return list(inv_pos)
+
+    def point(self, name: str = "ee") -> np.ndarray:
+        """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""
+        state = self._link_state(self._link(name))
+        # The link-frame fields of getLinkState are single precision; rebuild the
+        # frame origin from the (double precision) centre-of-mass pose instead.
+        return _frame_from_com(state[0], state[1], self._com_offsets[name])
+
+    def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """End-effector position [m] and orientation quaternion (x, y, z, w)."""
+        state = self._link_state(EE_LINK)
+        return _frame_from_com(state[0], state[1], self._com_offsets["ee"]), np.array(state[5])
+
+    def _link(self, name: str) -> int:
+        try:
+            return _POINT_LINKS[name]
+        except KeyError:
+            raise RobotError(
+                f"unknown point {name!r} (known: {', '.join(sorted(_POINT_LINKS))})"
+            ) from None
+
+    def jacobian(self, name: str = "ee") -> np.ndarray:
+        """Geometric Jacobian (6, 7) of a named point: rows are linear [m/rad] then angular.
+
+        Evaluated at the current state. PyBullet's 9-DoF argument lists (arm and
+        fingers) are filled in here and the finger columns dropped.
+        """
+        cached = self._jacobians.get(name)
+        if cached is None:
+            lin, ang = pb.calculateJacobian(
+                self.body,
+                self._link(name),
+                self._origin,
+                self._positions,
+                self._zeros9,
+                self._zeros9,
+                physicsClientId=self.client,
+            )
+            cached = np.vstack([np.array(lin)[:, :N_JOINTS], np.array(ang)[:, :N_JOINTS]])
+            cached.setflags(write=False)
+            self._jacobians[name] = cached
+        return cached
+
+    def forward_kinematics(self, q: np.ndarray, name: str = "ee") -> np.ndarray:
+        """World position [m] of a named point at configuration ``q`` (state is restored)."""
+        q = as_vector(q, N_JOINTS, "q")
+        saved_q, saved_dq = self._q.copy(), self._dq.copy()
+        for j, qj in zip(ARM_JOINTS, q, strict=True):
+            pb.resetJointState(self.body, j, qj, physicsClientId=self.client)
+        state = pb.getLinkState(
+            self.body, self._link(name), computeForwardKinematics=True, physicsClientId=self.client
+        )
+        pos = _frame_from_com(state[0], state[1], self._com_offsets[name])
+        for j in ARM_JOINTS:
+            pb.resetJointState(self.body, j, saved_q[j], saved_dq[j], physicsClientId=self.client)
+        return pos
+
+    def filter_state(self, a_prev: np.ndarray) -> FilterState:
+        """The safety filter's view of the current state.
+
+        Args:
+            a_prev: The command executed during the previous control period [rad/s].
+        """
+        states = [self._link_state(link) for link in self._guarded_links]
+        heights = np.empty(2)
+        jac_z = np.empty((2, N_JOINTS))
+        for k, name in enumerate(("ee", "wrist")):
+            heights[k] = (
+                _frame_from_com(states[k][0], states[k][1], self._com_offsets[name])[2]
+                - self.table_z
+            )
+            jac_z[k] = self.jacobian(name)[2]
+        return FilterState(
+            q=self._q.copy(), a_prev=np.asarray(a_prev, dtype=float), heights=heights, jac_z=jac_z
+        )
+
+    def orientation_error(self, target: Sequence[float] | np.ndarray) -> np.ndarray:
+        """Rotation vector [rad] that turns the current hand orientation into ``target``.
+
+        Args:
+            target: Desired orientation as a quaternion (x, y, z, w).
+        """
+        cx, cy, cz, cw = self._link_state(EE_LINK)[1]
+        tx, ty, tz, tw = target
+        # err = target * conj(current), Hamilton product written out
+        x = -tw * cx + tx * cw - ty * cz + tz * cy
+        y = -tw * cy + ty * cw - tz * cx + tx * cz
+        z = -tw * cz + tz * cw - tx * cy + ty * cx
+        w = tw * cw + tx * cx + ty * cy + tz * cz
+        if w < 0:  # the shorter way round
+            x, y, z, w = -x, -y, -z, -w
+        s = math.sqrt(x * x + y * y + z * z)
+        if s < 1e-12:
+            return np.zeros(3)
+        angle = 2.0 * math.atan2(s, w)
+        return np.array([x, y, z]) * (angle / s)
+
+    def cartesian_to_joint(
+        self,
+        v: np.ndarray,
+        omega: np.ndarray | None = None,
+        damping: float = 0.05,
+        posture_gain: float = 0.0,
+        orientation: Sequence[float] | np.ndarray | None = None,
+        orientation_gain: float = 2.0,
+    ) -> np.ndarray:
+        """Damped least-squares joint velocity for an end-effector twist.
+
+        ``a = Jᵀ (J Jᵀ + λ² I)⁻¹ [v; ω]`` with the 6-row Jacobian, so translation
+        is followed while the hand turns at ``omega`` (plus a proportional
+        correction towards ``orientation`` when given). An optional null-space
+        term pulls the arm towards its home posture, away from the joint limits.
+
+        Args:
+            v: Linear end-effector velocity (3,) [m/s].
+            omega: Angular velocity (3,) [rad/s]; zero keeps the orientation.
+            damping: Largest λ [m/s per rad/s], reached at a singularity; bounds joint
+                speeds there at the price of accuracy.
+            posture_gain: Gain [1/s] of the null-space pull towards :data:`HOME_Q`.
+            orientation: Hand orientation to hold, quaternion (x, y, z, w).
+            orientation_gain: Gain [1/s] of the correction towards ``orientation``.
+
+        Returns:
+            Joint velocity (7,) [rad/s].
+        """
+        v = as_vector(v, 3, "v")
+        w = np.zeros(3) if omega is None else as_vector(omega, 3, "omega")
+        if orientation is not None:
+            w = w + orientation_gain * self.orientation_error(orientation)
+        jac = self.jacobian("ee")
+        twist = np.concatenate([v, w])
+        # With J = U S Vᵀ, Jᵀ (J Jᵀ + λ² I)⁻¹ = V diag(s / (s² + λ²)) Uᵀ. Damping
+        # fades in only near a singularity (smallest singular value below
+        # SINGULAR_BAND), so that elsewhere the map is the exact pseudo-inverse.
+        u, sv, vt = np.linalg.svd(jac, full_matrices=False)
+        lam2 = damping**2 * max(0.0, 1.0 - (float(sv[-1]) / SINGULAR_BAND) ** 2)
+        a = vt.T @ ((sv / (sv * sv + lam2)) * (u.T @ twist))
+        if posture_gain > 0.0:
+            # Null-space projector I - J⁺J of the same damped inverse.
+            pull = posture_gain * (HOME_Q - self._q)
+            a = a + pull - vt.T @ ((sv * sv / (sv * sv + lam2)) * (vt @ pull))
+        return a
+
+    # ------------------------------------------------------------------ grasping
+    def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:
+        """Rigidly attach ``body``'s ``link`` to the end effector at their current relative pose.
+
+        Returns:
+            The PyBullet constraint id.
+        """
+        if self._attachment is not None:
+            raise RobotError("attach: something is already attached; detach it first")
+        cid = self.client
+        ee = pb.getLinkState(self.body, EE_LINK, computeForwardKinematics=True, physicsClientId=cid)
+        if link == -1:
+            obj_pos, obj_orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
+        else:
+            state = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=cid)
+            obj_pos, obj_orn = state[0], state[1]
+        inv_pos, inv_orn = pb.invertTransform(ee[0], ee[1])
+        rel_pos, rel_orn = pb.multiplyTransforms(inv_pos, inv_orn, obj_pos, obj_orn)
+        constraint = pb.createConstraint(
+            self.body,
+            EE_LINK,
+            body,
+            link,
+            pb.JOINT_FIXED,
+            [0, 0, 0],
+            parentFramePosition=rel_pos,
+            childFramePosition=[0, 0, 0],
+            parentFrameOrientation=rel_orn,
+            childFrameOrientation=[0, 0, 0, 1],
+            physicsClientId=cid,
+        )
+        pb.changeConstraint(constraint, maxForce=max_force, physicsClientId=cid)
+        self._attachment = constraint
+        return constraint
+
+    def detach(self) -> None:
+        """Release whatever is attached (no-op when nothing is)."""
+        if self._attachment is not None:
+            pb.removeConstraint(self._attachment, physicsClientId=self.client)
+            self._attachment = None
+
+    @property
+    def attached(self) -> bool:
+        """Whether an object is attached to the end effector."""
+        return self._attachment is not None

@@ -1,0 +1,492 @@
+"""The household table scene: four goal objects, a glass to lift and a drawer to open.
+
+World frame: the robot base sits at the origin on the table top (z = 0), x points
+away from the robot across the table, y to its left. Goal objects (notepad, tape,
+soup can, cup) are static: they are places to reach, not things to move. The
+glass is a free body that can be grasped and lifted; the cabinet's drawer slides
+on a prismatic joint and is opened by pulling its handle.
+
+Object poses come from a frozen :class:`SceneConfig`. Loading checks that every
+object lies on the table, that no two footprints (nor the drawer's sweep)
+overlap, that every target point is reachable by the arm within Franka's limits
+with the gripper pointing down, and that no target lies close to the straight
+path from the home pose to another target (else reaching one would look like
+reaching the other).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+from importlib import resources
+from typing import Any
+
+import numpy as np
+
+from robot._bullet import pb
+from robot.errors import AssetError, RobotError, SceneConfigError
+from robot.panda import FINGER_JOINTS, HOME_Q, N_JOINTS, Panda
+
+GOALS = ("notepad", "tape", "soup_can", "cup")
+"""Discrete goal objects."""
+
+OBJECTS = (*GOALS, "glass", "cabinet")
+"""Every placed object."""
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Where an object stands on the table.
+
+    Attributes:
+        x: Position along the table [m].
+        y: Lateral position [m].
+        yaw: Rotation about the vertical [rad].
+    """
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+
+@dataclass(frozen=True)
+class Shape:
+    """Geometry of a primitive object: a box (half extents) or an upright cylinder."""
+
+    kind: str
+    size: tuple[float, ...]
+    rgba: tuple[float, float, float, float]
+    mass: float = 0.0
+
+    @property
+    def height(self) -> float:
+        """Height of the object [m]."""
+        return 2 * self.size[2] if self.kind == "box" else self.size[1]
+
+    @property
+    def half_footprint(self) -> tuple[float, float]:
+        """Half extents of the footprint rectangle (x, y) in the object frame [m]."""
+        if self.kind == "box":
+            return self.size[0], self.size[1]
+        return self.size[0], self.size[0]
+
+
+SHAPES: Mapping[str, Shape] = {
+    "notepad": Shape("box", (0.075, 0.105, 0.006), (0.95, 0.85, 0.25, 1.0)),
+    "tape": Shape("cylinder", (0.04, 0.05), (0.20, 0.55, 0.25, 1.0)),
+    "soup_can": Shape("cylinder", (0.034, 0.10), (0.80, 0.12, 0.12, 1.0)),
+    "cup": Shape("cylinder", (0.04, 0.09), (0.15, 0.35, 0.80, 1.0)),
+    "glass": Shape("cylinder", (0.032, 0.12), (0.70, 0.90, 0.95, 0.6), mass=0.2),
+}
+
+CABINET_HALF = (0.15, 0.17)
+"""Half footprint of the cabinet (x, y) in its own frame [m]."""
+CABINET_HEIGHT = 0.20
+DRAWER_TRAVEL = 0.22
+"""Full travel of the drawer [m]."""
+HANDLE_OFFSET = (0.19, 0.0, 0.10)
+"""Handle position in the cabinet frame at a closed drawer [m]."""
+GLASS_GRASP_FRACTION = 0.5
+"""Grasp point of the glass as a fraction of its height."""
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Placement of every object and the checks applied at load.
+
+    Attributes:
+        notepad: Placement of the notepad.
+        tape: Placement of the tape measure.
+        soup_can: Placement of the soup can.
+        cup: Placement of the cup.
+        glass: Placement of the glass.
+        cabinet: Placement of the drawer cabinet; its drawer opens along the
+            cabinet's +x axis (yaw = pi faces the robot from the far side).
+        table_x: Table extent along x [m].
+        table_y: Table extent along y [m].
+        approach_height: Height of a goal's target point above the object's top [m].
+        clearance: Smallest allowed gap between two footprints [m].
+        path_separation: Smallest distance of a target from the straight path
+            between the home pose and any other target [m].
+    """
+
+    notepad: Placement = Placement(0.42, 0.30)
+    tape: Placement = Placement(0.62, 0.12)
+    soup_can: Placement = Placement(0.50, -0.08)
+    cup: Placement = Placement(0.24, -0.50)
+    glass: Placement = Placement(0.22, 0.46)
+    cabinet: Placement = Placement(0.80, -0.33, math.pi)
+    table_x: tuple[float, float] = (-0.30, 1.00)
+    table_y: tuple[float, float] = (-0.80, 0.80)
+    approach_height: float = 0.06
+    clearance: float = 0.02
+    path_separation: float = 0.08
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> SceneConfig:
+        """Build a config from plain data, e.g. ``{"cup": {"x": 0.3, "y": -0.5}}``.
+
+        Raises:
+            SceneConfigError: On unknown keys or malformed values.
+        """
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise SceneConfigError(
+                f"unknown scene keys {unknown} (known: {', '.join(sorted(known))})"
+            )
+        values: dict[str, Any] = {}
+        for key, value in data.items():
+            try:
+                if key in OBJECTS:
+                    values[key] = (
+                        value if isinstance(value, Placement) else Placement(**dict(value))
+                    )
+                elif key in ("table_x", "table_y"):
+                    lo, hi = value
+                    values[key] = (float(lo), float(hi))
+                else:
+                    values[key] = float(value)
+            except (TypeError, ValueError) as exc:
+                raise SceneConfigError(f"scene.{key}: {exc}") from None
+        return replace(cls(), **values)
+
+    def placement(self, name: str) -> Placement:
+        """The placement of object ``name``."""
+        if name not in OBJECTS:
+            raise SceneConfigError(f"unknown object {name!r} (known: {', '.join(OBJECTS)})")
+        placement: Placement = getattr(self, name)
+        return placement
+
+
+def _rect_corners(cx: float, cy: float, yaw: float, hx: float, hy: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+    rot = np.array([[c, -s], [s, c]])
+    return local @ rot.T + np.array([cx, cy])
+
+
+def _rect_gap(a: np.ndarray, b: np.ndarray) -> float:
+    """Separation of two convex polygons along the best separating axis (< 0: overlap)."""
+    best = -math.inf
+    for poly in (a, b):
+        for i in range(len(poly)):
+            edge = poly[(i + 1) % len(poly)] - poly[i]
+            axis = np.array([-edge[1], edge[0]]) / np.linalg.norm(edge)
+            pa, pb_ = a @ axis, b @ axis
+            best = max(best, pb_.min() - pa.max(), pa.min() - pb_.max())
+    return best
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = float(np.clip(np.dot(p - a, ab) / max(np.dot(ab, ab), 1e-12), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+@dataclass
+class _Bodies:
+    ids: dict[str, int] = field(default_factory=dict)
+    table: int = -1
+    drawer_joint: int = 0
+    handle_link: int = 1
+
+
+class Scene:
+    """The table scene with a Panda, in one PyBullet client owned by the Panda.
+
+    Args:
+        config: Object placements (the default layout when omitted).
+        gui: Open the PyBullet GUI.
+
+    Raises:
+        SceneConfigError: When the config places an object off the table, on
+            top of another, out of the arm's reach, or on another's path.
+    """
+
+    def __init__(self, config: SceneConfig | None = None, *, gui: bool = False) -> None:
+        self.config = config or SceneConfig()
+        self._check_layout()
+        self.panda = Panda(gui=gui)
+        self.client = self.panda.client
+        try:
+            self._bodies = self._load()
+            self._targets = self._compute_targets()
+            self._check_targets()
+        except Exception:
+            self.panda.close()
+            raise
+        self._home_ee = self.panda.point("ee")
+        self._glass_rest_z = self._glass_bottom()
+        self._state = pb.saveState(physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ loading
+    def _check_layout(self) -> None:
+        cfg = self.config
+        rects: dict[str, np.ndarray] = {}
+        for name in OBJECTS:
+            pl = cfg.placement(name)
+            if name == "cabinet":
+                hx, hy = CABINET_HALF
+                rects[name] = _rect_corners(pl.x, pl.y, pl.yaw, hx, hy)
+                # The open drawer and its handle sweep the area in front of the cabinet.
+                reach = DRAWER_TRAVEL + (HANDLE_OFFSET[0] - hx) + 0.01
+                cx = pl.x + math.cos(pl.yaw) * (hx + reach / 2)
+                cy = pl.y + math.sin(pl.yaw) * (hx + reach / 2)
+                rects["drawer sweep"] = _rect_corners(cx, cy, pl.yaw, reach / 2, 0.15)
+            else:
+                hx, hy = SHAPES[name].half_footprint
+                rects[name] = _rect_corners(pl.x, pl.y, pl.yaw, hx, hy)
+        (x0, x1), (y0, y1) = cfg.table_x, cfg.table_y
+        for name, rect in rects.items():
+            if (
+                rect[:, 0].min() < x0
+                or rect[:, 0].max() > x1
+                or rect[:, 1].min() < y0
+                or rect[:, 1].max() > y1
+            ):
+                raise SceneConfigError(
+                    f"scene: {name} is not entirely on the table "
+                    f"(x in {cfg.table_x}, y in {cfg.table_y})"
+                )
+            base = _rect_corners(0.0, 0.0, 0.0, 0.11, 0.11)
+            if _rect_gap(rect, base) < cfg.clearance:
+                raise SceneConfigError(f"scene: {name} overlaps the robot base")
+        names = list(rects)
+        for i, a in enumerate(names):
+            for b in names[i + 1 :]:
+                if {a, b} == {"cabinet", "drawer sweep"}:
+                    continue
+                gap = _rect_gap(rects[a], rects[b])
+                if gap < cfg.clearance:
+                    raise SceneConfigError(
+                        f"scene: {a} and {b} overlap or are closer than {cfg.clearance} m "
+                        f"(gap {gap:.3f} m)"
+                    )
+
+    def _load(self) -> _Bodies:
+        cid = self.client
+        bodies = _Bodies()
+        (x0, x1), (y0, y1) = self.config.table_x, self.config.table_y
+        half = [(x1 - x0) / 2, (y1 - y0) / 2, 0.02]
+        bodies.table = pb.createMultiBody(
+            0.0,
+            pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=cid),
+            pb.createVisualShape(
+                pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.88, 0.86, 0.80, 1], physicsClientId=cid
+            ),
+            basePosition=[(x0 + x1) / 2, (y0 + y1) / 2, -0.02],
+            physicsClientId=cid,
+        )
+        for name, shape in SHAPES.items():
+            pl = self.config.placement(name)
+            if shape.kind == "box":
+                col = pb.createCollisionShape(
+                    pb.GEOM_BOX, halfExtents=shape.size, physicsClientId=cid
+                )
+                vis = pb.createVisualShape(
+                    pb.GEOM_BOX, halfExtents=shape.size, rgbaColor=shape.rgba, physicsClientId=cid
+                )
+            else:
+                r, h = shape.size
+                col = pb.createCollisionShape(
+                    pb.GEOM_CYLINDER, radius=r, height=h, physicsClientId=cid
+                )
+                vis = pb.createVisualShape(
+                    pb.GEOM_CYLINDER, radius=r, length=h, rgbaColor=shape.rgba, physicsClientId=cid
+                )
+            bodies.ids[name] = pb.createMultiBody(
+                shape.mass,
+                col,
+                vis,
+                basePosition=[pl.x, pl.y, shape.height / 2 + 1e-4],
+                baseOrientation=pb.getQuaternionFromEuler([0, 0, pl.yaw]),
+                physicsClientId=cid,
+            )
+        pl = self.config.cabinet
+        path = resources.files("robot") / "assets" / "drawer_cabinet.urdf"
+        if not path.is_file():
+            raise AssetError(f"missing asset {path}")
+        try:
+            bodies.ids["cabinet"] = pb.loadURDF(
+                str(path),
+                basePosition=[pl.x, pl.y, 0.0],
+                baseOrientation=pb.getQuaternionFromEuler([0, 0, pl.yaw]),
+                useFixedBase=True,
+                physicsClientId=cid,
+            )
+        except pb.error as exc:
+            raise AssetError(f"could not load {path}: {exc}") from exc
+        cab = bodies.ids["cabinet"]
+        # Let the prismatic joint move freely apart from its URDF damping.
+        pb.setJointMotorControl2(
+            cab, bodies.drawer_joint, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=cid
+        )
+        # Grasped parts would otherwise be pushed away by the closing fingers: the
+        # grasp is an attachment, so the hand does not collide with them.
+        for link in (8, *FINGER_JOINTS, 11):
+            pb.setCollisionFilterPair(
+                self.panda.body, bodies.ids["glass"], link, -1, 0, physicsClientId=cid
+            )
+            for part in (bodies.drawer_joint, bodies.handle_link):
+                pb.setCollisionFilterPair(self.panda.body, cab, link, part, 0, physicsClientId=cid)
+        return bodies
+
+    def _compute_targets(self) -> dict[str, np.ndarray]:
+        targets: dict[str, np.ndarray] = {}
+        for name in GOALS:
+            pl = self.config.placement(name)
+            targets[name] = np.array(
+                [pl.x, pl.y, SHAPES[name].height + self.config.approach_height]
+            )
+        pl = self.config.glass
+        targets["glass"] = np.array([pl.x, pl.y, SHAPES["glass"].height * GLASS_GRASP_FRACTION])
+        targets["drawer"] = self.handle_position()
+        return targets
+
+    def _check_targets(self) -> None:
+        panda = self.panda
+        cid = self.client
+        _, down = panda.ee_pose()
+        ll, ul = panda.limits.q_min + 0.05, panda.limits.q_max - 0.05
+        home_ee = panda.point("ee")
+        for name, target in self._targets.items():
+            q = HOME_Q.copy()
+            for _ in range(5):
+                panda.reset(q)
+                sol = pb.calculateInverseKinematics(
+                    panda.body,
+                    11,
+                    target.tolist(),
+                    down.tolist(),
+                    lowerLimits=ll.tolist() + [0.0, 0.0],
+                    upperLimits=ul.tolist() + [0.04, 0.04],
+                    jointRanges=(ul - ll).tolist() + [0.04, 0.04],
+                    restPoses=HOME_Q.tolist() + [0.04, 0.04],
+                    maxNumIterations=200,
+                    residualThreshold=1e-6,
+                    physicsClientId=cid,
+                )
+                q = np.array(sol[:N_JOINTS])
+            err = float(np.linalg.norm(panda.forward_kinematics(q) - target))
+            if err > 0.01 or not panda.limits.contains(q, margin=0.02):
+                panda.reset(HOME_Q)
+                raise SceneConfigError(
+                    f"scene: the target of {name} at {np.round(target, 3).tolist()} is not "
+                    f"reachable with the gripper down within Franka's limits (IK error {err:.3f} m)"
+                )
+        panda.reset(HOME_Q)
+        sep = self.config.path_separation
+        for a, ta in self._targets.items():
+            for b, tb in self._targets.items():
+                if a != b and _segment_distance(tb, home_ee, ta) < sep:
+                    raise SceneConfigError(
+                        f"scene: the target of {b} lies within {sep} m of the path from home to {a}"
+                    )
+
+    # ------------------------------------------------------------------ queries
+    @property
+    def bodies(self) -> Mapping[str, int]:
+        """PyBullet body ids by object name (and ``table``)."""
+        return {**self._bodies.ids, "table": self._bodies.table}
+
+    def target(self, name: str) -> np.ndarray:
+        """End-effector target point [m] of a task object at the initial layout.
+
+        For goals: above the object's top by ``approach_height``. For ``glass``:
+        its grasp point. For ``drawer``: the handle of the closed drawer.
+        """
+        try:
+            return self._targets[name].copy()
+        except KeyError:
+            raise RobotError(f"no target {name!r} (known: {', '.join(self._targets)})") from None
+
+    @property
+    def home_ee(self) -> np.ndarray:
+        """End-effector position at the home pose [m]."""
+        return self._home_ee.copy()
+
+    def pose(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """Current position [m] and orientation (quaternion x, y, z, w) of an object."""
+        if name not in self._bodies.ids:
+            raise RobotError(f"unknown object {name!r} (known: {', '.join(self._bodies.ids)})")
+        pos, orn = pb.getBasePositionAndOrientation(
+            self._bodies.ids[name], physicsClientId=self.client
+        )
+        return np.array(pos), np.array(orn)
+
+    def handle_position(self) -> np.ndarray:
+        """Current position of the drawer handle's centre [m]."""
+        state = pb.getLinkState(
+            self._bodies.ids["cabinet"],
+            self._bodies.handle_link,
+            computeForwardKinematics=True,
+            physicsClientId=self.client,
+        )
+        return np.array(state[0])
+
+    def drawer_axis(self) -> np.ndarray:
+        """Unit vector along which the drawer opens (world frame)."""
+        yaw = self.config.cabinet.yaw
+        return np.array([math.cos(yaw), math.sin(yaw), 0.0])
+
+    def drawer_opening(self) -> float:
+        """How far the drawer is pulled out [m] (0 closed)."""
+        return float(
+            pb.getJointState(
+                self._bodies.ids["cabinet"], self._bodies.drawer_joint, physicsClientId=self.client
+            )[0]
+        )
+
+    def _glass_bottom(self) -> float:
+        pos, _ = self.pose("glass")
+        return float(pos[2] - SHAPES["glass"].height / 2)
+
+    def glass_height(self) -> float:
+        """Height of the glass's bottom above where it stood [m] (0 on the table)."""
+        return self._glass_bottom() - self._glass_rest_z
+
+    # ------------------------------------------------------------------ grasping
+    def grasp(self, name: str) -> None:
+        """Close the gripper and attach the glass or the drawer handle to the hand."""
+        if name == "glass":
+            self.panda.attach(self._bodies.ids["glass"])
+        elif name == "drawer":
+            self.panda.attach(self._bodies.ids["cabinet"], self._bodies.drawer_joint)
+        else:
+            raise RobotError(f"cannot grasp {name!r} (graspable: drawer, glass)")
+        self.panda.set_gripper(0.0)
+
+    def release(self) -> None:
+        """Open the gripper and detach whatever is held."""
+        self.panda.detach()
+        self.panda.set_gripper(0.08)
+
+    # ------------------------------------------------------------------ life cycle
+    def reset(self) -> None:
+        """Restore the initial state exactly: arm at home, objects in place, drawer shut."""
+        self.panda.detach()
+        pb.restoreState(self._state, physicsClientId=self.client)
+        self.panda.hold()
+        self.panda.set_gripper(0.08)
+        pb.setJointMotorControl2(
+            self._bodies.ids["cabinet"],
+            self._bodies.drawer_joint,
+            pb.VELOCITY_CONTROL,
+            force=0.0,
+            physicsClientId=self.client,
+        )
+        self.panda.refresh()
+
+    def close(self) -> None:
+        """Disconnect the physics client."""
+        self.panda.close()
+
+    def __enter__(self) -> Scene:
+        """Use the scene as a context manager that closes it."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the scene."""
+        self.close()

@@ -1,0 +1,1 @@
+"""Tasks, participants, the trial loop, protocols, the runner and the ``sari`` CLI."""
