@@ -146,3 +146,27 @@ def save_png(image: np.ndarray, path: str | Path) -> Path:
     out.parent.mkdir(parents=True, exist_ok=True)
     Image.fromarray(np.asarray(image, dtype=np.uint8)).save(out, format="PNG")
     return out
+
+
+def save_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float = 10.0) -> Path:
+    """Write RGB frames as an animated GIF (looping) to ``path``.
+
+    Args:
+        frames: Pictures of equal size, each (height, width, 3) uint8.
+        path: Output file; parent folders are created.
+        fps: Frames per second [1/s].
+    """
+    if not frames:
+        raise RobotError("save_gif: no frames to write")
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    images = [Image.fromarray(np.asarray(f, dtype=np.uint8)) for f in frames]
+    images[0].save(
+        out,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000 / fps),
+        loop=0,
+    )
+    return out

@@ -72,6 +72,105 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_trial(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from assist.base import NoAssist
+    from robot.render import Camera, render, save_gif
+    from robot.safety import SafetyFilter
+    from robot.scene import Scene
+    from study.interface import InterfaceConfig, Participant
+    from study.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
+    from study.tasks import get_task
+    from study.trial import run_trial
+
+    task = get_task(args.task)
+    config = SimulatedConfig(
+        style=args.style, sigma=args.sigma, deadband=args.deadband, delay=args.delay
+    )
+    interface = InterfaceConfig(max_speed=args.speed)
+    if args.input != "simulated" and not args.gui and args.input == "keyboard":
+        raise UsageError("--input keyboard reads keys from the PyBullet window: add --gui")
+    with Scene(gui=args.gui) as scene:
+        safety = SafetyFilter()
+
+        def simulated() -> SimulatedParticipant:
+            return SimulatedParticipant(config, interface)
+
+        # The effort's reference: an unassisted rollout of the simulated participant, same seed.
+        reference = run_trial(
+            scene,
+            task,
+            simulated(),
+            NoAssist(),
+            safety,
+            rng=np.random.default_rng(args.seed),
+            interface=interface,
+        )
+        ref_time = reference.duration_s if reference.success else float("nan")
+        frames: list[np.ndarray] = []
+        camera = Camera(width=320, height=240)
+        every = max(1, round(1.0 / (args.fps * scene.panda.dt)))
+
+        def grab(k: int, s: Scene) -> None:
+            if k % every == 0:
+                frames.append(render(s.client, camera))
+
+        participant: Participant
+        if args.input == "simulated":
+            participant = simulated()
+        else:
+            from study import devices
+
+            device = (
+                devices.KeyboardDevice(scene.client)
+                if args.input == "keyboard"
+                else devices.JoystickDevice()
+            )
+            participant = DeviceParticipant(device)
+        if args.input == "simulated" and not args.gui and not args.gif:
+            result = reference  # the unassisted trial is the trial itself
+        else:
+            result = run_trial(
+                scene,
+                task,
+                participant,
+                NoAssist(),
+                safety,
+                rng=np.random.default_rng(args.seed),
+                interface=interface,
+                paced=args.gui,
+                observer=grab if args.gif else None,
+            )
+        if args.gif and frames:
+            frames.append(render(scene.client, camera))
+            save_gif(frames, args.gif, fps=args.fps)
+    m = result.metrics(ref_time)
+    summary = {
+        "task": task.name,
+        "outcome": result.outcome,
+        "success": result.success,
+        "duration_s": round(result.duration_s, 3),
+        "input_time_s": round(m["input_time_s"], 3),
+        "effort": None if np.isnan(m["effort"]) else round(m["effort"], 4),
+        "final_error_m": round(result.final_error_m, 4),
+        "mean_beta": round(m["mean_beta"], 4),
+        "motion_effort_rad": round(m["motion_effort"], 4),
+        "conflict_fraction": round(m["conflict_fraction"], 4),
+        "faults": result.faults,
+        "reference_time_s": None if np.isnan(ref_time) else round(ref_time, 3),
+        "seed": args.seed,
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for key, value in summary.items():
+            print(f"{key:>18}: {value}")
+        if args.gif:
+            print(f"{'gif':>18}: {args.gif}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sari`` (exposed for tests and docs)."""
     parser = argparse.ArgumentParser(
@@ -89,6 +188,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--width", type=int, default=640)
     p.add_argument("--height", type=int, default=480)
     p.set_defaults(func=_cmd_render)
+
+    p = sub.add_parser("trial", help="one trial of one task; prints its metrics")
+    p.add_argument("--task", required=True, help="notepad, tape, soup_can, cup, drawer or glass")
+    p.add_argument("--style", default="direct", help="simulated style: direct, arc or cautious")
+    p.add_argument("--sigma", type=float, default=0.1, help="joystick noise [full deflection]")
+    p.add_argument(
+        "--deadband", type=float, default=0.05, help="joystick deadband [full deflection]"
+    )
+    p.add_argument("--delay", type=float, default=0.2, help="reaction delay [s]")
+    p.add_argument("--speed", type=float, default=0.15, help="hand speed at full deflection [m/s]")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--input", choices=["simulated", "keyboard", "joystick"], default="simulated")
+    p.add_argument(
+        "--gui", action="store_true", help="open the PyBullet window, paced to real time"
+    )
+    p.add_argument(
+        "--gif", default=None, help="write an animated GIF of the trial (rendered headless)"
+    )
+    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=_cmd_trial)
 
     p = sub.add_parser("bench", help="benchmarks (JSON with --json)")
     p.add_argument("what", choices=["safety", "sim"])

@@ -48,3 +48,56 @@ def test_harness_errors_are_one_line_and_exit_status_2(tmp_path: Path) -> None:
     lines = run.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("sari: error:") and "-n" in lines[0]
     assert "Traceback" not in run.stderr
+
+
+def test_trial_prints_the_metrics_as_json(capsys: pytest.CaptureFixture[str]) -> None:
+    assert (
+        main(
+            [
+                "trial",
+                "--task",
+                "soup_can",
+                "--style",
+                "arc",
+                "--sigma",
+                "0.1",
+                "--seed",
+                "3",
+                "--json",
+            ]
+        )
+        == 0
+    )
+    out = json.loads(capsys.readouterr().out)
+    for key in (
+        "success",
+        "duration_s",
+        "input_time_s",
+        "effort",
+        "final_error_m",
+        "mean_beta",
+        "faults",
+    ):
+        assert key in out
+    assert out["success"] is True and out["faults"] == 0
+    # unassisted: the reference is the trial itself, so effort is its input share
+    assert out["effort"] == pytest.approx(out["input_time_s"] / out["duration_s"], abs=1e-3)
+    assert 0.3 < out["effort"] <= 1.0
+    assert out["final_error_m"] <= 0.02
+
+
+def test_trial_writes_an_animated_gif(tmp_path: Path) -> None:
+    gif = tmp_path / "trial.gif"
+    assert main(["trial", "--task", "soup_can", "--gif", str(gif), "--fps", "4"]) == 0
+    image = Image.open(gif)
+    assert image.n_frames > 5
+    first = np.asarray(image.convert("RGB"), dtype=int)
+    image.seek(image.n_frames - 1)
+    last = np.asarray(image.convert("RGB"), dtype=int)
+    assert np.abs(first - last).mean() > 0.5  # the arm moved between the first and last frame
+
+
+def test_trial_with_an_unknown_task_is_a_one_line_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["trial", "--task", "fridge"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "unknown task 'fridge'" in err[0] and "known: notepad" in err[0]

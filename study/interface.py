@@ -1,0 +1,148 @@
+"""The participant's side of the control step: joystick commands and what a participant sees.
+
+A participant (simulated or a person at a device) turns an :class:`Observation`
+into a :class:`JoystickCommand`: a Cartesian translation in [-1, 1]^3 and a
+gripper button. :func:`joystick_to_joint` is the teleoperation interface that
+turns that command into the joint velocity ``a_H`` the assistant and the
+recordings see (DESIGN §2: ``a_H = J⁺(q) · v_max · u_H``).
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+
+from robot.panda import Panda
+from study.errors import StudyError
+
+if TYPE_CHECKING:
+    from study.tasks import Task
+
+
+@dataclass(frozen=True)
+class JoystickCommand:
+    """One reading of the participant's input.
+
+    Attributes:
+        translation: Commanded end-effector direction and speed, each axis in
+            [-1, 1] (x away from the robot, y to its left, z up); 1 is full
+            deflection, i.e. the interface's maximum speed.
+        button: Gripper button held (grasp/release).
+        stop: The participant or experimenter asked to end the trial (Esc).
+    """
+
+    translation: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    button: bool = False
+    stop: bool = False
+
+    def __post_init__(self) -> None:
+        """Validate and freeze the translation."""
+        u = np.array(self.translation, dtype=float)
+        if u.shape != (3,):
+            raise StudyError(f"JoystickCommand.translation: expected 3 values, got shape {u.shape}")
+        if not np.all(np.isfinite(u)):
+            raise StudyError(f"JoystickCommand.translation must be finite, got {u}")
+        u = np.clip(u, -1.0, 1.0)
+        u.setflags(write=False)
+        object.__setattr__(self, "translation", u)
+
+    @property
+    def active(self) -> bool:
+        """Whether any axis is deflected."""
+        return bool(np.any(self.translation != 0.0))
+
+
+IDLE = JoystickCommand()
+"""No input: the hand is off the joystick."""
+
+
+@dataclass(frozen=True)
+class Observation:
+    """What a participant perceives at one control step.
+
+    Attributes:
+        t: Time since the trial started [s].
+        ee: End-effector position [m].
+        ee_velocity: End-effector velocity over the last step [m/s].
+        grasped: Whether the hand holds the drawer handle or the glass.
+        progress: Task progress in [0, 1].
+        target: Where the task wants the hand now [m] (the participant knows its task).
+    """
+
+    t: float
+    ee: np.ndarray
+    ee_velocity: np.ndarray
+    grasped: bool
+    progress: float
+    target: np.ndarray
+
+
+class Participant(ABC):
+    """Anything that produces joystick commands during a trial."""
+
+    @abstractmethod
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        """Prepare for a new trial of ``task``; all randomness comes from ``rng``."""
+
+    @abstractmethod
+    def command(self, obs: Observation) -> JoystickCommand:
+        """The command for this control step."""
+
+    def end_trial(self, success: bool, assisted: bool) -> None:  # noqa: B027 - optional hook
+        """Told after each trial how it went (simulated participants may adapt)."""
+
+
+@runtime_checkable
+class InputDevice(Protocol):
+    """A physical or replayed input device read once per control step."""
+
+    def read(self) -> JoystickCommand:
+        """The current command."""
+        ...
+
+    def close(self) -> None:
+        """Release the device."""
+        ...
+
+
+@dataclass(frozen=True)
+class InterfaceConfig:
+    """The teleoperation interface between the joystick and the arm.
+
+    Attributes:
+        max_speed: End-effector speed at full deflection [m/s].
+        orientation_gain: Gain [1/s] holding the gripper pointing down while
+            the participant pushes.
+        posture_gain: Null-space gain [1/s] towards the home posture while pushing.
+    """
+
+    max_speed: float = 0.15
+    orientation_gain: float = 2.0
+    posture_gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        """Reject non-positive speeds and negative gains."""
+        if not self.max_speed > 0:
+            raise StudyError(f"InterfaceConfig.max_speed must be > 0, got {self.max_speed}")
+        if self.orientation_gain < 0 or self.posture_gain < 0:
+            raise StudyError("InterfaceConfig gains must be >= 0")
+
+
+def joystick_to_joint(panda: Panda, cmd: JoystickCommand, config: InterfaceConfig) -> np.ndarray:
+    """The human's joint-velocity command ``a_H`` [rad/s] for a joystick command.
+
+    Idle input maps to exactly zero: the hold-orientation and posture terms act
+    only while the participant pushes, so that an idle step carries no human
+    action for the assistant to learn from.
+    """
+    if not cmd.active:
+        return np.zeros(7)
+    return panda.cartesian_to_joint(
+        config.max_speed * cmd.translation,
+        posture_gain=config.posture_gain,
+        orientation=panda.home_orientation,
+        orientation_gain=config.orientation_gain,
+    )

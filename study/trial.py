@@ -1,0 +1,323 @@
+"""One interaction, end to end: participant, assistant, blend, safety filter, arm, record.
+
+:func:`run_trial` runs the control step of DESIGN §2 until the task succeeds,
+times out, or the participant stops it, and returns every step as columnar
+arrays in a :class:`TrialResult`. Headless (DIRECT) trials run as fast as the
+machine allows; with ``paced=True`` (the GUI) each step waits for the wall
+clock, and the window shows the task, the time and beta.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+
+from analysis.metrics import trial_metrics
+from assist.base import Assistant
+from assist.data import Interaction
+from robot._bullet import pb
+from robot.safety import FilterStatus, SafetyFilter
+from robot.scene import Scene
+from study.errors import StudyError
+from study.interface import InterfaceConfig, Observation, Participant, joystick_to_joint
+from study.tasks import Task
+
+Outcome = Literal["success", "timeout", "aborted"]
+
+# Columnar step record: name -> width (1 = a scalar per step).
+STEP_FIELDS: Mapping[str, int] = {
+    "t": 1,
+    "q": 7,
+    "u_h": 3,
+    "button": 1,
+    "a_h": 7,
+    "a_r": 7,
+    "beta": 1,
+    "a": 7,
+    "a_safe": 7,
+    "filter_status": 1,
+    "ee": 3,
+    "progress": 1,
+    "grasped": 1,
+}
+_EE_NAMES = ("ee_x", "ee_y", "ee_z")
+
+Observer = Callable[[int, Scene], None]
+"""Called after every control step with the step index and the scene (e.g. to render)."""
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """Everything one trial recorded.
+
+    Attributes:
+        task: Task name.
+        outcome: ``success``, ``timeout`` or ``aborted``.
+        duration_s: Time until the trial ended [s].
+        dt: Control period [s].
+        steps: Per-step arrays by field (see :data:`STEP_FIELDS`), each with one row per step.
+        q_start: Joint positions before the first step [rad].
+        target: End-effector position that completes the task [m].
+        final_error_m: Distance of the hand from ``target`` at the end [m].
+    """
+
+    task: str
+    outcome: Outcome
+    duration_s: float
+    dt: float
+    steps: Mapping[str, np.ndarray]
+    q_start: np.ndarray
+    target: np.ndarray
+    final_error_m: float
+
+    @property
+    def success(self) -> bool:
+        """Whether the task succeeded."""
+        return self.outcome == "success"
+
+    @property
+    def n_steps(self) -> int:
+        """Number of control steps."""
+        return len(self.steps["t"])
+
+    @property
+    def faults(self) -> int:
+        """Number of steps at which the safety filter used its fail-safe."""
+        return int(np.sum(self.steps["filter_status"] == int(FilterStatus.FAULT)))
+
+    @property
+    def mean_beta(self) -> float:
+        """Mean arbitration over the trial."""
+        return float(np.mean(self.steps["beta"])) if self.n_steps else 0.0
+
+    def step_frame(self) -> pd.DataFrame:
+        """The steps as a flat table (``q_0..q_6``, ``ee_x``... as in :mod:`analysis.metrics`)."""
+        columns: dict[str, np.ndarray] = {}
+        for name, width in STEP_FIELDS.items():
+            values = self.steps[name]
+            if width == 1:
+                columns[name] = values
+            elif name == "ee":
+                for i, col in enumerate(_EE_NAMES):
+                    columns[col] = values[:, i]
+            else:
+                for i in range(width):
+                    columns[f"{name}_{i}"] = values[:, i]
+        return pd.DataFrame(columns)
+
+    def trial_row(
+        self, trial: int = 0, reference_time_s: float = float("nan")
+    ) -> dict[str, object]:
+        """This trial's row of the trials table read by :func:`analysis.metrics.trial_metrics`."""
+        row: dict[str, object] = {
+            "trial": trial,
+            "task": self.task,
+            "outcome": self.outcome,
+            "success": self.success,
+            "dt": self.dt,
+            "reference_time_s": reference_time_s,
+        }
+        row.update({f"target_{axis}": float(v) for axis, v in zip("xyz", self.target, strict=True)})
+        row.update({f"q_start_{i}": float(v) for i, v in enumerate(self.q_start)})
+        return row
+
+    def metrics(self, reference_time_s: float = float("nan")) -> dict[str, float]:
+        """DESIGN §9 metrics of this trial alone; effort is against ``reference_time_s`` [s]."""
+        steps = self.step_frame()
+        steps.insert(0, "trial", 0)
+        table = trial_metrics(steps, pd.DataFrame([self.trial_row(0, reference_time_s)]))
+        return {str(key): _plain(value) for key, value in table.iloc[0].items()}
+
+    def interaction(self) -> Interaction:
+        """The human's side of the trial, for training an assistant.
+
+        The state paired with each command is the one it was issued from, so
+        the joint positions are shifted by one step (``q_start`` first).
+        """
+        q_before = (
+            np.vstack([self.q_start[None, :], self.steps["q"][:-1]])
+            if self.n_steps
+            else self.q_start[None, :]
+        )
+        a_h = self.steps["a_h"] if self.n_steps else np.zeros((1, 7))
+        return Interaction(q=q_before, a_h=a_h, task=self.task, dt=self.dt)
+
+
+def _plain(value: object) -> float:
+    """A metric value as a JSON-ready float (bools and counts included)."""
+    return float(value)  # type: ignore[arg-type]
+
+
+class _Recorder:
+    """Preallocated step arrays, trimmed at the end."""
+
+    def __init__(self, capacity: int) -> None:
+        self.arrays: dict[str, np.ndarray] = {
+            name: np.zeros((capacity,) if width == 1 else (capacity, width), dtype=_dtype(name))
+            for name, width in STEP_FIELDS.items()
+        }
+        self.n = 0
+
+    def trimmed(self) -> dict[str, np.ndarray]:
+        out = {}
+        for name, arr in self.arrays.items():
+            view = arr[: self.n].copy()
+            view.setflags(write=False)
+            out[name] = view
+        return out
+
+
+def _dtype(name: str) -> type:
+    if name in ("button", "grasped"):
+        return np.bool_
+    if name == "filter_status":
+        return np.int8
+    return np.float64
+
+
+def run_trial(
+    scene: Scene,
+    task: Task,
+    participant: Participant,
+    assistant: Assistant,
+    safety: SafetyFilter,
+    *,
+    rng: np.random.Generator,
+    interface: InterfaceConfig | None = None,
+    paced: bool = False,
+    observer: Observer | None = None,
+) -> TrialResult:
+    """Run one trial of ``task`` from the scene's initial state.
+
+    Args:
+        scene: The scene; it is reset first.
+        task: The task the participant has in mind (the assistant is not told).
+        participant: Produces the joystick commands.
+        assistant: Proposes ``a_R`` and ``beta``.
+        safety: The safety filter every command passes.
+        rng: The participant's randomness for this trial.
+        interface: Joystick-to-arm mapping.
+        paced: Wait for the wall clock every step and show a status line
+            (for the GUI and real participants).
+        observer: Called after every step (rendering, live plots).
+
+    Returns:
+        The recorded trial.
+    """
+    iface = interface or InterfaceConfig()
+    panda = scene.panda
+    dt = panda.dt
+    scene.reset()
+    run = task.begin(scene)
+    participant.reset(task, rng)
+    assistant.reset()
+    q_start = panda.q
+    capacity = int(np.ceil(task.timeout / dt)) + 1
+    rec = _Recorder(capacity)
+    arr = rec.arrays
+    a_prev = np.zeros(7)
+    ee = panda.point("ee")
+    ee_velocity = np.zeros(3)
+    outcome: Outcome = "timeout"
+    status_text = _StatusText(scene, task) if paced else None
+    wall_start = time.perf_counter()
+    for k in range(capacity):
+        t = k * dt
+        obs = Observation(t, ee, ee_velocity, run.grasped, run.progress(), run.target())
+        cmd = participant.command(obs)
+        if cmd.stop:
+            outcome = "aborted"
+            break
+        q = panda.q
+        a_h = joystick_to_joint(panda, cmd, iface)
+        a_r, beta = assistant.act(q, a_h)
+        a_r = np.asarray(a_r, dtype=float)
+        if a_r.shape != (7,):
+            raise StudyError(
+                f"{assistant.name}.act returned a_R of shape {a_r.shape}, expected (7,)"
+            )
+        beta = float(min(1.0, max(0.0, beta))) if np.isfinite(beta) else 0.0
+        a = beta * a_r + (1.0 - beta) * a_h
+        result = safety(panda.filter_state(a_prev), a)
+        panda.apply(result.command)
+        a_prev = result.command
+        run.step()
+        ee_new = panda.point("ee")
+        ee_velocity = (ee_new - ee) / dt
+        ee = ee_new
+        i = rec.n
+        arr["t"][i] = t + dt
+        arr["q"][i] = panda.q
+        arr["u_h"][i] = cmd.translation
+        arr["button"][i] = cmd.button
+        arr["a_h"][i] = a_h
+        arr["a_r"][i] = a_r
+        arr["beta"][i] = beta
+        arr["a"][i] = a
+        arr["a_safe"][i] = result.command
+        arr["filter_status"][i] = int(result.status)
+        arr["ee"][i] = ee
+        arr["progress"][i] = run.progress()
+        arr["grasped"][i] = run.grasped
+        rec.n += 1
+        if observer is not None:
+            observer(k, scene)
+        if status_text is not None:
+            status_text.show(t + dt, beta)
+            delay = wall_start + (k + 1) * dt - time.perf_counter()
+            if delay > 0:
+                time.sleep(delay)
+        if run.succeeded():
+            outcome = "success"
+            break
+    steps = rec.trimmed()
+    duration = float(steps["t"][-1]) if rec.n else 0.0
+    result_trial = TrialResult(
+        task=task.name,
+        outcome=outcome,
+        duration_s=duration,
+        dt=dt,
+        steps=steps,
+        q_start=q_start,
+        target=run.final_target(),
+        final_error_m=run.final_error(),
+    )
+    participant.end_trial(result_trial.success, assisted=result_trial.mean_beta > 0.05)
+    if status_text is not None:
+        status_text.clear()
+    return result_trial
+
+
+class _StatusText:
+    """Task, time and beta drawn in the GUI above the table."""
+
+    def __init__(self, scene: Scene, task: Task) -> None:
+        self.client = scene.client
+        self.task = task
+        self.item = -1
+        self.last = -1.0
+
+    def show(self, t: float, beta: float) -> None:
+        if t - self.last < 0.2:
+            return
+        self.last = t
+        text = f"{self.task.name}   t = {t:4.1f} s / {self.task.timeout:.0f} s   beta = {beta:.2f}"
+        kwargs = {"replaceItemUniqueId": self.item} if self.item >= 0 else {}
+        self.item = pb.addUserDebugText(
+            text,
+            [0.2, 0.0, 0.75],
+            textColorRGB=[0.1, 0.1, 0.1],
+            textSize=1.4,
+            physicsClientId=self.client,
+            **kwargs,
+        )
+
+    def clear(self) -> None:
+        if self.item >= 0:
+            pb.removeUserDebugItem(self.item, physicsClientId=self.client)
+            self.item = -1

@@ -1,0 +1,84 @@
+import numpy as np
+import pytest
+
+from robot.scene import Scene
+from study.errors import StudyError
+from study.tasks import TASKS, get_task
+
+
+def test_unknown_task_lists_the_known_ones() -> None:
+    with pytest.raises(
+        StudyError, match="unknown task 'cupp' .*known: notepad, tape, soup_can, cup, drawer, glass"
+    ):
+        get_task("cupp")
+
+
+def _drive(scene: Scene, target: np.ndarray, run, steps: int = 300) -> None:  # type: ignore[no-untyped-def]
+    panda = scene.panda
+    for _ in range(steps):
+        err = target - panda.point("ee")
+        if np.linalg.norm(err) < 0.004:
+            return
+        v = 2.0 * err
+        v *= min(1.0, 0.15 / max(np.linalg.norm(v), 1e-9))
+        panda.apply(
+            panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
+        )
+        run.step()
+
+
+@pytest.mark.parametrize("name", ["notepad", "tape", "soup_can", "cup"])
+def test_a_goal_succeeds_inside_its_tolerance_and_not_outside(
+    fresh_scene: Scene, name: str
+) -> None:
+    task = get_task(name)
+    run = task.begin(fresh_scene)
+    assert run.progress() == pytest.approx(0.0, abs=1e-9)
+    outside = run.target() + np.array([0.0, 0.0, task.tolerance + 0.01])
+    _drive(fresh_scene, outside, run)
+    assert not run.succeeded()
+    assert 0.5 < run.progress() < 1.0
+    _drive(fresh_scene, run.target(), run)
+    assert run.succeeded()
+    assert run.final_error() <= task.tolerance
+    assert run.progress() > 0.95
+
+
+def test_drawer_grasps_automatically_at_the_handle_and_succeeds_when_pulled(
+    fresh_scene: Scene,
+) -> None:
+    task = get_task("drawer")
+    run = task.begin(fresh_scene)
+    handle = run.reach_target()
+    _drive(fresh_scene, handle + 0.08 * fresh_scene.drawer_axis() + np.array([0, 0, 0.04]), run)
+    assert not run.grasped
+    _drive(fresh_scene, handle, run)
+    assert run.grasped and fresh_scene.panda.attached
+    assert run.progress() == pytest.approx(0.5, abs=0.02)
+    # once grasped, the target is beyond the required opening along the drawer axis
+    pull = run.target() - run.final_target()
+    np.testing.assert_allclose(pull / np.linalg.norm(pull), fresh_scene.drawer_axis(), atol=1e-9)
+    _drive(fresh_scene, run.final_target() + 0.5 * pull, run)
+    assert fresh_scene.drawer_opening() >= task.amount
+    assert run.succeeded() and run.progress() == pytest.approx(1.0)
+
+
+def test_glass_succeeds_only_once_lifted_by_the_required_amount(fresh_scene: Scene) -> None:
+    task = get_task("glass")
+    run = task.begin(fresh_scene)
+    _drive(fresh_scene, run.reach_target(), run)
+    assert run.grasped and not run.succeeded()
+    start = fresh_scene.panda.point("ee")
+    _drive(fresh_scene, start + np.array([0, 0, task.amount * 0.6]), run)
+    assert not run.succeeded()
+    assert 0.5 < run.progress() < 1.0
+    # the hand pressed the glass onto the table while closing in, so lift with some room
+    _drive(fresh_scene, start + np.array([0, 0, task.amount + 0.02]), run)
+    assert fresh_scene.glass_height() >= task.amount
+    assert run.succeeded()
+
+
+def test_every_task_has_a_positive_timeout_and_tolerance() -> None:
+    for task in TASKS.values():
+        assert task.timeout > 0 and task.tolerance > 0
+        assert (task.kind == "skill") == (task.amount > 0)
