@@ -614,7 +614,10 @@ def test_a_paced_gui_trial_follows_the_keyboard_in_real_time(
     if own and xdotool is not None:
         window = subprocess.run(
             [xdotool, "search", "--sync", "--name", "Bullet Physics"],
-            check=True, capture_output=True, text=True, timeout=10,
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=10,
         ).stdout.split()[0]
         subprocess.run([xdotool, "windowfocus", "--sync", window], check=True, timeout=10)
         # hold the up arrow for a while early in the trial (wall clock: the software-rendered
@@ -626,8 +629,13 @@ def test_a_paced_gui_trial_follows_the_keyboard_in_real_time(
         presser = None
     start = time.monotonic()
     result = run_trial(
-        gui_scene, task, DeviceParticipant(device), NoAssist(), SafetyFilter(),
-        rng=np.random.default_rng(0), paced=True,
+        gui_scene,
+        task,
+        DeviceParticipant(device),
+        NoAssist(),
+        SafetyFilter(),
+        rng=np.random.default_rng(0),
+        paced=True,
     )
     wall = time.monotonic() - start
     if presser is not None:
