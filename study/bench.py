@@ -5,14 +5,21 @@ from __future__ import annotations
 import os
 import platform
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
+from assist.base import Assistant, NoAssist
+from assist.data import Interaction
+from assist.sari import SariAssistant
 from robot.panda import CONTROL_DT, PHYSICS_SUBSTEPS
 from robot.safety import FilterState, SafetyFilter
 from robot.scene import Scene
 from study.bench_safety import bench_safety
+from study.participants import SimulatedParticipant
 from study.reach import Waypoint, demo_waypoints, scripted_reach
+from study.tasks import TASKS, get_task
+from study.trial import run_trial
 
 
 def machine() -> dict[str, object]:
@@ -108,5 +115,98 @@ def bench_sim(steps: int = 5000, repeats: int = 3) -> dict[str, object]:
         "closed_loop_realtime_factor": round(best_closed * CONTROL_DT, 1),
         "runs_realtime_factor": [round(r * CONTROL_DT, 1) for r in open_loop],
         "faults": flt.faults,
+        "machine": machine(),
+    }
+
+
+def _recorded(n_per_task: int, seed: int, tasks: Sequence[str] = tuple(TASKS)) -> list[Interaction]:
+    """Unassisted interactions of a simulated participant, ``n_per_task`` of each task."""
+    rng = np.random.default_rng(seed)
+    out = []
+    with Scene() as scene:
+        for name in tasks:
+            for _ in range(n_per_task):
+                result = run_trial(
+                    scene,
+                    get_task(name),
+                    SimulatedParticipant(),
+                    NoAssist(),
+                    SafetyFilter(),
+                    rng=rng,
+                )
+                out.append(result.interaction())
+    return out
+
+
+def bench_train(interactions: int = 30, seed: int = 0) -> dict[str, object]:
+    """``sari bench train``: one training round of the learned assistant on recordings."""
+    import torch
+
+    torch.set_num_threads(1)
+    data = _recorded(max(1, round(interactions / len(TASKS))), seed)
+    model = SariAssistant()
+    report = model.fit(data)
+    return {
+        "interactions": len(data),
+        "steps": int(sum(len(d) for d in data)),
+        "seconds": round(report.seconds, 2),
+        "final_loss": round(report.metrics["decoder_loss"], 4),
+        "auc": round(report.metrics.get("auc", float("nan")), 4),
+        "torch_threads": torch.get_num_threads(),
+        "machine": machine(),
+    }
+
+
+class _Timed(Assistant):
+    """Measures the wall time of every ``act`` of the wrapped assistant."""
+
+    def __init__(self, inner: Assistant) -> None:
+        self.inner, self.name = inner, inner.name
+        self.times: list[int] = []
+
+    def reset(self) -> None:
+        self.inner.reset()
+
+    def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
+        t0 = time.perf_counter_ns()
+        out = self.inner.act(q, a_h)
+        self.times.append(time.perf_counter_ns() - t0)
+        return out
+
+
+def bench_step(trials: int = 6, seed: int = 0) -> dict[str, object]:
+    """``sari bench step``: the assisted control step (participant, act, blend, filter, physics)."""
+    import torch
+
+    torch.set_num_threads(1)
+    demos = _recorded(5, seed, tasks=("drawer",))
+    model = SariAssistant()
+    model.fit(demos)
+    timed = _Timed(model)
+    step_ns: list[int] = []
+    last = [0]
+
+    def tick(k: int, _: Scene) -> None:
+        now = time.perf_counter_ns()
+        if k > 0:
+            step_ns.append(now - last[0])
+        last[0] = now
+
+    rng = np.random.default_rng(seed + 1)
+    with Scene() as scene:
+        for i in range(trials):
+            task = get_task("drawer" if i % 2 == 0 else "soup_can")
+            run_trial(
+                scene, task, SimulatedParticipant(), timed, SafetyFilter(), rng=rng, observer=tick
+            )
+    steps = np.array(step_ns) / 1e3
+    acts = np.array(timed.times) / 1e3
+    return {
+        "steps": len(steps),
+        "step_p50_us": round(float(np.percentile(steps, 50)), 1),
+        "step_p99_us": round(float(np.percentile(steps, 99)), 1),
+        "act_p50_us": round(float(np.percentile(acts, 50)), 1),
+        "act_p99_us": round(float(np.percentile(acts, 99)), 1),
+        "control_hz": round(1.0 / CONTROL_DT, 1),
         "machine": machine(),
     }

@@ -62,8 +62,12 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         raise UsageError(f"bench -n must be a positive count, got {args.n}")
     if args.what == "safety":
         result = bench.bench_safety_recorded(n=args.n or 10_000, seed=args.seed)
-    else:
+    elif args.what == "sim":
         result = bench.bench_sim(steps=args.n or 5000)
+    elif args.what == "step":
+        result = bench.bench_step(trials=args.n or 6, seed=args.seed)
+    else:
+        result = bench.bench_train(interactions=args.n or 30, seed=args.seed)
     if args.json:
         print(json.dumps(result))
     else:
@@ -171,6 +175,27 @@ def _cmd_trial(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_experiment(args: argparse.Namespace) -> int:
+    from analysis.figures import experiment_figure, save
+    from study.experiments import run_experiment
+
+    table = run_experiment(args.name, seeds=args.seeds, workers=args.workers, quick=args.quick)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = args.name.replace("-", "_")
+    (out / f"{stem}.json").write_text(json.dumps(table, indent=1) + "\n")
+    figure = save(experiment_figure(table), out / f"{stem}.png")
+    if args.json:
+        print(json.dumps({k: v for k, v in table.items() if k not in ("beta", "per_seed")}))
+    else:
+        for key, value in table.items():
+            if key not in ("beta", "per_seed"):
+                print(f"{key:>14}: {value}")
+        print(f"{'table':>14}: {out / f'{stem}.json'}")
+        print(f"{'figure':>14}: {figure}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sari`` (exposed for tests and docs)."""
     parser = argparse.ArgumentParser(
@@ -210,10 +235,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_trial)
 
+    p = sub.add_parser("experiment", help="the paper's simulations: recognition, return, new-tasks")
+    p.add_argument("name", choices=["recognition", "return", "new-tasks"])
+    p.add_argument("--seeds", type=int, default=5, help="independent seeds (default 5)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="worker processes (default: all cores)"
+    )
+    p.add_argument(
+        "--out", default="runs/experiments", help="folder for the JSON table and PNG figure"
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="fewer demonstrations and training steps (smoke runs)"
+    )
+    p.add_argument("--json", action="store_true", help="print the table as one JSON object")
+    p.set_defaults(func=_cmd_experiment)
+
     p = sub.add_parser("bench", help="benchmarks (JSON with --json)")
-    p.add_argument("what", choices=["safety", "sim"])
+    p.add_argument("what", choices=["safety", "sim", "step", "train"])
     p.add_argument("--json", action="store_true", help="print one JSON object")
-    p.add_argument("-n", type=int, default=None, help="number of samples / steps")
+    p.add_argument(
+        "-n",
+        type=int,
+        default=None,
+        help="samples (safety), steps (sim), trials (step), interactions (train)",
+    )
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_cmd_bench)
     return parser

@@ -1,0 +1,329 @@
+"""Policy blending with a known goal set (the Bayes baseline, Dragan & Srinivasa 2013).
+
+The robot is told the candidate goals beforehand, as joint configurations
+``q_g`` (G, 7) [rad]. During a trial it infers which one the human wants and
+moves towards it, trusting itself more the surer it is.
+
+Goal inference (maximum-entropy inverse optimal control with a straight-line
+cost-to-go ``V_g(q) = ||q_g - q||`` [rad] and path cost ``C``, the joint-space
+length of the path since the trial's first configuration ``q0``)::
+
+    log P(g | xi) = -lam * (C + V_g(q)) + lam * V_g(q0) + log P(g) - log Z
+
+``C`` does not depend on the goal, so it drops out of the normalisation: the
+posterior is a softmax of ``lam * (V_g(q0) - V_g(q)) + log P(g)``, i.e. of how
+much closer to each goal the arm is now than when it started. A goal the arm
+heads straight to gains ``lam`` per radian travelled; a goal it moves away from
+loses. The path cost is still accumulated (``path_cost``) for analysis.
+
+The inference reads the state ``q``, and the state moves with the *blended*
+command, so the robot's own motion counts as evidence, on idle steps too. This
+is the standard formulation and the root of the paper's drawer failure: when
+the human heads for a goal the robot does not know, the robot pulls towards
+the nearest known goal, the arm drifts that way, the posterior grows surer,
+``beta`` rises, and human and robot end up pushing against each other.
+
+Arbitration: with confidence ``c = max_g P(g | xi)``,
+``beta = clip(slope * (c - c0), 0, beta_max)`` where ``c0`` is the uninformed
+confidence (``1/G`` unless configured) and ``slope`` makes ``beta`` reach
+``beta_max`` at ``c = confidence_full``. The first ``warmup`` steps of a trial
+are the human's alone (``beta = 0``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from assist.base import Assistant, FitReport
+from assist.data import Interaction
+from assist.errors import AssistError
+
+_DOF = 7
+
+
+@dataclass(frozen=True)
+class BayesConfig:
+    """Settings of the Bayes baseline.
+
+    Attributes:
+        rationality: Boltzmann rationality ``lam`` of the goal posterior [1/rad].
+        speed: Speed of the robot's action away from the goal [rad/s].
+        gain: Proportional gain that slows the robot near the goal [1/s]; the
+            action is ``min(speed, gain * ||q_g - q||)`` long.
+        beta_max: Largest arbitration weight, in [0, 1].
+        confidence_full: Confidence at which ``beta`` reaches ``beta_max``, in (0, 1].
+        warmup: Human-only steps at the start of each trial (``beta = 0``).
+        prior: Prior weight per goal (positive; normalised), or None for uniform.
+        confidence_zero: Confidence at which ``beta`` starts to rise, in [0, 1), or
+            None for the uninformed ``1/G``.
+    """
+
+    rationality: float = 5.0
+    speed: float = 0.5
+    gain: float = 2.0
+    beta_max: float = 0.8
+    confidence_full: float = 0.9
+    warmup: int = 10
+    prior: tuple[float, ...] | None = None
+    confidence_zero: float | None = None
+
+    def __post_init__(self) -> None:
+        """Check every field and store the prior as a tuple of floats."""
+        for name in ("rationality", "speed", "gain"):
+            _require(name, getattr(self, name), lambda v: math.isfinite(v) and v > 0, "> 0")
+        _require("beta_max", self.beta_max, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
+        _require("confidence_full", self.confidence_full, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
+        if isinstance(self.warmup, bool) or not isinstance(self.warmup, int | np.integer):
+            raise AssistError(f"BayesConfig.warmup must be an int >= 0, got {self.warmup!r}")
+        if self.warmup < 0:
+            raise AssistError(f"BayesConfig.warmup must be an int >= 0, got {self.warmup}")
+        object.__setattr__(self, "warmup", int(self.warmup))
+        if self.confidence_zero is not None:
+            _require("confidence_zero", self.confidence_zero, lambda v: 0.0 <= v < 1.0, "in [0, 1)")
+            if not self.confidence_zero < self.confidence_full:
+                raise AssistError(
+                    f"BayesConfig.confidence_zero must be < confidence_full "
+                    f"({self.confidence_full}), got {self.confidence_zero}"
+                )
+        if self.prior is not None:
+            try:
+                prior = tuple(float(p) for p in self.prior)
+            except (TypeError, ValueError) as exc:
+                raise AssistError(
+                    f"BayesConfig.prior must be a sequence of numbers, got {self.prior!r}"
+                ) from exc
+            if not prior or not all(math.isfinite(p) and p > 0 for p in prior):
+                raise AssistError(
+                    f"BayesConfig.prior must hold finite weights > 0, got {list(prior)}"
+                )
+            object.__setattr__(self, "prior", prior)
+
+
+def _require(name: str, value: Any, ok: Any, expected: str) -> None:
+    """Raise an :class:`AssistError` naming ``BayesConfig.<name>`` unless ``ok(value)``."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise AssistError(f"BayesConfig.{name} must be a number {expected}, got {value!r}")
+    if not ok(float(value)):
+        raise AssistError(f"BayesConfig.{name} must be {expected}, got {value}")
+
+
+class Bayes(Assistant):
+    """Infers one of a known set of goals and blends in a straight-line motion to it.
+
+    Args:
+        goals: Goal configurations, shape (G, 7) [rad].
+        names: One distinct, non-empty name per goal.
+        config: Settings (defaults when None).
+    """
+
+    name = "bayes"
+
+    def __init__(
+        self,
+        goals: np.ndarray | Sequence[Sequence[float]],
+        names: Sequence[str],
+        config: BayesConfig | None = None,
+    ) -> None:
+        try:
+            arr = np.array(goals, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise AssistError(f"Bayes: goals must be numbers of shape (G, 7): {exc}") from exc
+        if arr.ndim != 2 or arr.shape[1] != _DOF or arr.shape[0] == 0:
+            raise AssistError(f"Bayes: goals must have shape (G, 7) with G >= 1, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise AssistError("Bayes: goals must be finite")
+        names = list(names) if not isinstance(names, str) else [names]
+        if len(names) != len(arr):
+            raise AssistError(f"Bayes: {len(arr)} goals but {len(names)} names ({names})")
+        if not all(isinstance(n, str) and n for n in names) or len(set(names)) != len(names):
+            raise AssistError(f"Bayes: goal names must be distinct non-empty strings, got {names}")
+        cfg = config if config is not None else BayesConfig()
+        n_goals = len(arr)
+        if cfg.prior is not None and len(cfg.prior) != n_goals:
+            raise AssistError(
+                f"BayesConfig.prior has {len(cfg.prior)} weights for {n_goals} goals ({names})"
+            )
+        c0 = cfg.confidence_zero if cfg.confidence_zero is not None else 1.0 / n_goals
+        if not cfg.confidence_full > c0:
+            raise AssistError(
+                f"BayesConfig.confidence_full must exceed the confidence where beta starts "
+                f"({c0:g} = 1/G for {n_goals} goals unless confidence_zero is set), "
+                f"got {cfg.confidence_full}"
+            )
+        arr.setflags(write=False)
+        self._goals = arr
+        self._names = tuple(names)
+        self._config = cfg
+        self._c0 = c0
+        self._slope = cfg.beta_max / (cfg.confidence_full - c0)
+        prior = np.ones(n_goals) if cfg.prior is None else np.array(cfg.prior)
+        self._log_prior = np.log(prior / prior.sum())
+        self.reset()
+
+    # -- read-only views -------------------------------------------------------------
+
+    @property
+    def goals(self) -> np.ndarray:
+        """Goal configurations (G, 7) [rad] (read-only)."""
+        return self._goals
+
+    @property
+    def goal_names(self) -> tuple[str, ...]:
+        """Goal names, in the order of :attr:`goals`."""
+        return self._names
+
+    @property
+    def config(self) -> BayesConfig:
+        """The settings in use."""
+        return self._config
+
+    @property
+    def posterior(self) -> np.ndarray:
+        """Goal posterior (G,) after the last step (the prior before the first)."""
+        return np.exp(self._log_post)
+
+    @property
+    def most_likely(self) -> str:
+        """Name of the goal with the highest posterior (first one on ties)."""
+        return self._names[int(np.argmax(self._log_post))]
+
+    @property
+    def confidence(self) -> float:
+        """Largest posterior probability after the last step."""
+        return float(np.exp(self._log_post.max()))
+
+    @property
+    def path_cost(self) -> float:
+        """Joint-space length of this trial's path so far [rad]."""
+        return self._path_cost
+
+    @property
+    def steps(self) -> int:
+        """Number of :meth:`act` calls since the last :meth:`reset`."""
+        return self._steps
+
+    # -- the assistant ---------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Forget the trial: the next :meth:`act` sets the start configuration."""
+        self._q0: np.ndarray | None = None
+        self._q_prev: np.ndarray | None = None
+        self._v0 = np.zeros(len(self._goals))
+        self._path_cost = 0.0
+        self._steps = 0
+        self._log_post = self._log_prior.copy()
+
+    def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
+        """Update the goal posterior with ``q`` and propose a motion to the likeliest goal.
+
+        ``a_h`` is only checked: the inference reads the path of ``q``, whoever moved it.
+
+        Args:
+            q: Joint positions (7,) [rad].
+            a_h: The human's command (7,) [rad/s]; zero when idle.
+
+        Returns:
+            ``a_R`` (7,) [rad/s], at most ``speed`` long, and ``beta`` in [0, beta_max].
+        """
+        q = _vector("q", q)
+        _vector("a_h", a_h)
+        cfg = self._config
+        if self._q0 is None or self._q_prev is None:
+            self._q0 = q
+            self._v0 = np.linalg.norm(self._goals - q, axis=1)
+        else:
+            self._path_cost += float(np.linalg.norm(q - self._q_prev))
+        self._q_prev = q
+        self._steps += 1
+
+        to_goals = self._goals - q
+        v = np.linalg.norm(to_goals, axis=1)
+        # -lam * (C + V_g(q)) + lam * V_g(q0) + log P(g); the goal-independent -lam * C
+        # is left out since the normalisation removes it (and it only costs precision).
+        logits = cfg.rationality * (self._v0 - v) + self._log_prior
+        self._log_post = logits - _logsumexp(logits)
+
+        best = int(np.argmax(self._log_post))
+        dist = float(v[best])
+        a_r = np.zeros(_DOF)
+        if dist > 0.0:
+            a_r = to_goals[best] * min(cfg.speed / dist, cfg.gain)
+
+        if self._steps <= cfg.warmup:
+            beta = 0.0
+        else:
+            conf = float(np.exp(self._log_post[best]))
+            beta = float(np.clip(self._slope * (conf - self._c0), 0.0, cfg.beta_max))
+        return a_r, beta
+
+    def fit(self, interactions: Sequence[Interaction]) -> FitReport:
+        """Nothing to learn: the goals are given. Reports how many interactions were offered."""
+        return FitReport(interactions=len(interactions))
+
+    # -- persistence -----------------------------------------------------------------
+
+    def metadata(self) -> dict[str, Any]:
+        """Kind, goal names, goals (lists of [rad]) and the configuration."""
+        cfg = asdict(self._config)
+        if cfg["prior"] is not None:
+            cfg["prior"] = list(cfg["prior"])
+        return {
+            "kind": self.name,
+            "goal_names": list(self._names),
+            "goals": self._goals.tolist(),
+            "config": cfg,
+        }
+
+    @classmethod
+    def load(cls, path: str | Path) -> Bayes:
+        """Read an assistant written by :meth:`save`.
+
+        Raises:
+            AssistError: The file is unreadable, not JSON, not a Bayes assistant, or invalid.
+        """
+        try:
+            meta = json.loads(Path(path).read_text())
+        except (OSError, ValueError) as exc:
+            raise AssistError(f"cannot read assistant file {path}: {exc}") from exc
+        if not isinstance(meta, dict):
+            raise AssistError(f"{path}: expected a JSON object, got {type(meta).__name__}")
+        if meta.get("kind") != cls.name:
+            raise AssistError(f"{path} holds a {meta.get('kind')!r} assistant, not {cls.name!r}")
+        missing = [k for k in ("goal_names", "goals", "config") if k not in meta]
+        if missing:
+            raise AssistError(f"{path}: missing {missing} (expected goal_names, goals, config)")
+        if not isinstance(meta["config"], dict):
+            raise AssistError(f"{path}: config must be an object, got {meta['config']!r}")
+        try:
+            config = BayesConfig(**meta["config"])
+        except TypeError as exc:
+            raise AssistError(f"{path}: bad config: {exc}") from exc
+        if not isinstance(meta["goal_names"], list):
+            raise AssistError(f"{path}: goal_names must be a list, got {meta['goal_names']!r}")
+        return cls(meta["goals"], meta["goal_names"], config)
+
+
+def _vector(name: str, x: np.ndarray) -> np.ndarray:
+    """``x`` as a finite float (7,) array, or an :class:`AssistError`."""
+    try:
+        arr = np.array(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise AssistError(f"Bayes.act: {name} must be 7 numbers: {exc}") from exc
+    if arr.shape != (_DOF,):
+        raise AssistError(f"Bayes.act: {name} must have shape (7,), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise AssistError(f"Bayes.act: {name} must be finite, got {arr}")
+    return arr
+
+
+def _logsumexp(x: np.ndarray) -> float:
+    """``log(sum(exp(x)))`` without overflow."""
+    m = float(x.max())
+    return m + math.log(float(np.exp(x - m).sum()))

@@ -1,0 +1,152 @@
+"""A running summary of the human's side of an interaction, updated in O(1) per step.
+
+The summary is a bank of exponential filters over the normalized pairs
+``(q, a_H)``, at several time constants, plus a count of the human's input
+steps. It is the recurrent part of the learned encoder (and the history input
+of the imitation baselines): a fixed linear recurrence whose read-out is
+learned. Only steps with human input advance it, so a participant who lets go
+of the joystick leaves it exactly as it was: what was recognized is kept.
+
+The same summary is computed for whole recorded interactions at once
+(:func:`batch_features`) and step by step at run time (:class:`History`); the
+two agree to float precision (tested).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from assist.errors import AssistError
+
+DECAYS = (0.8, 0.95, 0.99)
+"""Per-input-step decay of each filter (time constants of 5, 20 and 100 input steps)."""
+
+N_JOINTS = 7
+
+
+@dataclass(frozen=True)
+class Normalizer:
+    """Affine scaling of joint positions and human actions, fitted on the training data.
+
+    Attributes:
+        q_mean: Mean joint position (7,) [rad].
+        q_scale: Spread of joint positions (7,) [rad].
+        a_scale: Typical magnitude of the human's joint velocities (7,) [rad/s].
+    """
+
+    q_mean: np.ndarray
+    q_scale: np.ndarray
+    a_scale: np.ndarray
+
+    @classmethod
+    def fit(cls, q: np.ndarray, a_h: np.ndarray) -> Normalizer:
+        """Scales from stacked steps (active human steps for ``a_h``), with floors."""
+        active = np.any(a_h != 0.0, axis=1)
+        a = a_h[active] if active.any() else a_h
+        return cls(
+            q_mean=q.mean(axis=0),
+            q_scale=np.maximum(q.std(axis=0), 0.05),
+            a_scale=np.maximum(np.sqrt(np.mean(a**2, axis=0)), 0.02),
+        )
+
+    def q(self, q: np.ndarray) -> np.ndarray:
+        """Normalized joint positions."""
+        return (q - self.q_mean) / self.q_scale
+
+    def a(self, a: np.ndarray) -> np.ndarray:
+        """Normalized joint velocities."""
+        return a / self.a_scale
+
+    def to_dict(self) -> dict[str, list[float]]:
+        """JSON-ready form."""
+        return {k: getattr(self, k).tolist() for k in ("q_mean", "q_scale", "a_scale")}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, list[float]]) -> Normalizer:
+        """Inverse of :meth:`to_dict`."""
+        try:
+            arrays = {
+                k: np.asarray(data[k], dtype=np.float64) for k in ("q_mean", "q_scale", "a_scale")
+            }
+        except (KeyError, TypeError, ValueError) as exc:
+            raise AssistError(f"normalizer: malformed entry ({exc})") from None
+        if any(v.shape != (N_JOINTS,) for v in arrays.values()):
+            raise AssistError("normalizer: every entry must have 7 values")
+        return cls(**arrays)
+
+
+FEATURES = 2 * N_JOINTS * len(DECAYS) + 1
+"""Width of the history summary."""
+
+
+def _inputs(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
+    return np.concatenate([norm.q(q), norm.a(a_h)], axis=-1)
+
+
+def batch_features(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
+    """History summaries *before* each step of a recorded interaction.
+
+    Row ``k`` summarizes the human's input steps ``0 .. k-1`` (row 0 is the empty
+    history), i.e. what the assistant knows when it acts at step ``k``.
+
+    Args:
+        norm: Scaling of the inputs.
+        q: Joint positions (T, 7) [rad].
+        a_h: Human commands (T, 7) [rad/s]; all-zero rows are idle.
+
+    Returns:
+        Summaries (T, :data:`FEATURES`).
+    """
+    x = _inputs(norm, q, a_h)
+    active = np.any(a_h != 0.0, axis=1)
+    xa = np.tile(x[active], len(DECAYS))
+    # Filter the sequence of input steps only, then hold each value over idle steps.
+    decay = np.repeat(np.array(DECAYS), 2 * N_JOINTS)
+    filtered = np.empty_like(xa)
+    state = np.zeros(xa.shape[1])
+    for j, row in enumerate(xa):
+        state = decay * state + (1.0 - decay) * row
+        filtered[j] = state
+    tail = np.log1p(np.arange(1, len(xa) + 1))[:, None] / 5.0
+    after = np.concatenate([filtered, tail], axis=1)
+    # index of the last input step strictly before k
+    count_before = np.concatenate([[0], np.cumsum(active)[:-1]])
+    out = np.zeros((len(q), FEATURES))
+    has = count_before > 0
+    out[has] = after[count_before[has] - 1]
+    return out
+
+
+class History:
+    """The incremental form of :func:`batch_features` for one running interaction."""
+
+    def __init__(self, norm: Normalizer) -> None:
+        self.norm = norm
+        self._decay = np.repeat(np.array(DECAYS), 2 * N_JOINTS)
+        self.reset()
+
+    def reset(self) -> None:
+        """Start an empty history."""
+        self._state = np.zeros(2 * N_JOINTS * len(DECAYS))
+        self.count = 0
+
+    @property
+    def features(self) -> np.ndarray:
+        """The summary of every input step seen so far (:data:`FEATURES`,)."""
+        tail = np.log1p(self.count) / 5.0 if self.count else 0.0
+        return np.append(self._state, tail)
+
+    def update(self, q: np.ndarray, a_h: np.ndarray) -> bool:
+        """Add one step; idle steps (``a_h`` all zero) leave the summary unchanged.
+
+        Returns:
+            Whether the step carried human input.
+        """
+        if not np.any(a_h != 0.0):
+            return False
+        x = np.tile(_inputs(self.norm, q, a_h), len(DECAYS))
+        self._state = self._decay * self._state + (1.0 - self._decay) * x
+        self.count += 1
+        return True
