@@ -11,6 +11,7 @@ reach and half for the pull or lift.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Literal
@@ -66,6 +67,16 @@ def get_task(name: str) -> Task:
         return TASKS[name]
     except KeyError:
         raise StudyError(f"unknown task {name!r} (known: {', '.join(TASKS)})") from None
+
+
+def _distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Euclidean distance of two points [m] (plain floats: this runs every control step)."""
+    dx, dy, dz = (
+        (float(a[0]) - float(b[0])),
+        (float(a[1]) - float(b[1])),
+        (float(a[2]) - float(b[2])),
+    )
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 class TaskRun:
@@ -124,7 +135,7 @@ class TaskRun:
     def progress(self) -> float:
         """Share of the task done, in [0, 1]."""
         ee = self.scene.panda.point("ee")
-        reach = 1.0 - float(np.linalg.norm(self.reach_target() - ee)) / self._start_distance
+        reach = 1.0 - _distance(self.reach_target(), ee) / self._start_distance
         reach = min(1.0, max(0.0, reach))
         if self.task.kind == "goal":
             return reach
@@ -136,7 +147,7 @@ class TaskRun:
         """Whether the success predicate holds now."""
         if self.task.kind == "goal":
             ee = self.scene.panda.point("ee")
-            return float(np.linalg.norm(self.reach_target() - ee)) <= self.task.tolerance
+            return _distance(self.reach_target(), ee) <= self.task.tolerance
         return self.grasped and self.achieved() >= self.task.amount
 
     def final_error(self) -> float:
@@ -150,7 +161,7 @@ class TaskRun:
             return
         ee = self.scene.panda.point("ee")
         part = self.reach_target()
-        if float(np.linalg.norm(part - ee)) <= self.task.tolerance:
+        if _distance(part, ee) <= self.task.tolerance:
             self.scene.grasp(self.task.name)
             self.grasped = True
             self._grasp_point = ee.copy()

@@ -223,12 +223,13 @@ def run_trial(
     a_prev = np.zeros(7)
     ee = panda.point("ee")
     ee_velocity = np.zeros(3)
+    progress = run.progress()
     outcome: Outcome = "timeout"
     status_text = _StatusText(scene, task) if paced else None
     wall_start = time.perf_counter()
     for k in range(capacity):
         t = k * dt
-        obs = Observation(t, ee, ee_velocity, run.grasped, run.progress(), run.target())
+        obs = Observation(t, ee, ee_velocity, run.grasped, progress, run.target())
         cmd = participant.command(obs)
         if cmd.stop:
             outcome = "aborted"
@@ -262,7 +263,8 @@ def run_trial(
         arr["a_safe"][i] = result.command
         arr["filter_status"][i] = int(result.status)
         arr["ee"][i] = ee
-        arr["progress"][i] = run.progress()
+        progress = run.progress()  # also what the participant sees at the next step
+        arr["progress"][i] = progress
         arr["grasped"][i] = run.grasped
         rec.n += 1
         if observer is not None:
