@@ -347,10 +347,6 @@ def negatives(
     Raises:
         DeformError: If ``n < 0``, or ``n > 0`` with no interactions, or as :func:`deformed`.
     """
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
-        raise DeformError(f"negatives: n must be an integer >= 0, got {n!r}")
-    if n > 0 and len(interactions) == 0:
-        raise DeformError("negatives: no interactions to deform")
     return [(q, a) for q, a, _ in negatives_with_onset(interactions, n, rng, config, dt)]
 
 
