@@ -175,6 +175,16 @@ def _cmd_trial(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from study.protocol import describe, load_protocol, protocol_sha256
+
+    protocol = load_protocol(args.file)
+    print(describe(protocol))
+    print(f"sha256: {protocol_sha256(protocol)}")
+    print(f"{args.file}: valid")
+    return 0
+
+
 def _cmd_experiment(args: argparse.Namespace) -> int:
     from analysis.figures import experiment_figure, save
     from study.experiments import run_experiment
@@ -234,6 +244,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=_cmd_trial)
+
+    p = sub.add_parser("validate", help="check a study protocol (YAML) and summarize it")
+    p.add_argument("file", help="protocol file, e.g. protocols/paper.yaml")
+    p.set_defaults(func=_cmd_validate)
 
     p = sub.add_parser("experiment", help="the paper's simulations: recognition, return, new-tasks")
     p.add_argument("name", choices=["recognition", "return", "new-tasks"])

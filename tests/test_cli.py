@@ -9,6 +9,8 @@ from PIL import Image
 
 from study.cli import main
 
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def test_render_writes_a_picture_of_the_scene(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
@@ -101,3 +103,18 @@ def test_trial_with_an_unknown_task_is_a_one_line_error(capsys: pytest.CaptureFi
     assert main(["trial", "--task", "fridge"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown task 'fridge'" in err[0] and "known: notepad" in err[0]
+
+
+def test_validate_summarizes_a_protocol(capsys: pytest.CaptureFixture[str]) -> None:
+    smoke = str(ROOT / "protocols" / "smoke.yaml")
+    assert main(["validate", smoke]) == 0
+    out = capsys.readouterr().out
+    assert f"{smoke}: valid" in out and "sha256:" in out and "revisit" in out
+
+
+def test_validate_refuses_a_malformed_protocol_in_one_line(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["validate", str(ROOT / "tests" / "protocols_bad" / "bad_scene_key.yaml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad_scene_key.yaml: scene: unknown scene keys ['cupp']" in err[0]

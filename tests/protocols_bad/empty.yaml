@@ -1,0 +1,1 @@
+# Mistake: no protocol at all (only this comment).

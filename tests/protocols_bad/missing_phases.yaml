@@ -1,0 +1,5 @@
+# Mistake: no phases.
+study: bad
+version: "1"
+participants:
+  simulated: {count: 2}

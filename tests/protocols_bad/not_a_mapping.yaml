@@ -1,0 +1,3 @@
+# Mistake: the top level is a list.
+- study: bad
+- version: "1"

@@ -1,0 +1,14 @@
+# Mistake: survey low equals high.
+study: bad
+version: "1"
+participants:
+  simulated: {count: 2}
+phases:
+  - name: demos
+    tasks: [notepad]
+    conditions: [noassist]
+    trials_per_task: 1
+survey:
+  scales: {recognize: 3, prefer: 3}
+  low: 7
+  high: 7
