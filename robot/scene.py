@@ -210,6 +210,7 @@ class Scene:
         self._check_layout()
         self.panda = Panda(gui=gui)
         self.client = self.panda.client
+        self._home_down: np.ndarray | None = None
         try:
             self._bodies = self._load()
             self._targets = self._compute_targets()
@@ -345,37 +346,49 @@ class Scene:
         targets["drawer"] = self.handle_position()
         return targets
 
+    def _solve_ik(self, target: np.ndarray) -> tuple[np.ndarray, float]:
+        """Joint positions putting the hand at ``target`` with the gripper down, and the error [m].
+
+        PyBullet's IK (with Franka's limits less 0.05 rad) is iterated from the
+        home pose five times; the arm is back at home afterwards.
+        """
+        panda = self.panda
+        _, down = panda.ee_pose() if self._home_down is None else (None, self._home_down)
+        ll, ul = panda.limits.q_min + 0.05, panda.limits.q_max - 0.05
+        q = HOME_Q.copy()
+        for _ in range(5):
+            panda.reset(q)
+            sol = pb.calculateInverseKinematics(
+                panda.body,
+                11,
+                target.tolist(),
+                list(down),
+                lowerLimits=ll.tolist() + [0.0, 0.0],
+                upperLimits=ul.tolist() + [0.04, 0.04],
+                jointRanges=(ul - ll).tolist() + [0.04, 0.04],
+                restPoses=HOME_Q.tolist() + [0.04, 0.04],
+                maxNumIterations=200,
+                residualThreshold=1e-6,
+                physicsClientId=self.client,
+            )
+            q = np.array(sol[:N_JOINTS])
+        err = float(np.linalg.norm(panda.forward_kinematics(q) - target))
+        panda.reset(HOME_Q)
+        return q, err
+
     def _check_targets(self) -> None:
         panda = self.panda
-        cid = self.client
-        _, down = panda.ee_pose()
-        ll, ul = panda.limits.q_min + 0.05, panda.limits.q_max - 0.05
         home_ee = panda.point("ee")
+        self._home_down = panda.ee_pose()[1]
+        self._goal_q: dict[str, np.ndarray] = {}
         for name, target in self._targets.items():
-            q = HOME_Q.copy()
-            for _ in range(5):
-                panda.reset(q)
-                sol = pb.calculateInverseKinematics(
-                    panda.body,
-                    11,
-                    target.tolist(),
-                    down.tolist(),
-                    lowerLimits=ll.tolist() + [0.0, 0.0],
-                    upperLimits=ul.tolist() + [0.04, 0.04],
-                    jointRanges=(ul - ll).tolist() + [0.04, 0.04],
-                    restPoses=HOME_Q.tolist() + [0.04, 0.04],
-                    maxNumIterations=200,
-                    residualThreshold=1e-6,
-                    physicsClientId=cid,
-                )
-                q = np.array(sol[:N_JOINTS])
-            err = float(np.linalg.norm(panda.forward_kinematics(q) - target))
+            q, err = self._solve_ik(target)
             if err > 0.01 or not panda.limits.contains(q, margin=0.02):
-                panda.reset(HOME_Q)
                 raise SceneConfigError(
                     f"scene: the target of {name} at {np.round(target, 3).tolist()} is not "
                     f"reachable with the gripper down within Franka's limits (IK error {err:.3f} m)"
                 )
+            self._goal_q[name] = q
         panda.reset(HOME_Q)
         sep = self.config.path_separation
         for a, ta in self._targets.items():
@@ -390,6 +403,17 @@ class Scene:
     def bodies(self) -> Mapping[str, int]:
         """PyBullet body ids by object name (and ``table``)."""
         return {**self._bodies.ids, "table": self._bodies.table}
+
+    def goal_configuration(self, name: str) -> np.ndarray:
+        """Joint positions [rad] that put the hand on ``target(name)``, gripper down.
+
+        Solved once at load (it is also the reachability check); a known goal set
+        in joint space, as the Bayes baseline needs it.
+        """
+        try:
+            return self._goal_q[name].copy()
+        except KeyError:
+            raise RobotError(f"no target {name!r} (known: {', '.join(self._goal_q)})") from None
 
     def target(self, name: str) -> np.ndarray:
         """End-effector target point [m] of a task object at the initial layout.
