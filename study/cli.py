@@ -206,6 +206,27 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from study.runner import run
+
+    out = args.out
+    if out is None:
+        from study.protocol import load_protocol
+
+        out = Path("runs") / load_protocol(args.protocol).study
+    folder = run(args.protocol, out, args.participants, args.workers, args.seed)
+    print(f"run folder: {folder}")
+    return 0
+
+
+def _cmd_resume(args: argparse.Namespace) -> int:
+    from study.runner import resume
+
+    folder = resume(args.folder, workers=args.workers)
+    print(f"run folder: {folder}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sari`` (exposed for tests and docs)."""
     parser = argparse.ArgumentParser(
@@ -275,6 +296,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("run", help="run a protocol's simulated participants into a run folder")
+    p.add_argument("protocol", help="protocol file, e.g. protocols/smoke.yaml")
+    p.add_argument("--participants", type=int, default=None, help="participants to run")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.add_argument("--out", default=None, help="run folder (default runs/<study>)")
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("resume", help="continue a stopped run")
+    p.add_argument("folder", help="the run folder")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    p.set_defaults(func=_cmd_resume)
     return parser
 
 
