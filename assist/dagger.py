@@ -31,7 +31,7 @@ from assist.base import Assistant, FitReport
 from assist.data import Interaction
 from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer, batch_features
-from assist.networks import MLP, NumpyMLP, set_seed_locally
+from assist.networks import MLP, NumpyMLP, save_checkpoint, set_seed_locally
 
 FORMAT_VERSION = 1
 
@@ -212,11 +212,7 @@ class DAgger(Assistant):
         """Write weights to ``path`` and metadata beside it (``.json``)."""
         if not self.trained:
             raise AssistError("save: the assistant is not trained")
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        torch.save({"policy": self.policy.state_dict()}, out)
-        out.with_suffix(".json").write_text(json.dumps(self.metadata(), indent=2) + "\n")
-        return out
+        return save_checkpoint(path, {"policy": self.policy.state_dict()}, self.metadata())
 
     @classmethod
     def load(cls, path: str | Path) -> DAgger:

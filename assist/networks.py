@@ -8,7 +8,10 @@ same function with numpy (equal to float precision; tested).
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
@@ -80,6 +83,21 @@ class Encoder(nn.Module):
         out = self.mlp(h)
         mean, log_var = out[..., : self.latent], out[..., self.latent :]
         return mean, log_var.clamp(-6.0, 2.0)
+
+
+def save_checkpoint(path: str | Path, state: dict[str, Any], metadata: dict[str, Any]) -> Path:
+    """Write ``state`` (tensors) to ``path`` and ``metadata`` beside it as ``.json``.
+
+    The weights go to a temporary file first and are renamed into place, so a
+    crash never leaves a half-written checkpoint under the final name.
+    """
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    torch.save(state, tmp)
+    tmp.replace(out)
+    out.with_suffix(".json").write_text(json.dumps(metadata, indent=2) + "\n")
+    return out
 
 
 def set_seed_locally(seed: int) -> torch.Generator:

@@ -41,7 +41,7 @@ from assist.data import Interaction
 from assist.deform import DeformConfig, negatives_with_onset
 from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer, batch_features
-from assist.networks import MLP, Encoder, NumpyMLP, auc, set_seed_locally
+from assist.networks import MLP, Encoder, NumpyMLP, auc, save_checkpoint, set_seed_locally
 
 FORMAT_VERSION = 1
 
@@ -414,18 +414,12 @@ class SariAssistant(Assistant):
         """Write ``path`` (weights, ``.pt``) and ``path`` with suffix ``.json`` (metadata)."""
         if not self.trained:
             raise AssistError("save: the assistant is not trained")
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
         state = {
             "encoder": self.encoder.state_dict(),
             "decoder": self.decoder.state_dict(),
             "discriminator": self.discriminator.state_dict(),
         }
-        tmp = out.with_name(out.name + ".tmp")
-        torch.save(state, tmp)
-        tmp.replace(out)
-        out.with_suffix(".json").write_text(json.dumps(self.metadata(), indent=2) + "\n")
-        return out
+        return save_checkpoint(path, state, self.metadata())
 
     @classmethod
     def load(cls, path: str | Path) -> SariAssistant:
