@@ -30,6 +30,9 @@ participants:
     probe_backoff: 2.0
     probe_max: 4.0                    # [s]
     patience: 0.1                     # [s]
+    # Slow help is waited for only while the task keeps up with 1.5 times the
+    # participant's own time; behind that schedule they push along.
+    impatience: 1.5
     # Co-adaptation is off: the paper names it as a limitation it does not model.
     trust_rate: 0.0
     trust_max: 0.6

@@ -31,7 +31,7 @@ def _cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_demo(args: argparse.Namespace) -> int:
+def _cmd_reach(args: argparse.Namespace) -> int:
     from robot.render import render, save_png
     from robot.safety import SafetyFilter
     from robot.scene import Scene
@@ -66,6 +66,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         result = bench.bench_sim(steps=args.n or 5000)
     elif args.what == "step":
         result = bench.bench_step(trials=args.n or 6, seed=args.seed)
+    elif args.what == "study":
+        if args.participants < 1:
+            raise UsageError(f"--participants must be >= 1, got {args.participants}")
+        result = bench.bench_study(participants=args.participants, seed=args.seed or 1)
     else:
         result = bench.bench_train(interactions=args.n or 30, seed=args.seed)
     if args.json:
@@ -206,6 +210,10 @@ def _cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _phases(text: str | None) -> list[str] | None:
+    return None if text is None else [name.strip() for name in text.split(",") if name.strip()]
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     from study.runner import run
 
@@ -214,7 +222,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
         from study.protocol import load_protocol
 
         out = Path("runs") / load_protocol(args.protocol).study
-    folder = run(args.protocol, out, args.participants, args.workers, args.seed)
+    folder = run(
+        args.protocol,
+        out,
+        args.participants,
+        args.workers,
+        args.seed,
+        backend=args.backend,
+        address=args.address,
+        phases=_phases(args.phases),
+    )
     print(f"run folder: {folder}")
     return 0
 
@@ -222,9 +239,96 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_resume(args: argparse.Namespace) -> int:
     from study.runner import resume
 
-    folder = resume(args.folder, workers=args.workers)
+    folder = resume(
+        args.folder,
+        workers=args.workers,
+        backend=args.backend,
+        address=args.address,
+        phases=_phases(args.phases),
+    )
     print(f"run folder: {folder}")
     return 0
+
+
+def _cmd_session(args: argparse.Namespace) -> int:
+    from study.session import run_session
+
+    result = run_session(
+        args.protocol,
+        args.participant,
+        input_kind=args.input,
+        out=args.out,
+        resume=args.resume,
+        countdown=args.countdown,
+    )
+    return 0 if result.complete else 1
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import time
+
+    from study.runner import resume, run
+
+    out = Path(args.out)
+    protocol = Path(__file__).resolve().parents[1] / "protocols" / "smoke.yaml"
+    t0 = time.perf_counter()
+    if (out / "meta.json").is_file():
+        print(f"{out} holds a run: resuming it (remove the folder for a fresh one)")
+        folder = resume(out, workers=args.workers)
+    else:
+        print(f"running {protocol.name} with simulated participants into {out}")
+        folder = run(protocol, out, workers=args.workers, seed=args.seed)
+    print(f"run folder: {folder} ({time.perf_counter() - t0:.0f} s)")
+    print(f"report: {_write_report(folder)}")
+    return 0
+
+
+def _write_report(folder: Path) -> Path:
+    from analysis.report import write_report
+
+    return write_report(folder)
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    import json as json_module
+
+    path = _write_report(Path(args.folder))
+    stats = json_module.loads((path.parent / "stats.json").read_text())
+    for record in stats["hypotheses"]:
+        verdict = "supported" if record["supported"] else "not supported"
+        print(f"{record['hypothesis']:>7}: {verdict}")
+    print(f"report: {path}")
+    print(f"statistics: {path.parent / 'stats.json'}")
+    return 0
+
+
+def _cmd_power(args: argparse.Namespace) -> int:
+    from analysis.report import power_table
+
+    table = power_table(args.folder)
+    if args.json:
+        print(table.to_json(orient="records"))
+    else:
+        with_pandas = table.to_string(index=False)
+        print(with_pandas)
+    return 0
+
+
+def _batch_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--backend",
+        choices=["process", "ray"],
+        default="process",
+        help="process: spawned processes here (default); ray: Ray tasks",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster to join (default: RAY_ADDRESS, else a local instance)",
+    )
+    p.add_argument(
+        "--phases", default=None, help="comma-separated phases to run (default: all, in order)"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -234,9 +338,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    p = sub.add_parser("demo", help="scripted reach through the safety filter; writes a picture")
-    p.add_argument("--out", default="runs/demo", help="output folder (default: runs/demo)")
+    p = sub.add_parser(
+        "demo", help="a short simulated study end to end (protocols/smoke.yaml), then its report"
+    )
+    p.add_argument("--out", default="runs/demo", help="run folder (default: runs/demo)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
     p.set_defaults(func=_cmd_demo)
+
+    p = sub.add_parser("reach", help="scripted reach through the safety filter; writes a picture")
+    p.add_argument("--out", default="runs/reach", help="output folder (default: runs/reach)")
+    p.set_defaults(func=_cmd_reach)
 
     p = sub.add_parser("render", help="render the scene headless to a PNG")
     p.add_argument("--out", default="scene.png", help="PNG path (default: scene.png)")
@@ -286,7 +398,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_experiment)
 
     p = sub.add_parser("bench", help="benchmarks (JSON with --json)")
-    p.add_argument("what", choices=["safety", "sim", "step", "train"])
+    p.add_argument("what", choices=["safety", "sim", "step", "train", "study"])
+    p.add_argument(
+        "--participants",
+        type=int,
+        default=4,
+        help="study: simulated participants of protocols/paper.yaml (default 4)",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
         "-n",
@@ -303,12 +421,40 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--out", default=None, help="run folder (default runs/<study>)")
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
+    _batch_options(p)
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("report", help="statistics and figures of a run: RUN/report/index.html")
+    p.add_argument("folder", help="the run folder")
+    p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser(
+        "power", help="participants needed for 80%% power, from a run's effect sizes"
+    )
+    p.add_argument("folder", help="the run folder")
+    p.add_argument("--json", action="store_true", help="print JSON records")
+    p.set_defaults(func=_cmd_power)
 
     p = sub.add_parser("resume", help="continue a stopped run")
     p.add_argument("folder", help="the run folder")
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    _batch_options(p)
     p.set_defaults(func=_cmd_resume)
+
+    p = sub.add_parser(
+        "session", help="a real participant's session; the experimenter drives it from here"
+    )
+    p.add_argument("protocol", help="protocol file with participants.real")
+    p.add_argument("--participant", required=True, help="pseudonym, e.g. P07 (never a name)")
+    p.add_argument(
+        "--input", choices=["keyboard", "joystick"], default=None, help="default: the protocol's"
+    )
+    p.add_argument("--out", default=None, help="run folder, may be shared (default runs/<study>)")
+    p.add_argument("--resume", action="store_true", help="continue this participant's session")
+    p.add_argument(
+        "--countdown", type=float, default=3.0, help="wait after start before a trial [s]"
+    )
+    p.set_defaults(func=_cmd_session)
     return parser
 
 

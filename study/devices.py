@@ -373,8 +373,9 @@ def keys_to_command(events: Mapping[int, int], config: KeyboardConfig) -> Joysti
 
     Motion follows the keys held now (``KEY_IS_DOWN``); a key that was only
     released since the last poll moves nothing. The gripper and stop keys also
-    count when they were pressed and released between two polls
-    (``KEY_WAS_TRIGGERED``), so a quick tap is never lost.
+    count when they were pressed or released since the last poll
+    (``KEY_WAS_TRIGGERED`` or ``KEY_WAS_RELEASED``): PyBullet reports a tap that
+    fell between two polls as released only, and a quick tap must not be lost.
 
     Args:
         events: Key code -> state flags, as ``pb.getKeyboardEvents()`` returns.
@@ -385,7 +386,8 @@ def keys_to_command(events: Mapping[int, int], config: KeyboardConfig) -> Joysti
         return any(events.get(k, 0) & pb.KEY_IS_DOWN for k in keys)
 
     def hit(keys: tuple[int, ...]) -> bool:
-        return any(events.get(k, 0) & (pb.KEY_IS_DOWN | pb.KEY_WAS_TRIGGERED) for k in keys)
+        flags = pb.KEY_IS_DOWN | pb.KEY_WAS_TRIGGERED | pb.KEY_WAS_RELEASED
+        return any(events.get(k, 0) & flags for k in keys)
 
     pairs = ((config.x_plus, config.x_minus), (config.y_plus, config.y_minus))
     u = [float(held(plus)) - float(held(minus)) for plus, minus in pairs]

@@ -231,6 +231,8 @@ class SimulatedSpec(_Model):
         cautious_height: ``cautious`` style: height where the descent starts [m].
         trust_rate: Co-adaptation: share of the remaining trust gained per assisted success.
         trust_max: Largest trust, in [0, 1).
+        impatience: Slow help is accepted while progress keeps up with this many
+            times the participant's own time; 0: accepted until the timeout.
     """
 
     count: int = Field(ge=1)
@@ -253,6 +255,7 @@ class SimulatedSpec(_Model):
     cautious_height: float = _SIM.cautious_height
     trust_rate: float = Field(default=_SIM.trust_rate, ge=0, le=1)
     trust_max: float = Field(default=_SIM.trust_max, ge=0, lt=1)
+    impatience: float = Field(default=_SIM.impatience, ge=0)
 
     @model_validator(mode="after")
     def _consistent(self) -> SimulatedSpec:

@@ -23,10 +23,10 @@ def test_render_writes_a_picture_of_the_scene(
     assert str(out) in capsys.readouterr().out
 
 
-def test_demo_reports_what_the_filter_did(
+def test_reach_reports_what_the_filter_did(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert main(["reach", "--out", str(tmp_path)]) == 0
     summary = json.loads((tmp_path / "demo.json").read_text())
     assert (tmp_path / "demo.png").is_file()
     assert summary["faults"] == 0

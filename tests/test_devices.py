@@ -234,7 +234,7 @@ def test_keys_on_different_axes_combine() -> None:
 
 
 @pytest.mark.parametrize("key", [ESCAPE, pb.B3G_RETURN])
-@pytest.mark.parametrize("state", [DOWN, HELD, TAPPED])
+@pytest.mark.parametrize("state", [DOWN, HELD, TAPPED, RELEASED])
 def test_a_stop_key_sets_stop(key: int, state: int) -> None:
     cmd = keys_to_command({key: state}, KEYS)
     assert cmd.stop and not cmd.active
@@ -246,8 +246,11 @@ def test_a_motion_key_that_is_not_held_gives_no_motion(state: int) -> None:
     assert np.array_equal(cmd.translation, np.zeros(3)) and not cmd.stop
 
 
-@pytest.mark.parametrize(("state", "pressed"), [(DOWN, True), (HELD, True), (RELEASED, False)])
+@pytest.mark.parametrize(
+    ("state", "pressed"), [(DOWN, True), (HELD, True), (RELEASED, True), (0, False)]
+)
 def test_space_is_the_gripper_button(state: int, pressed: bool) -> None:
+    """A release since the last poll counts: PyBullet reports a quick tap as released only."""
     cmd = keys_to_command({pb.B3G_SPACE: state}, KEYS)
     assert cmd.button == pressed and not cmd.active
 

@@ -30,7 +30,10 @@ from study.protocol import (
 from study.tasks import TASKS
 
 ROOT = Path(__file__).resolve().parent.parent
-SHIPPED = [ROOT / "protocols" / "paper.yaml", ROOT / "protocols" / "smoke.yaml"]
+PAPER, SMOKE, PAPER_REAL = (
+    ROOT / "protocols" / name for name in ("paper.yaml", "smoke.yaml", "paper_real.yaml")
+)
+SHIPPED = sorted((ROOT / "protocols").glob("*.yaml"))
 BAD = Path(__file__).resolve().parent / "protocols_bad"
 
 
@@ -85,7 +88,7 @@ def test_shipped_protocol_loads_and_describes_itself(path: Path) -> None:
 
 
 def test_paper_protocol_follows_the_design() -> None:
-    p = load_protocol(SHIPPED[0])
+    p = load_protocol(PAPER)
     sim = p.participants.simulated
     assert sim is not None and sim.count == 10 and sim.sigma == 0.1
     assert set(sim.style_pool or []) == set(STYLES)
@@ -105,8 +108,15 @@ def test_paper_protocol_follows_the_design() -> None:
     assert (p.survey.low, p.survey.high) == (1, 7)
 
 
+def test_the_real_protocol_is_the_paper_study_for_people() -> None:
+    real, paper = load_protocol(PAPER_REAL), load_protocol(PAPER)
+    assert real.participants.real is not None and real.participants.count == 10
+    assert real.phases == paper.phases
+    assert real.survey is not None and not real.survey.synthetic
+
+
 def test_smoke_protocol_is_tiny_and_has_every_phase() -> None:
-    smoke, paper = load_protocol(SHIPPED[1]), load_protocol(SHIPPED[0])
+    smoke, paper = load_protocol(SMOKE), load_protocol(PAPER)
     assert smoke.participants.count == 2
     assert [ph.name for ph in smoke.phases] == [ph.name for ph in paper.phases]
     assert all(ph.trials_per_task <= 2 for ph in smoke.phases)
@@ -128,9 +138,14 @@ def test_sha256_changes_when_a_value_changes(path: Path) -> None:
     protocol = load_protocol(path)
     sha = protocol_sha256(protocol)
     assert len(sha) == 64
+    who = (
+        {"participants.simulated.sigma": 0.2}
+        if protocol.participants.simulated is not None
+        else {"participants.real.input": "joystick"}
+    )
     for change in (
         {"seed": protocol.seed + 1},
-        {"participants.simulated.sigma": 0.2},
+        who,
         {"phases.0.trials_per_task": 5},
         {"scene.cup.x": 0.25},
     ):
@@ -292,7 +307,7 @@ def test_participant_ids_are_pseudonyms() -> None:
 
 # ---------------------------------------------------------------------- overrides
 def test_with_overrides_changes_values_and_keeps_the_rest() -> None:
-    p = load_protocol(SHIPPED[0])
+    p = load_protocol(PAPER)
     q = with_overrides(
         p,
         seed=3,
@@ -322,11 +337,11 @@ def test_with_overrides_changes_values_and_keeps_the_rest() -> None:
 )
 def test_with_overrides_validates_again(change: dict[str, Any], match: str) -> None:
     with pytest.raises(ProtocolError, match=match):
-        with_overrides(load_protocol(SHIPPED[0]), **change)
+        with_overrides(load_protocol(PAPER), **change)
 
 
 def test_protocol_is_frozen() -> None:
-    p = load_protocol(SHIPPED[1])
+    p = load_protocol(SMOKE)
     with pytest.raises(ValueError, match="frozen"):
         setattr(p, "seed", 4)  # noqa: B010 - assignment must fail at run time
     assert isinstance(p, Protocol)
