@@ -1,0 +1,264 @@
+"""Sample sizes the observed effects would need (a priori power from a pilot run).
+
+:func:`power_analysis` turns every test of a hypothesis evaluation into one row:
+the effect the power computation uses, the participants observed, the
+participants needed for the target power, and the power achieved at the observed
+size. The computations, by test:
+
+- paired t-test, and Wilcoxon signed-rank tests (paired or one-sample): the
+  one-sample t-test power of statsmodels' ``TTestPower`` on the paired effect
+  ``dz`` (``extra["dz"]``). For a rank test the sample size is divided by the
+  Wilcoxon test's asymptotic relative efficiency 3/π (Lehmann), i.e. the rank
+  test with ``n`` participants counts as a t-test with ``n * 3/π``.
+- TOST non-inferiority: the same on the shifted effect
+  ``(mean difference - margin) / sd`` (``extra["dz_shifted"]``), one-sided.
+- repeated-measures ANOVA: the noncentral F distribution with Cohen's
+  ``f² = ηp² / (1 - ηp²)``; the noncentrality per participant is that of the
+  observed F, ``f² (n_obs - 1)(k - 1) / n_obs``, scaled by ``n`` and by the
+  Greenhouse-Geisser epsilon when the correction was applied (as are both df).
+  With two conditions this equals the two-sided paired t-test power.
+- Friedman: as the ANOVA with Kendall's W in place of ηp² (the F of the ranks is
+  ``(n - 1) W / (1 - W)``), and the Friedman test's efficiency ``0.955 k / (k + 1)``.
+- linear mixed model: the slope's z as a per-participant effect ``z / sqrt(n)``
+  in the t-test power (the power of a t-test on per-participant slopes).
+- TOST equivalence and anything else: no row value (``n_required`` missing).
+
+A one-sided test whose observed effect points the wrong way, or an effect of
+about zero, has no finite sample size: ``n_required`` is missing (``pd.NA``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats as sps
+from statsmodels.stats.power import TTestPower
+
+from analysis.errors import AnalysisError
+from analysis.hypotheses import HypothesisResult
+from analysis.stats import TestResult
+
+WILCOXON_ARE = 3.0 / math.pi
+N_MIN = 3  # fewest participants any test of analysis.stats accepts
+N_MAX = 100_000  # above this, a sample size counts as infinite
+_TINY = 1e-6
+
+COLUMNS: tuple[str, ...] = (
+    "hypothesis",
+    "comparison",
+    "test",
+    "effect",
+    "effect_size",
+    "n_observed",
+    "n_required",
+    "achieved_power",
+    "basis",
+)
+
+_SM_ALTERNATIVE = {"two-sided": "two-sided", "less": "smaller", "greater": "larger"}
+
+
+class PowerError(AnalysisError, ValueError):
+    """Bad power or alpha."""
+
+
+def t_power(d: float, n: float, alpha: float, alternative: str) -> float:
+    """Power of a one-sample (paired) t-test.
+
+    Args:
+        d: Standardized effect ``mean / sd`` (signed).
+        n: Participants (may be fractional, e.g. ARE-scaled).
+        alpha: Significance level.
+        alternative: ``"two-sided"``, ``"less"`` or ``"greater"``.
+
+    Returns:
+        The power, NaN for ``n < 2``.
+    """
+    if n < 2 or not math.isfinite(d):
+        return math.nan
+    return float(
+        TTestPower().power(
+            effect_size=d, nobs=n, alpha=alpha, alternative=_SM_ALTERNATIVE[alternative]
+        )
+    )
+
+
+def t_sample_size(d: float, power: float, alpha: float, alternative: str) -> float | None:
+    """Participants a one-sample (paired) t-test needs, not rounded.
+
+    Args:
+        d: Standardized effect (signed).
+        power: Target power.
+        alpha: Significance level.
+        alternative: ``"two-sided"``, ``"less"`` or ``"greater"``.
+
+    Returns:
+        The sample size, or None when the effect is about zero, points against a
+        one-sided alternative, or needs more than :data:`N_MAX` participants.
+    """
+    if not math.isfinite(d) or abs(d) < _TINY:
+        return None
+    if (alternative == "less" and d > 0) or (alternative == "greater" and d < 0):
+        return None
+    if t_power(d, N_MAX, alpha, alternative) < power:
+        return None
+    if t_power(d, 2, alpha, alternative) >= power:
+        return 2.0
+    n = TTestPower().solve_power(
+        effect_size=d,
+        nobs=None,
+        alpha=alpha,
+        power=power,
+        alternative=_SM_ALTERNATIVE[alternative],
+    )
+    return float(np.asarray(n).item())
+
+
+def f_power(f2: float, n: float, k: int, n_obs: int, alpha: float, epsilon: float = 1.0) -> float:
+    """Power of a one-way repeated-measures F test with the observed effect.
+
+    Args:
+        f2: Cohen's f² of the observed test (``ηp² / (1 - ηp²)``).
+        n: Participants.
+        k: Conditions.
+        n_obs: Participants the effect was observed with.
+        alpha: Significance level.
+        epsilon: Sphericity correction applied to the df and the noncentrality.
+
+    Returns:
+        The power, NaN for ``n < 2``.
+    """
+    if n < 2 or not math.isfinite(f2):
+        return math.nan
+    per_participant = f2 * (n_obs - 1) * (k - 1) / n_obs
+    df1, df2 = (k - 1) * epsilon, (n - 1) * (k - 1) * epsilon
+    crit = sps.f.ppf(1.0 - alpha, df1, df2)
+    return float(sps.ncf.sf(crit, df1, df2, per_participant * n * epsilon))
+
+
+def _f_sample_size(
+    f2: float, power: float, k: int, n_obs: int, alpha: float, epsilon: float
+) -> float | None:
+    if not math.isfinite(f2) or f2 < _TINY:
+        return None
+    lo, hi = 2, N_MIN
+    while f_power(f2, hi, k, n_obs, alpha, epsilon) < power:
+        lo, hi = hi, hi * 2
+        if hi > N_MAX:
+            return None
+    while hi - lo > 1:  # power grows with n: bisect on the integers
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if f_power(f2, mid, k, n_obs, alpha, epsilon) < power else (lo, mid)
+    return float(hi)
+
+
+def _ceil(n: float | None) -> int | None:
+    return None if n is None else max(N_MIN, math.ceil(n))
+
+
+def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
+    extra, n_obs = test.extra, test.n
+    alternative = str(extra.get("alternative", "two-sided"))
+    row: dict[str, Any] = {
+        "test": test.test,
+        "comparison": test.comparison,
+        "effect": test.effect,
+        "effect_size": test.effect_size,
+        "n_observed": n_obs,
+        "n_required": None,
+        "achieved_power": math.nan,
+        "basis": "no power model for this test",
+    }
+    if test.test in ("paired t-test", "Wilcoxon signed-rank", "one-sample Wilcoxon"):
+        if "dz" not in extra:
+            return row
+        rank = test.test != "paired t-test"
+        are = WILCOXON_ARE if rank else 1.0
+        d = float(extra["dz"])
+        needed = t_sample_size(d, power, alpha, alternative)
+        row.update(
+            effect="dz",
+            effect_size=d,
+            n_required=_ceil(None if needed is None else needed / are),
+            achieved_power=t_power(d, n_obs * are, alpha, alternative),
+            basis="t-test power on dz" + (", Wilcoxon ARE 3/π" if rank else ""),
+        )
+    elif test.test == "TOST non-inferiority":
+        d = float(extra["dz_shifted"])
+        needed = t_sample_size(d, power, alpha, alternative)
+        row.update(
+            effect="dz_shifted",
+            effect_size=d,
+            n_required=_ceil(needed),
+            achieved_power=t_power(d, n_obs, alpha, alternative),
+            basis="one-sided t-test power on (mean difference - margin) / sd",
+        )
+    elif test.test in ("repeated-measures ANOVA", "Friedman") and test.df:
+        if test.test == "repeated-measures ANOVA":
+            k = round(float(extra["F_df1_uncorrected"])) + 1
+            eps = float(extra["epsilon_gg"]) if bool(extra.get("gg_applied")) else 1.0
+            are, basis = 1.0, "noncentral F on f² = ηp²/(1-ηp²)"
+        else:
+            k, eps = round(test.df[0]) + 1, 1.0
+            are = WILCOXON_ARE * k / (k + 1)
+            basis = "noncentral F on f² = W/(1-W), Friedman ARE 0.955k/(k+1)"
+        size = test.effect_size
+        f2 = size / (1.0 - size) if size < 1.0 else math.inf
+        needed = _f_sample_size(f2, power, k, n_obs, alpha, eps)
+        row.update(
+            n_required=_ceil(None if needed is None else needed / are),
+            achieved_power=f_power(f2, n_obs * are, k, n_obs, alpha, eps),
+            basis=basis,
+        )
+    elif test.test == "linear mixed model":
+        d = test.statistic / math.sqrt(n_obs)
+        needed = t_sample_size(d, power, alpha, alternative)
+        row.update(
+            effect="z/sqrt(n)",
+            effect_size=d,
+            n_required=_ceil(needed),
+            achieved_power=t_power(d, n_obs, alpha, alternative),
+            basis="t-test power on the slope's z per participant",
+        )
+    return row
+
+
+def power_analysis(
+    results: Sequence[HypothesisResult], *, power: float = 0.8, alpha: float = 0.05
+) -> pd.DataFrame:
+    """Participants each test would need for the target power, given the observed effect.
+
+    Args:
+        results: Hypothesis evaluations (see :func:`analysis.hypotheses.evaluate`).
+        power: Target power.
+        alpha: Significance level of each test (uncorrected).
+
+    Returns:
+        One row per test: ``hypothesis, comparison, test, effect, effect_size,
+        n_observed, n_required`` (nullable integer, at least 3; missing when no
+        finite size reaches the power), ``achieved_power`` (at ``n_observed``) and
+        ``basis`` (how the power was computed).
+
+    Raises:
+        PowerError: If ``power`` or ``alpha`` is outside (0, 1).
+    """
+    if not 0.0 < power < 1.0:
+        raise PowerError(f"power_analysis: power must lie in (0, 1), got {power}")
+    if not 0.0 < alpha < 1.0:
+        raise PowerError(f"power_analysis: alpha must lie in (0, 1), got {alpha}")
+    rows = [
+        {"hypothesis": result.hypothesis, **_row(test, power, alpha)}
+        for result in results
+        for test in result.tests
+    ]
+    table = pd.DataFrame(rows, columns=list(COLUMNS))
+    table["n_required"] = pd.array(
+        [pd.NA if v is None or pd.isna(v) else int(v) for v in table["n_required"]],
+        dtype="Int64",
+    )
+    table["achieved_power"] = table["achieved_power"].astype(float)
+    return table

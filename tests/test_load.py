@@ -1,0 +1,228 @@
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from smoke_run import TINY_EFFORT, copy_run, smoke_run_folder, write_tiny_run
+
+from analysis.errors import AnalysisError
+from analysis.load import (
+    SURVEY_COLUMNS,
+    CorruptFileError,
+    MissingFileError,
+    Run,
+    RunFolderError,
+    load,
+    load_experiment,
+)
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return smoke_run_folder(tmp_path_factory)
+
+
+@pytest.fixture()
+def tiny(tmp_path: Path) -> Path:
+    return write_tiny_run(tmp_path / "tiny")
+
+
+def _truncate(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+# ---------------------------------------------------------------- effort
+
+
+def test_effort_is_recomputed_against_every_successful_noassist_trial(tiny: Path) -> None:
+    run = load(tiny)
+    np.testing.assert_allclose(run.trials["effort"], TINY_EFFORT, rtol=1e-12, equal_nan=True)
+    assert run.trials["effort_online"].isna().all()  # the runner's value is kept
+
+
+def test_reference_is_the_mean_successful_noassist_duration(tiny: Path) -> None:
+    trials = load(tiny).trials.set_index(["participant", "task"])["reference_time_s"]
+    assert trials.loc[("P1", "notepad")].unique().tolist() == [8.0]
+    assert trials.loc[("P1", "cup")].unique().tolist() == [4.0]
+    assert trials.loc[("P2", "notepad")].unique().tolist() == [4.0]
+    assert trials.loc[("P2", "cup")].isna().all()
+
+
+def test_effort_of_the_smoke_run_matches_the_online_one_where_both_are_known(
+    smoke_run: Path,
+) -> None:
+    trials = load(smoke_run).trials
+    assert trials["effort"].notna().sum() >= trials["effort_online"].notna().sum()
+    # Where the online reference already was the final one, both efforts agree.
+    same = np.isclose(trials["reference_time_s"], trials["reference_time_s_online"])
+    np.testing.assert_allclose(
+        trials.loc[same, "effort"], trials.loc[same, "effort_online"], rtol=1e-9
+    )
+    expected = trials["input_time_s"] / trials["reference_time_s"]
+    np.testing.assert_allclose(trials["effort"], expected, rtol=1e-12, equal_nan=True)
+
+
+# ---------------------------------------------------------------- the Run
+
+
+def test_a_run_lists_its_participants_phases_conditions_and_tasks(smoke_run: Path) -> None:
+    run = load(smoke_run)
+    assert isinstance(run, Run)
+    assert run.participants == ("S01", "S02")
+    assert run.phases == ("known_demos", "known", "learn", "revisit")
+    assert set(run.conditions) == {"noassist", "bayes", "sari", "sari_task", "sari_all"}
+    assert set(run.tasks) == {"notepad", "tape", "cup", "drawer"}
+    assert run.seed == 1
+    assert run.protocol["study"] == "smoke"
+    assert run.phase("learn")["retrain_every"] == 2
+    assert run.synthetic_survey
+
+
+def test_steps_are_read_on_first_use_and_match_the_trials(smoke_run: Path) -> None:
+    run = load(smoke_run)
+    assert "steps" not in run.__dict__
+    steps = run.steps
+    assert run.steps is steps  # cached
+    keys = set(map(tuple, steps[["participant", "trial_id"]].drop_duplicates().to_numpy()))
+    assert keys == set(map(tuple, run.trials[["participant", "trial_id"]].to_numpy()))
+    assert {"beta", "ee_x", "ee_y", "t", "q_6", "a_safe_6"} <= set(steps.columns)
+
+
+def test_a_column_subset_of_the_steps_reads_only_those_and_the_keys(smoke_run: Path) -> None:
+    run = load(smoke_run)
+    table = run.step_table(["t", "beta"])
+    assert list(table.columns) == ["participant", "trial_id", "t", "beta"]
+    assert len(table) == len(run.steps)
+    one = run.steps_of("S02", columns=["beta"])
+    assert set(one["participant"]) == {"S02"}
+    with pytest.raises(RunFolderError, match="no participant 'S09'.*known: S01, S02"):
+        run.steps_of("S09")
+
+
+def test_steps_can_be_read_at_load_time(tiny: Path) -> None:
+    run = load(tiny, steps=True)
+    assert "steps" in run.__dict__
+    assert len(run.steps) > 0
+
+
+def test_extra_columns_are_kept(tiny: Path) -> None:
+    assert (load(tiny).trials["attempt"] == 1).all()
+
+
+def test_a_run_without_survey_has_an_empty_survey_table(tmp_path: Path) -> None:
+    run = load(write_tiny_run(tmp_path / "tiny", survey=False))
+    assert run.survey.empty
+    assert tuple(run.survey.columns) == SURVEY_COLUMNS
+    assert not run.synthetic_survey
+
+
+def test_loading_the_smoke_run_is_fast(smoke_run: Path) -> None:
+    start = time.perf_counter()
+    run = load(smoke_run)
+    _ = run.steps
+    assert time.perf_counter() - start < 1.0
+
+
+# ---------------------------------------------------------------- errors name the file
+
+
+def test_a_missing_folder_is_named(tmp_path: Path) -> None:
+    with pytest.raises(MissingFileError, match="nowhere: no such run folder"):
+        load(tmp_path / "nowhere")
+
+
+@pytest.mark.parametrize("name", ["meta.json", "trials.parquet"])
+def test_a_missing_file_is_named(tiny: Path, name: str) -> None:
+    (tiny / name).unlink()
+    with pytest.raises(MissingFileError, match=rf"{name}: missing") as info:
+        load(tiny)
+    assert info.value.path == tiny / name
+    assert isinstance(info.value, AnalysisError)
+
+
+def test_a_missing_steps_file_is_named(tiny: Path) -> None:
+    (tiny / "steps" / "P2.parquet").unlink()
+    with pytest.raises(MissingFileError, match=r"steps/P2\.parquet: missing"):
+        load(tiny)
+
+
+@pytest.mark.parametrize(
+    "name", ["trials.parquet", "survey.parquet", "steps/P1.parquet", "steps/P2.parquet"]
+)
+def test_a_truncated_parquet_file_is_named(tiny: Path, name: str) -> None:
+    _truncate(tiny / name)
+    with pytest.raises(CorruptFileError, match=rf"{name}: not a readable parquet file"):
+        load(tiny)
+
+
+def test_a_steps_file_truncated_after_loading_is_named_on_first_use(tiny: Path) -> None:
+    run = load(tiny)
+    _truncate(tiny / "steps" / "P1.parquet")
+    with pytest.raises(CorruptFileError, match=r"steps/P1\.parquet"):
+        _ = run.steps
+
+
+def test_corrupt_meta_is_named(tiny: Path) -> None:
+    (tiny / "meta.json").write_text('{"seed": 1,')
+    with pytest.raises(CorruptFileError, match=r"meta\.json: not valid JSON"):
+        load(tiny)
+
+
+def test_a_trials_table_without_a_needed_column_is_named(tiny: Path) -> None:
+    trials = pd.read_parquet(tiny / "trials.parquet").drop(columns=["input_time_s"])
+    trials.to_parquet(tiny / "trials.parquet", index=False)
+    with pytest.raises(
+        CorruptFileError, match=r"trials\.parquet: lacks columns \['input_time_s'\]"
+    ):
+        load(tiny)
+
+
+def test_an_unfinished_run_says_how_to_finish_it(smoke_run: Path, tmp_path: Path) -> None:
+    run = copy_run(smoke_run, tmp_path / "run")
+    (run / "trials.parquet").unlink()
+    (run / "parts").mkdir()
+    with pytest.raises(MissingFileError, match="sari resume"):
+        load(run)
+
+
+# ---------------------------------------------------------------- experiments
+
+
+def test_an_experiment_table_loads_and_a_bad_one_is_named(tmp_path: Path) -> None:
+    good = tmp_path / "recognition.json"
+    good.write_text(json.dumps({"experiment": "recognition", "final_error_m": {}}))
+    assert load_experiment(good)["experiment"] == "recognition"
+    bad = tmp_path / "bad.json"
+    bad.write_text("[1, 2]")
+    with pytest.raises(CorruptFileError, match=r"bad\.json: expected a JSON object"):
+        load_experiment(bad)
+    with pytest.raises(MissingFileError, match=r"none\.json: missing"):
+        load_experiment(tmp_path / "none.json")
+
+
+def test_only_the_last_attempt_of_a_trial_and_no_skipped_trial_counts(tiny: Path) -> None:
+    """A real session's redo and skip: the superseded noassist attempt leaves the reference."""
+    path = tiny / "trials.parquet"
+    trials = pd.read_parquet(path)
+    trials["outcome"] = np.where(trials["success"] > 0, "success", "timeout")
+    first = trials.iloc[[2]].assign(trial_id="known-002-r0", duration_s=60.0, attempt=0)
+    redo = trials.index[2]
+    trials.loc[redo, "trial_id"] = "known-002-r1"
+    skipped = trials.iloc[[5]].assign(
+        trial_id="learn-009", trial=9, outcome="skipped", success=np.nan, duration_s=0.0
+    )
+    pd.concat([trials, first, skipped], ignore_index=True).to_parquet(path, index=False)
+    run = load(tiny)
+    assert len(run.all_trials) == len(trials) + 2
+    assert list(run.all_trials["included"]).count(False) == 2
+    assert "known-002-r0" not in set(run.trials["trial_id"])
+    assert "learn-009" not in set(run.trials["trial_id"])
+    # the 60 s first attempt does not enter P1's notepad reference (still (6 + 10) / 2)
+    reference = run.trials.set_index(["participant", "task"])["reference_time_s"]
+    assert reference.loc[("P1", "notepad")].unique().tolist() == [8.0]
+    np.testing.assert_allclose(run.trials["effort"], TINY_EFFORT, rtol=1e-12, equal_nan=True)

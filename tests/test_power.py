@@ -1,0 +1,195 @@
+"""Tests of analysis.power against statsmodels' power solved the other way."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+from statsmodels.stats.power import TTestPower
+
+from analysis.hypotheses import HypothesisResult
+from analysis.power import (
+    COLUMNS,
+    WILCOXON_ARE,
+    PowerError,
+    f_power,
+    power_analysis,
+)
+from analysis.stats import (
+    TestResult,
+    friedman,
+    mixed_model_trend,
+    non_inferiority,
+    one_sample_wilcoxon,
+    paired_comparison,
+    rm_anova,
+)
+
+RNG_SEED = 4
+
+
+def _pair(shift: float, sd: float = 0.2, n: int = 10) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(RNG_SEED)
+    b = rng.normal(1.0, 0.2, n)
+    return b + shift + rng.normal(0.0, sd, n), b
+
+
+def _normal_pair(shift: float) -> tuple[np.ndarray, np.ndarray]:
+    """A pair whose differences are exactly the shift plus fixed normal-looking noise."""
+    noise = np.array([0.12, -0.2, 0.05, 0.31, -0.08, -0.15, 0.22, -0.02, 0.09, -0.27])
+    b = np.linspace(0.8, 1.2, 10)
+    return b + shift + noise, b
+
+
+def _analyse(*tests: TestResult) -> pd.DataFrame:
+    return power_analysis([HypothesisResult("H1", "claim", True, list(tests), "summary")])
+
+
+def _t_power(d: float, n: float, alternative: str) -> float:
+    return float(TTestPower().power(effect_size=d, nobs=n, alpha=0.05, alternative=alternative))
+
+
+def test_paired_t_sample_size_is_the_smallest_that_reaches_the_power() -> None:
+    a, b = _normal_pair(-0.12)
+    test = paired_comparison(a, b, comparison="c", alternative="less")
+    assert test.test == "paired t-test"
+    row = _analyse(test).iloc[0]
+    n, dz = int(row["n_required"]), float(row["effect_size"])
+    assert row["effect"] == "dz"
+    assert dz == pytest.approx(test.effect_size)
+    assert n > 10
+    assert _t_power(dz, n, "smaller") >= 0.8
+    assert _t_power(dz, n - 1, "smaller") < 0.8
+    assert row["achieved_power"] == pytest.approx(_t_power(dz, 10, "smaller"), rel=1e-10)
+    assert row["n_observed"] == 10
+
+
+def test_two_sided_tests_need_more_participants_than_one_sided() -> None:
+    a, b = _normal_pair(-0.12)
+    one = _analyse(paired_comparison(a, b, comparison="c", alternative="less")).iloc[0]
+    two_test = paired_comparison(a, b, comparison="c")
+    two = _analyse(two_test).iloc[0]
+    dz = float(two["effect_size"])
+    assert int(two["n_required"]) > int(one["n_required"])
+    assert _t_power(dz, int(two["n_required"]), "two-sided") >= 0.8
+    assert _t_power(dz, int(two["n_required"]) - 1, "two-sided") < 0.8
+
+
+def test_non_inferiority_uses_the_shifted_effect() -> None:
+    a, b = _normal_pair(0.0)
+    test = non_inferiority(a, b, margin=0.1, comparison="c")
+    row = _analyse(test).iloc[0]
+    d = a - b
+    shifted = (d.mean() - 0.1) / d.std(ddof=1)
+    n = int(row["n_required"])
+    assert row["effect"] == "dz_shifted"
+    assert float(row["effect_size"]) == pytest.approx(shifted)
+    assert _t_power(shifted, n, "smaller") >= 0.8
+    assert _t_power(shifted, n - 1, "smaller") < 0.8
+
+
+def test_rank_tests_are_scaled_by_the_wilcoxon_efficiency() -> None:
+    scores = np.array([4.33, 5.0, 3.67, 4.67, 5.33, 4.0, 3.33, 4.67, 5.0, 4.33])
+    test = one_sample_wilcoxon(scores, mu=4.0, comparison="c")
+    row = _analyse(test).iloc[0]
+    dz, n = float(row["effect_size"]), int(row["n_required"])
+    assert dz == pytest.approx((scores - 4.0).mean() / (scores - 4.0).std(ddof=1))
+    assert _t_power(dz, n * WILCOXON_ARE, "two-sided") >= 0.8
+    assert _t_power(dz, (n - 1) * WILCOXON_ARE, "two-sided") < 0.8
+    assert "ARE" in row["basis"]
+
+
+def test_an_effect_against_the_one_sided_hypothesis_needs_no_finite_sample() -> None:
+    a, b = _normal_pair(0.12)  # a above b, but the test asks whether a is below b
+    row = _analyse(paired_comparison(a, b, comparison="c", alternative="less")).iloc[0]
+    assert row["n_required"] is pd.NA
+    assert row["achieved_power"] < 0.05
+
+
+def test_a_table_mixing_finite_and_missing_sizes_keeps_both() -> None:
+    """One test with no finite size among others (pandas would make the column float NaN)."""
+    against = paired_comparison(*_normal_pair(0.12), comparison="against", alternative="less")
+    clear = paired_comparison(*_normal_pair(-0.3), comparison="clear", alternative="less")
+    table = _analyse(clear, against, clear)
+    assert str(table["n_required"].dtype) == "Int64"
+    assert table["n_required"].isna().tolist() == [False, True, False]
+    assert table["n_required"].iloc[0] == table["n_required"].iloc[2] >= 3
+
+
+def test_an_effect_of_about_zero_needs_no_finite_sample() -> None:
+    a, b = _normal_pair(0.0)
+    a = a - (a - b).mean()  # exactly zero mean difference
+    row = _analyse(paired_comparison(a, b, comparison="c")).iloc[0]
+    assert row["n_required"] is pd.NA
+
+
+def test_the_f_power_with_two_conditions_is_the_two_sided_paired_t_power() -> None:
+    a, b = _normal_pair(-0.12)
+    frame = pd.DataFrame(
+        {"s": np.tile(np.arange(10), 2), "c": np.repeat(["x", "y"], 10), "v": np.r_[a, b]}
+    )
+    anova = rm_anova(frame, "v", "c", "s", comparison="c")
+    d = a - b
+    dz = d.mean() / d.std(ddof=1)
+    f2 = anova.effect_size / (1 - anova.effect_size)
+    for n in (5, 10, 24):
+        assert f_power(f2, n, 2, 10, 0.05) == pytest.approx(_t_power(dz, n, "two-sided"), rel=1e-6)
+    row = _analyse(anova).iloc[0]
+    t_row = _analyse(paired_comparison(a, b, comparison="c")).iloc[0]
+    assert int(row["n_required"]) == int(t_row["n_required"])
+
+
+def test_rm_anova_and_friedman_sample_sizes_reach_the_power() -> None:
+    rng = np.random.default_rng(RNG_SEED)
+    wide = rng.normal(0.0, 0.3, (10, 3)) + np.array([0.0, 0.15, 0.3]) + rng.normal(0, 1, (10, 1))
+    frame = pd.DataFrame(
+        {"s": np.repeat(np.arange(10), 3), "c": np.tile(["r1", "r2", "r3"], 10), "v": wide.ravel()}
+    )
+    for test in (
+        rm_anova(frame, "v", "c", "s", comparison="c"),
+        friedman(frame, "v", "c", "s", comparison="c"),
+    ):
+        row = _analyse(test).iloc[0]
+        n = int(row["n_required"])
+        eta = test.effect_size
+        f2 = eta / (1 - eta)
+        are = 1.0 if test.test == "repeated-measures ANOVA" else WILCOXON_ARE * 3 / 4
+        assert f_power(f2, n * are, 3, 10, 0.05) >= 0.8
+        assert f_power(f2, (n - 1) * are, 3, 10, 0.05) < 0.8
+        assert row["achieved_power"] == pytest.approx(f_power(f2, 10 * are, 3, 10, 0.05))
+
+
+def test_mixed_model_slope_uses_its_z_per_participant() -> None:
+    rng = np.random.default_rng(RNG_SEED)
+    frame = pd.DataFrame({"s": np.repeat(np.arange(8), 9), "t": np.tile(np.arange(9.0), 8)}).assign(
+        y=lambda f: 1.0 - 0.01 * f["t"] + rng.normal(0, 0.1, len(f))
+    )
+    test = mixed_model_trend(frame, "y", "t", "s", comparison="c", alternative="less")
+    row = _analyse(test).iloc[0]
+    d = test.statistic / math.sqrt(8)
+    assert float(row["effect_size"]) == pytest.approx(d)
+    n = int(row["n_required"])
+    assert n > 8
+    assert _t_power(d, n, "smaller") >= 0.8 > _t_power(d, n - 1, "smaller")
+
+
+def test_power_analysis_returns_the_documented_columns() -> None:
+    a, b = _pair(-0.1)
+    table = _analyse(
+        paired_comparison(a, b, comparison="one", alternative="less"),
+        non_inferiority(a, b, margin=0.1, comparison="two"),
+    )
+    assert list(table.columns) == list(COLUMNS)
+    assert table["n_required"].dtype == "Int64"
+    assert table["comparison"].tolist() == ["one", "two"]
+    assert (table["hypothesis"] == "H1").all()
+    assert power_analysis([]).empty
+
+
+def test_power_and_alpha_are_checked() -> None:
+    with pytest.raises(PowerError, match="power must lie in"):
+        power_analysis([], power=1.2)
+    with pytest.raises(PowerError, match="alpha must lie in"):
+        power_analysis([], alpha=0.0)

@@ -1,0 +1,245 @@
+from __future__ import annotations
+
+import base64
+import hashlib
+import html
+import json
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pandas as pd
+import pytest
+from PIL import Image
+from smoke_run import copy_run, smoke_run_folder, write_study_run, write_tiny_run
+
+from analysis.hypotheses import effort_table
+from analysis.load import MissingFileError, load
+from analysis.report import REPORT_DIR, ReportError, load_schema, power_table, write_report
+
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+IMG = re.compile(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"')
+
+
+@pytest.fixture(scope="module")
+def smoke_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The report of a copy of the smoke run (the shared run stays untouched)."""
+    run = copy_run(smoke_run_folder(tmp_path_factory), tmp_path_factory.mktemp("smoke") / "run")
+    return write_report(run)
+
+
+@pytest.fixture(scope="module")
+def study_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The report of a synthetic paper-sized run, where every hypothesis can be tested."""
+    return write_report(write_study_run(tmp_path_factory.mktemp("study") / "run"))
+
+
+def _stats(index: Path) -> dict:
+    def no_constant(name: str) -> None:
+        raise AssertionError(f"stats.json holds {name}, which is not JSON")
+
+    return json.loads((index.parent / "stats.json").read_text(), parse_constant=no_constant)
+
+
+def _digests(folder: Path) -> dict[str, str]:
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and REPORT_DIR not in p.relative_to(folder).parts
+    }
+
+
+# ---------------------------------------------------------------- stats.json
+
+
+@pytest.mark.parametrize("which", ["smoke_report", "study_report"])
+def test_stats_json_validates_against_the_schema(
+    which: str, request: pytest.FixtureRequest
+) -> None:
+    index: Path = request.getfixturevalue(which)
+    assert index == index.parent.parent / REPORT_DIR / "index.html"
+    stats = _stats(index)
+    jsonschema.Draft202012Validator.check_schema(load_schema())
+    jsonschema.validate(stats, load_schema())
+    assert [h["hypothesis"] for h in stats["hypotheses"]] == ["H1", "H2", "H3", "Likert"]
+    assert stats["run"] == "run"
+
+
+def test_the_schema_rejects_a_hypothesis_without_a_verdict(study_report: Path) -> None:
+    stats = _stats(study_report)
+    del stats["hypotheses"][0]["supported"]
+    with pytest.raises(jsonschema.ValidationError, match="'supported' is a required property"):
+        jsonschema.validate(stats, load_schema())
+
+
+def test_stats_of_the_study_hold_every_test_the_effort_and_the_power(study_report: Path) -> None:
+    run = load(study_report.parent.parent)
+    stats = _stats(study_report)
+    assert stats["seed"] == run.seed and stats["protocol_sha256"] == run.meta["protocol_sha256"]
+    h1 = stats["hypotheses"][0]
+    assert h1["supported"] is True and len(h1["tests"]) == 3
+    assert h1["tests"][0]["report"].startswith("t(5) = ")
+    n_tests = sum(len(h["tests"]) for h in stats["hypotheses"])
+    assert len(stats["power"]) == n_tests
+    expected = effort_table(run.trials)
+    assert [(r["phase"], r["condition"]) for r in stats["effort"]] == list(
+        zip(expected["phase"], expected["condition"], strict=True)
+    )
+    np.testing.assert_allclose([r["mean"] for r in stats["effort"]], expected["mean"])
+
+
+def test_power_table_has_a_row_per_test(study_report: Path) -> None:
+    table = power_table(study_report.parent.parent)
+    assert isinstance(table, pd.DataFrame)
+    for column in ("hypothesis", "comparison", "effect_size", "n_observed", "n_required"):
+        assert column in table.columns
+    assert len(table) == len(_stats(study_report)["power"])
+
+
+# ---------------------------------------------------------------- the page
+
+
+def test_the_page_shows_the_run_every_verdict_and_every_test(study_report: Path) -> None:
+    page = study_report.read_text()
+    stats = _stats(study_report)
+    assert "<title>sari study report: synthetic-paper (run)</title>" in page
+    assert "protocol sha256" in page and stats["protocol_sha256"] in page
+    for h in stats["hypotheses"]:
+        verdict = "supported" if h["supported"] else "not supported"
+        assert f"<h2>{h['hypothesis']}: {verdict}</h2>" in page
+        for test in h["tests"]:
+            assert html.escape(test["report"]) in page
+    assert "Effort per phase and condition" in page and "<h2>Power</h2>" in page
+    assert "synthetic" in page  # the survey answers are flagged
+
+
+def test_every_figure_is_an_embedded_png(study_report: Path) -> None:
+    images = IMG.findall(study_report.read_text())
+    # H1, H2, H3, Likert, then effort overview, beta and paths.
+    assert len(images) == 7
+    for data in images:
+        assert base64.b64decode(data).startswith(b"\x89PNG\r\n\x1a\n")
+    assert not list(study_report.parent.glob("*.png"))  # nothing beside the page
+
+
+def test_the_smoke_report_says_what_could_not_be_tested(smoke_report: Path) -> None:
+    page = smoke_report.read_text()
+    assert page.count("Not tested:") >= 3  # two participants are too few for any test
+    assert "<h2>H1: not supported</h2>" in page
+    assert len(IMG.findall(page)) >= 5
+
+
+def test_writing_the_report_reads_the_run_and_writes_only_the_report(
+    smoke_run_copy: Path,
+) -> None:
+    before = _digests(smoke_run_copy)
+    first = write_report(smoke_run_copy)
+    again = write_report(smoke_run_copy)  # replaces the report, leaves no temp file
+    assert first == again
+    assert _digests(smoke_run_copy) == before
+    assert sorted(p.name for p in again.parent.iterdir()) == ["index.html", "stats.json"]
+
+
+def test_the_report_can_go_elsewhere_but_not_into_the_recordings(
+    smoke_run_copy: Path, tmp_path: Path
+) -> None:
+    index = write_report(smoke_run_copy, tmp_path / "elsewhere")
+    assert index == tmp_path / "elsewhere" / "index.html"
+    for bad in (smoke_run_copy, smoke_run_copy / "steps", smoke_run_copy / "models" / "x"):
+        with pytest.raises(ReportError, match="refusing to write the report"):
+            write_report(smoke_run_copy, bad)
+    other = write_tiny_run(tmp_path / "other")
+    with pytest.raises(ReportError, match="it is a run folder"):
+        write_report(smoke_run_copy, other)
+
+
+def test_a_report_of_a_missing_run_names_the_file(tmp_path: Path) -> None:
+    with pytest.raises(MissingFileError, match="meta.json"):
+        write_report(tmp_path)
+
+
+@pytest.fixture()
+def smoke_run_copy(tmp_path_factory: pytest.TempPathFactory, tmp_path: Path) -> Path:
+    return copy_run(smoke_run_folder(tmp_path_factory), tmp_path / "run")
+
+
+# ---------------------------------------------------------------- in a browser
+
+_CHECK = """
+<script>
+window.addEventListener("load", () => {
+  const images = Array.from(document.images);
+  const ok = images.filter((im) => im.complete && im.naturalWidth > 0).length;
+  const marker = document.createElement("p");
+  marker.id = "figure-check";
+  marker.textContent = `figures loaded: ${ok} of ${images.length}`;
+  document.body.appendChild(marker);
+});
+</script>
+"""
+
+
+def _chromium() -> str:
+    path = shutil.which("chromium") or (
+        "/usr/bin/chromium" if Path("/usr/bin/chromium").exists() else None
+    )
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("chromium is not installed (.ci/run installs Debian's chromium)")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    return path
+
+
+def _browse(chromium: str, profile: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [chromium, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+
+
+def test_the_report_opens_in_chromium_with_every_figure_loaded(
+    study_report: Path, tmp_path: Path
+) -> None:
+    chromium = _chromium()
+    page = study_report.read_text()
+    n_images = len(IMG.findall(page))
+    probe = tmp_path / "probe.html"
+    probe.write_text(page.replace("</body>", _CHECK + "</body>"))
+    dom = _browse(
+        chromium, tmp_path / "profile", "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()
+    ).stdout
+    assert f"figures loaded: {n_images} of {n_images}" in dom
+
+    shot = tmp_path / "report.png"
+    _browse(
+        chromium,
+        tmp_path / "profile",
+        f"--screenshot={shot}",
+        "--window-size=1280,4000",
+        "--hide-scrollbars",
+        study_report.as_uri(),
+    )
+    pixels = np.asarray(Image.open(shot).convert("RGB"))
+    assert pixels.shape[:2] == (4000, 1280)
+    inked = (pixels < 200).any(axis=2).mean()
+    colours = len(np.unique(pixels.reshape(-1, 3), axis=0))
+    assert inked > 0.03, f"the screenshot is nearly blank ({inked:.1%} inked)"
+    assert colours > 200  # figures, not just text
+    if os.environ.get("SARI_KEEP_SCREENSHOT"):
+        shutil.copy(shot, os.environ["SARI_KEEP_SCREENSHOT"])
