@@ -18,6 +18,10 @@ class ArbitrationConfig:
         warmup: Human input steps before the robot may take any control (a short
             human-only start, while the history is too short to judge).
         smoothing: Factor s in [0, 1) of ``beta_t = s * beta_{t-1} + (1 - s) * target``.
+        agreement_window: Input steps over which the agreement between the human's
+            and the robot's actions is averaged (exponentially; 0 turns the gate off).
+        agreement_full: Mean cosine of agreement at and above which the gate is open.
+        agreement_zero: Mean cosine at and below which the gate is shut (beta 0).
     """
 
     gain: float = 1.3
@@ -25,6 +29,9 @@ class ArbitrationConfig:
     beta_max: float = 0.9
     warmup: int = 10
     smoothing: float = 0.0
+    agreement_window: int = 25
+    agreement_full: float = 0.5
+    agreement_zero: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate the ranges."""
@@ -34,6 +41,8 @@ class ArbitrationConfig:
             "beta_max": 0 <= self.beta_max <= 1,
             "warmup": self.warmup >= 0,
             "smoothing": 0 <= self.smoothing < 1,
+            "agreement_window": self.agreement_window >= 0,
+            "agreement_zero": -1 <= self.agreement_zero < self.agreement_full <= 1,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
@@ -41,7 +50,19 @@ class ArbitrationConfig:
 
 
 class Arbiter:
-    """Turns a stream of confidences into beta, one control step at a time."""
+    """Turns a stream of confidences into beta, one control step at a time.
+
+    Besides the discriminator's confidence C, beta passes an *agreement gate*:
+    the exponential mean, over input steps, of the cosine between the human's
+    command and the robot's proposal. A person who keeps pushing against what
+    the robot replicates is not doing a seen interaction, whatever C says, so
+    the gate shuts and the person has the arm back within a fraction of a
+    second. The discriminator is a classifier trained near the recorded
+    interactions; where a new task leads the arm back through seen states with
+    the person working against the robot, it can be confidently wrong, and the
+    gate is what still returns control. ``agreement_window = 0`` gives the
+    paper's rule alone.
+    """
 
     def __init__(self, config: ArbitrationConfig | None = None) -> None:
         self.config = config or ArbitrationConfig()
@@ -51,19 +72,34 @@ class Arbiter:
         """A new interaction: no input seen, no control taken."""
         self.beta = 0.0
         self.inputs = 0
+        self.agreement = 1.0
 
-    def step(self, confidence: float, active: bool) -> float:
+    def step(self, confidence: float, active: bool, cosine: float | None = None) -> float:
         """Beta for this step.
 
         Args:
             confidence: The discriminator's C for the interaction so far, in [0, 1].
             active: Whether the human gave input at this step (counts towards the warm-up).
+            cosine: Cosine between the human's command and the robot's proposal at
+                this step (None or NaN: no update, e.g. either one is zero).
         """
         cfg = self.config
         if active:
             self.inputs += 1
+            if cfg.agreement_window > 0 and cosine is not None and cosine == cosine:
+                rate = 1.0 / cfg.agreement_window
+                self.agreement += rate * (min(1.0, max(-1.0, cosine)) - self.agreement)
         target = 0.0
         if self.inputs >= cfg.warmup and confidence == confidence:  # NaN confidence: no control
             target = min(cfg.beta_max, max(0.0, cfg.gain * (confidence - cfg.offset)))
+            target *= self.gate()
         self.beta = cfg.smoothing * self.beta + (1.0 - cfg.smoothing) * target
         return self.beta
+
+    def gate(self) -> float:
+        """The agreement gate in [0, 1] (1 when it is off)."""
+        cfg = self.config
+        if cfg.agreement_window == 0:
+            return 1.0
+        span = cfg.agreement_full - cfg.agreement_zero
+        return min(1.0, max(0.0, (self.agreement - cfg.agreement_zero) / span))

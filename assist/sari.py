@@ -193,12 +193,16 @@ class SariAssistant(Assistant):
         predicted = dec(np.concatenate([qn, z]))
         a_r = predicted * norm.a_scale
         active = bool(np.any(a_h != 0.0))
+        cosine: float | None = None
         if active:
             an = norm.a(a_h)
             logit = float(disc(np.concatenate([h, qn, an, an - predicted]))[0])
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
+            # agreement in the normalized action space the networks work in
+            size = float(np.linalg.norm(an) * np.linalg.norm(predicted))
+            cosine = float(an @ predicted) / size if size > 1e-12 else None
         hist.update(q, a_h)
-        return a_r, self.arbiter.step(self.confidence, active)
+        return a_r, self.arbiter.step(self.confidence, active, cosine)
 
     def latent(self) -> np.ndarray:
         """Mean of the latent for the history so far (for analysis)."""

@@ -227,7 +227,9 @@ def _new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     out: dict[str, Any] = {"seed": seed, "effort": {}, "success": {}}
     with Scene() as scene:
         demos = _demos(scene, seen, 5, SimulatedConfig(sigma=0.1), rng)
-        sari = SariAssistant(_configs(seed, quick)[0])
+        # One fit only, so even a quick run trains it fully: a short fit makes a
+        # slower, less confident helper that a participant pushes along.
+        sari = SariAssistant(_configs(seed, quick=False)[0])
         sari.fit(demos)
         for sigma in (SIGMAS[0], SIGMAS[-1]) if quick else SIGMAS:
             config = SimulatedConfig(sigma=sigma)
@@ -278,7 +280,8 @@ def run_experiment(
         name: ``recognition``, ``return`` or ``new-tasks``.
         seeds: Number of independent seeds (0 .. seeds-1).
         workers: Worker processes (default: the machine's cores).
-        quick: Shorter training and, for ``new-tasks``, two noise levels only.
+        quick: Shorter training (``recognition``, ``return``); for ``new-tasks``,
+            two noise levels only.
     """
     from study.errors import UsageError
 

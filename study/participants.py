@@ -65,6 +65,11 @@ class SimulatedConfig:
         cautious_height: ``cautious``: height above the target where the descent starts [m].
         trust_rate: Co-adaptation: share of the remaining trust gained per assisted success.
         trust_max: Largest trust in [0, 1).
+        impatience: Slow help is accepted only while the task's progress keeps up
+            with a schedule this many times as long as the participant's own time
+            (path length over their cruise speed, plus a second: within 20 % of
+            what they take alone in every style and task); behind it they
+            push along. 0 turns it off (slow help is accepted until the timeout).
     """
 
     style: str = "direct"
@@ -85,6 +90,7 @@ class SimulatedConfig:
     cautious_height: float = 0.12
     trust_rate: float = 0.0
     trust_max: float = 0.6
+    impatience: float = 1.5
 
     def __post_init__(self) -> None:
         """Validate names and ranges."""
@@ -111,6 +117,7 @@ class SimulatedConfig:
             "cautious_speed": 0 < self.cautious_speed <= 1,
             "trust_rate": 0 <= self.trust_rate <= 1,
             "trust_max": 0 <= self.trust_max < 1,
+            "impatience": self.impatience == 0 or self.impatience >= 1,
         }
         bad = [name for name, ok in checks.items() if not ok]
         if bad:
@@ -154,6 +161,21 @@ class SimulatedParticipant(Participant):
         self._disagree = 0.0
         self._probe_helped = False
         self._probe_after = self._effective(cfg.probe_after, 0.5)
+        self._own_time: float | None = None  # set from the first observation
+
+    def own_time(self, obs: Observation) -> float:
+        """How long this participant would take alone from ``obs`` (the trial's start) [s]."""
+        cfg = self.config
+        task = self._task
+        length = float(np.linalg.norm(obs.target - obs.ee))
+        if self._style == "arc":
+            length += 2.0 * cfg.arc_rise
+        if task is not None and task.kind == "skill":
+            length += task.amount
+        cruise = cfg.speed * self.interface.max_speed
+        if self._style == "cautious":
+            cruise *= cfg.cautious_speed / 1.2  # and its slow final descent
+        return cfg.delay + length / cruise + 1.0
 
     def end_trial(self, success: bool, assisted: bool) -> None:
         """Build trust after an assisted success (co-adaptation)."""
@@ -205,6 +227,10 @@ class SimulatedParticipant(Participant):
         want = float(np.linalg.norm(wanted))
         if want < 0.005:  # nothing left to do
             return True
+        if cfg.impatience > 0 and self._own_time is not None:
+            due = min(1.0, obs.t / (cfg.impatience * self._own_time))
+            if obs.progress < due:  # behind schedule: slow help is not enough
+                return False
         moved = obs.ee_velocity
         speed = float(np.linalg.norm(moved))
         floor = 0.3
@@ -216,6 +242,8 @@ class SimulatedParticipant(Participant):
     def command(self, obs: Observation) -> JoystickCommand:
         """Decide this step's command from what was seen ``delay`` ago."""
         cfg = self.config
+        if self._own_time is None:
+            self._own_time = self.own_time(obs)
         self._history.append(obs)
         seen = self._history[0]
         if obs.t < cfg.delay:  # still reacting to the start of the trial

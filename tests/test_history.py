@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -101,3 +102,62 @@ def test_auc_matches_the_pairwise_definition() -> None:
     pairs = [(p > n) + 0.5 * (p == n) for p in pos for n in neg]
     assert auc(pos, neg) == np.mean(pairs)
     assert auc(np.array([1.0]), np.array([0.0])) == 1.0
+
+
+def _gate_reference(cosines: list[float | None], window: int, zero: float, full: float) -> float:
+    """The gate after a stream of (active) cosines, written out from its definition."""
+    mean = 1.0
+    for c in cosines:
+        if c is not None:
+            mean = mean + (max(-1.0, min(1.0, c)) - mean) / window
+    return min(1.0, max(0.0, (mean - zero) / (full - zero)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.one_of(st.none(), st.floats(-1.5, 1.5, allow_nan=False)), min_size=1, max_size=80),
+    st.floats(0.0, 1.0),
+)
+def test_the_agreement_gate_scales_the_paper_rule_by_the_mean_cosine(
+    cosines: list[float | None], confidence: float
+) -> None:
+    config = ArbitrationConfig(
+        warmup=0, agreement_window=20, agreement_zero=0.0, agreement_full=0.5
+    )
+    arb = Arbiter(config)
+    for c in cosines:
+        beta = arb.step(confidence, True, c)
+    gate = _gate_reference(cosines, 20, 0.0, 0.5)
+    paper = min(0.9, max(0.0, 1.3 * (confidence - 0.3)))
+    assert beta == pytest.approx(paper * gate, abs=1e-12)
+
+
+def test_pushing_against_the_robot_returns_control_within_half_a_second() -> None:
+    arb = Arbiter(ArbitrationConfig(warmup=0))
+    for _ in range(50):  # a second of agreement at full confidence
+        assert arb.step(1.0, True, 0.9) == pytest.approx(0.9)
+    steps = 0
+    while arb.step(1.0, True, -0.9) > 0.0:
+        steps += 1
+    assert steps * 0.02 <= 0.5
+    # idle steps keep the gate where it is; agreeing again reopens it
+    assert arb.step(1.0, False, None) == 0.0
+    for _ in range(100):
+        beta = arb.step(1.0, True, 0.9)
+    assert beta == pytest.approx(0.9, abs=0.01)
+
+
+def test_a_zero_window_is_the_paper_rule_alone() -> None:
+    arb = Arbiter(ArbitrationConfig(warmup=0, agreement_window=0))
+    for _ in range(100):
+        beta = arb.step(1.0, True, -1.0)
+    assert beta == pytest.approx(0.9)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [("agreement_window", -1), ("agreement_zero", 0.6), ("agreement_full", 1.5)],
+)
+def test_agreement_settings_out_of_range_are_refused(field: str, value: float) -> None:
+    with pytest.raises(AssistError, match="out of range"):
+        ArbitrationConfig(**{field: value})

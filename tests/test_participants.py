@@ -120,8 +120,8 @@ class _Helper(Assistant):
 
     name = "helper"
 
-    def __init__(self, scene: Scene, goal: np.ndarray, beta: float) -> None:
-        self.scene, self.goal, self.beta = scene, goal, beta
+    def __init__(self, scene: Scene, goal: np.ndarray, beta: float, speed: float = 0.15) -> None:
+        self.scene, self.goal, self.beta, self.speed = scene, goal, beta, speed
 
     def reset(self) -> None:
         pass
@@ -130,7 +130,7 @@ class _Helper(Assistant):
         panda = self.scene.panda
         err = self.goal - panda.point("ee")
         v = 2.0 * err
-        v *= min(1.0, 0.15 / max(float(np.linalg.norm(v)), 1e-9))
+        v *= min(1.0, self.speed / max(float(np.linalg.norm(v)), 1e-9))
         return panda.cartesian_to_joint(
             v, posture_gain=1.0, orientation=panda.home_orientation
         ), self.beta
@@ -150,6 +150,27 @@ def test_a_participant_keeps_pushing_against_a_robot_that_goes_elsewhere(scene: 
     assert pushing.mean() > 0.7
     dots = np.einsum("ij,ij->i", result.steps["a_h"], result.steps["a_r"])
     assert np.mean(dots[pushing] < 0) > 0.3
+
+
+def test_an_impatient_participant_pushes_along_a_robot_that_crawls(scene: Scene) -> None:
+    """The robot heads the right way at 0.05 m/s, a third of the participant's cruise speed.
+
+    With ``agree_speed`` 0.25 that counts as help: a patient participant lets it
+    crawl; an impatient one pushes whenever the reach falls behind 1.5 times
+    their own time (at beta 0.9 their push adds little, so they push a lot).
+    """
+    crawl = _Helper(scene, scene.target("cup"), 0.9, speed=0.05)
+    patient = _trial(scene, "cup", 3, assistant=crawl, agree_speed=0.25, impatience=0.0)
+    impatient = _trial(scene, "cup", 3, assistant=crawl, agree_speed=0.25, impatience=1.5)
+    assert patient.success and impatient.success
+    assert impatient.duration_s < patient.duration_s - 2.0
+    assert _input_time(impatient) > 5.0 * _input_time(patient)
+    # on schedule, nobody is impatient: a robot at full speed is left to work
+    quick = _Helper(scene, scene.target("cup"), 1.0)
+    helped = _trial(scene, "cup", 3, assistant=quick, impatience=1.5)
+    assert _input_time(helped) == _input_time(
+        _trial(scene, "cup", 3, assistant=quick, impatience=0)
+    )
 
 
 def test_trust_grows_with_assisted_successes_and_lowers_effort(scene: Scene) -> None:
