@@ -58,6 +58,8 @@ class SariConfig:
         disc_steps: Gradient steps of the discriminator per training round.
         batch: Minibatch size [samples].
         lr: Adam learning rate.
+        lr_final: The learning rate decays (cosine) to this share of ``lr`` by the
+            last step of each network's training (1: constant).
         kl_weight: Weight of the latent's KL divergence to the unit Gaussian.
         earlier_prefix: Share of samples whose latent comes from an earlier prefix.
         negatives_per_interaction: Deformed copies per recorded interaction.
@@ -81,6 +83,7 @@ class SariConfig:
     disc_steps: int = 1000
     batch: int = 128
     lr: float = 3e-3
+    lr_final: float = 0.05
     kl_weight: float = 1e-3
     earlier_prefix: float = 0.5
     negatives_per_interaction: int = 3
@@ -118,6 +121,21 @@ class _Steps:
     a: np.ndarray  # (N, 7) normalized human action
     active: np.ndarray  # (N,) bool
     start: np.ndarray  # (N,) index of the first row of the step's interaction
+
+
+def _annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
+    """Cosine decay of the learning rate to ``final`` times its start over ``steps``.
+
+    Ending at the full rate leaves the weights wherever the last noisy steps put
+    them, and fits of the same data with different seeds then assist very
+    differently; annealing makes the result depend on the data, not the seed.
+    """
+    if final >= 1.0:
+        return torch.optim.lr_scheduler.LambdaLR(opt, lambda _: 1.0)
+    start = opt.param_groups[0]["lr"]
+    return torch.optim.lr_scheduler.CosineAnnealingLR(
+        opt, T_max=max(1, steps), eta_min=start * final
+    )
 
 
 def _stack(
@@ -287,6 +305,7 @@ class SariAssistant(Assistant):
         start = torch.as_tensor(data.start[rows])
         params = list(self.encoder.parameters()) + list(self.decoder.parameters())
         opt = torch.optim.Adam(params, lr=cfg.lr)
+        sched = _annealed(opt, steps, cfg.lr_final)
         losses: list[float] = []
         running = 0.0
         for it in tqdm(range(steps), desc="encoder/decoder", disable=not progress, leave=False):
@@ -313,6 +332,7 @@ class SariAssistant(Assistant):
             opt.zero_grad()
             loss.backward()
             opt.step()
+            sched.step()
             value = float(recon.detach())
             running = value if it == 0 else 0.98 * running + 0.02 * value
             if (it + 1) % 100 == 0 or it == steps - 1:
@@ -369,6 +389,7 @@ class SariAssistant(Assistant):
         if len(xp) == 0 or len(xn) == 0:
             raise AssistError("fit: no human input steps to train the discriminator on")
         opt = torch.optim.Adam(self.discriminator.parameters(), lr=cfg.lr)
+        sched = _annealed(opt, steps, cfg.lr_final)
         bce = nn.BCEWithLogitsLoss()
         half = cfg.batch // 2
         targets = torch.cat([torch.ones(half), torch.zeros(half)])
@@ -381,6 +402,7 @@ class SariAssistant(Assistant):
             opt.zero_grad()
             loss.backward()
             opt.step()
+            sched.step()
             value = float(loss.detach())
             running = value if it == 0 else 0.98 * running + 0.02 * value
         return running

@@ -240,3 +240,25 @@ def test_dropout_dagger_trusts_itself_on_training_data_and_not_far_from_it(data:
     # and its MC samples are reproducible trial to trial
     _, again = _rollout(model, data[2])
     np.testing.assert_array_equal(beta_train, again)
+
+
+def test_training_anneals_the_learning_rate_to_its_final_share() -> None:
+    import torch
+
+    from assist.sari import _annealed
+
+    weight = torch.nn.Parameter(torch.zeros(3))
+    opt = torch.optim.Adam([weight], lr=3e-3)
+    sched = _annealed(opt, 200, 0.05)
+    rates = []
+    for _ in range(200):
+        opt.step()
+        sched.step()
+        rates.append(opt.param_groups[0]["lr"])
+    assert all(b <= a + 1e-15 for a, b in zip(rates, rates[1:], strict=False))
+    assert rates[-1] == pytest.approx(3e-3 * 0.05, rel=1e-9)
+    flat = torch.optim.Adam([weight], lr=1e-3)
+    constant = _annealed(flat, 50, 1.0)
+    flat.step()
+    constant.step()
+    assert constant.get_last_lr() == [1e-3]
