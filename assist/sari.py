@@ -89,7 +89,7 @@ class SariConfig:
     negatives_per_interaction: int = 3
     holdout: float = 0.2
     warm_steps: int = 400
-    state_noise: float = 0.3
+    state_noise: float = 0.15
     correction_gain: float = 2.0
     positive_noise: float = 0.1
     seed: int = 0

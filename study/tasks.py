@@ -29,7 +29,10 @@ class Task:
     Attributes:
         name: Task name, also the scene object it concerns.
         kind: ``goal`` (reach a point) or ``skill`` (grasp, then pull or lift).
-        timeout: Longest trial [s].
+        timeout: Longest trial [s]. A safety net, not part of the measure: about
+            twice what the slowest simulated style takes alone (cautious: 11 s
+            for the cup, 13 s for the drawer), so help that is slower than the
+            person but that they accept is not cut off.
         tolerance: Goals: success radius around the target [m]. Skills: radius
             around the handle or glass within which the grasp closes [m].
         amount: Skills: how far the drawer must open / the glass rise [m].
@@ -47,10 +50,10 @@ class Task:
 
 
 TASKS: Mapping[str, Task] = {
-    "notepad": Task("notepad", "goal", timeout=15.0, tolerance=0.02),
-    "tape": Task("tape", "goal", timeout=15.0, tolerance=0.02),
-    "soup_can": Task("soup_can", "goal", timeout=15.0, tolerance=0.02),
-    "cup": Task("cup", "goal", timeout=15.0, tolerance=0.02),
+    "notepad": Task("notepad", "goal", timeout=25.0, tolerance=0.02),
+    "tape": Task("tape", "goal", timeout=25.0, tolerance=0.02),
+    "soup_can": Task("soup_can", "goal", timeout=25.0, tolerance=0.02),
+    "cup": Task("cup", "goal", timeout=25.0, tolerance=0.02),
     "drawer": Task("drawer", "skill", timeout=25.0, tolerance=0.02, amount=0.15),
     "glass": Task("glass", "skill", timeout=25.0, tolerance=0.02, amount=0.10),
 }
