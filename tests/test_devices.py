@@ -5,7 +5,6 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import os
-import select
 import shutil
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from xvfb import start_xvfb, stop_xvfb
 
 from robot._bullet import connect, pb
 from robot.scene import Scene
@@ -460,36 +460,6 @@ def test_replay_rejects_malformed_records(
 
 
 # ----------------------------------------------------------------------------- GUI smoke
-def _start_xvfb(binary: str) -> tuple[subprocess.Popen[bytes], str, int]:
-    """Start Xvfb on a free display: it writes "N\\n" to the pipe once clients can connect.
-
-    The read end stays open while the server runs: Xvfb treats a failed write to
-    it as fatal, and the number and its newline may arrive in separate writes.
-    """
-    read_fd, write_fd = os.pipe()
-    proc = subprocess.Popen(
-        [binary, "-displayfd", str(write_fd), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-        pass_fds=(write_fd,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    os.close(write_fd)
-    received = b""
-    deadline = time.monotonic() + 20.0
-    while not received.endswith(b"\n") and time.monotonic() < deadline:
-        ready, _, _ = select.select([read_fd], [], [], max(0.0, deadline - time.monotonic()))
-        chunk = os.read(read_fd, 64) if ready else b""
-        if not chunk:
-            break
-        received += chunk
-    if not received.endswith(b"\n") or proc.poll() is not None:
-        proc.kill()
-        proc.wait()
-        os.close(read_fd)
-        pytest.fail(f"Xvfb did not start (reported {received!r}, exit code {proc.returncode})")
-    return proc, f":{received.decode().strip()}", read_fd
-
-
 def _x_connectable(display: str) -> bool:
     """Whether an X client can open ``display``.
 
@@ -522,7 +492,7 @@ def x_display() -> Iterator[tuple[str, bool]]:
             yield display, False
             return
         pytest.skip("no X display and no Xvfb binary (apt-get install xvfb) for the GUI test")
-    proc, display, pipe = _start_xvfb(binary)
+    proc, display, pipe = start_xvfb(binary)
     try:
         if not _x_connectable(display):
             pytest.fail(f"Xvfb runs on {display} but an X client cannot connect to it")
@@ -530,13 +500,7 @@ def x_display() -> Iterator[tuple[str, bool]]:
             mp.setenv("DISPLAY", display)
             yield display, True
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        os.close(pipe)
+        stop_xvfb(proc, pipe)
 
 
 @pytest.fixture(scope="module")

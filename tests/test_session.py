@@ -8,7 +8,6 @@ import hashlib
 import io
 import os
 import queue
-import select
 import shutil
 import subprocess
 import sys
@@ -21,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+from xvfb import start_xvfb, stop_xvfb
 
 from assist.base import NoAssist
 from robot.safety import SafetyFilter
@@ -322,34 +322,11 @@ def xvfb() -> Iterator[str]:
         if IN_CI:
             pytest.fail("Xvfb and xdotool are required in CI (Debian xvfb, xdotool)")
         pytest.skip("the GUI session test needs Xvfb and xdotool")
-    read_fd, write_fd = os.pipe()
-    proc = subprocess.Popen(
-        [binary, "-displayfd", str(write_fd), "-screen", "0", "1024x768x24", "-nolisten", "tcp"],
-        pass_fds=(write_fd,),
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    os.close(write_fd)
-    received = b""
-    deadline = time.monotonic() + 20.0
-    while not received.endswith(b"\n") and time.monotonic() < deadline:
-        ready, _, _ = select.select([read_fd], [], [], max(0.0, deadline - time.monotonic()))
-        chunk = os.read(read_fd, 64) if ready else b""
-        if not chunk:
-            break
-        received += chunk
+    proc, display, pipe = start_xvfb(binary)
     try:
-        if not received.endswith(b"\n"):
-            pytest.fail(f"Xvfb did not start (reported {received!r})")
-        yield f":{received.decode().strip()}"
+        yield display
     finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-        os.close(read_fd)
+        stop_xvfb(proc, pipe)
 
 
 class _Lines:
