@@ -313,24 +313,16 @@ def _h1(trials: pd.DataFrame, spec: HypothesisSpec, note: str) -> HypothesisResu
         f"{spec.noassist} ({spec.demos_phase}); supported iff all three one-sided tests are "
         f"significant at {spec.alpha:g} after Holm correction."
     )
-
-    def run() -> HypothesisResult:
-        tests, s_sari, s_bayes, s_na = _noninferior_family(
-            trials,
-            spec,
-            new=(spec.known_phase, spec.sari),
-            reference=(spec.known_phase, spec.bayes),
-            noassist_phase=spec.demos_phase,
-        )
-        supported = all(_significant(t, spec.alpha) for t in tests)
-        summary = (
-            f"H1 {_decision(supported)} (n = {tests[0].n} participants). Mean {spec.dv}: "
-            f"{_mean_text(spec.sari, s_sari)}, {_mean_text(spec.bayes, s_bayes)}, "
-            f"{_mean_text(spec.noassist, s_na)}. {_verdicts(tests)}.{note}"
-        )
-        return HypothesisResult("H1", claim, supported, tests, summary)
-
-    return _guard("H1", claim, run)
+    return _noninferior_hypothesis(
+        "H1",
+        claim,
+        trials,
+        spec,
+        note,
+        new=(spec.known_phase, spec.sari),
+        reference=(spec.known_phase, spec.bayes),
+        noassist_phase=spec.demos_phase,
+    )
 
 
 def _h3(trials: pd.DataFrame, spec: HypothesisSpec, note: str) -> HypothesisResult:
@@ -340,24 +332,44 @@ def _h3(trials: pd.DataFrame, spec: HypothesisSpec, note: str) -> HypothesisResu
         f"need less than {spec.noassist}; supported iff all three one-sided tests are "
         f"significant at {spec.alpha:g} after Holm correction."
     )
+    return _noninferior_hypothesis(
+        "H3",
+        claim,
+        trials,
+        spec,
+        note,
+        new=(spec.revisit_phase, spec.sari_all),
+        reference=(spec.revisit_phase, spec.sari_task),
+        noassist_phase=spec.revisit_phase,
+    )
+
+
+def _noninferior_hypothesis(
+    name: str,
+    claim: str,
+    trials: pd.DataFrame,
+    spec: HypothesisSpec,
+    note: str,
+    *,
+    new: tuple[str, str],
+    reference: tuple[str, str],
+    noassist_phase: str,
+) -> HypothesisResult:
+    """H1 and H3: ``new`` no worse than ``reference``, and both below No Assist."""
 
     def run() -> HypothesisResult:
-        tests, s_all, s_task, s_na = _noninferior_family(
-            trials,
-            spec,
-            new=(spec.revisit_phase, spec.sari_all),
-            reference=(spec.revisit_phase, spec.sari_task),
-            noassist_phase=spec.revisit_phase,
+        tests, s_new, s_ref, s_na = _noninferior_family(
+            trials, spec, new=new, reference=reference, noassist_phase=noassist_phase
         )
         supported = all(_significant(t, spec.alpha) for t in tests)
         summary = (
-            f"H3 {_decision(supported)} (n = {tests[0].n} participants). Mean {spec.dv}: "
-            f"{_mean_text(spec.sari_all, s_all)}, {_mean_text(spec.sari_task, s_task)}, "
+            f"{name} {_decision(supported)} (n = {tests[0].n} participants). Mean {spec.dv}: "
+            f"{_mean_text(new[1], s_new)}, {_mean_text(reference[1], s_ref)}, "
             f"{_mean_text(spec.noassist, s_na)}. {_verdicts(tests)}.{note}"
         )
-        return HypothesisResult("H3", claim, supported, tests, summary)
+        return HypothesisResult(name, claim, supported, tests, summary)
 
-    return _guard("H3", claim, run)
+    return _guard(name, claim, run)
 
 
 # ---------------------------------------------------------------------------------------------

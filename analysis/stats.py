@@ -612,24 +612,15 @@ def non_inferiority(
         )
     else:
         verdict = f"{la} is not shown to be no worse than {lb} in {measure} ({numbers})"
-    report = (
-        f"t({_df_text((dof,))}) = {_number(t, 2)}, {_p_clause(p)}, "
-        f"ΔM = {_number(mean, 2)}, {level:.0%} CI [{_number(float(ci.low), 2)}, "
-        f"{_number(float(ci.high), 2)}], margin = {margin:g}"
-    )
-    return TestResult(
-        test="TOST non-inferiority",
-        comparison=comparison,
-        statistic=t,
-        df=(dof,),
-        p=p,
-        p_corrected=None,
-        effect="dz",
-        effect_size=mean / sd,
-        n=x.size,
-        verdict=verdict,
-        report=report,
-        extra=extra,
+    return _tost_result(
+        "TOST non-inferiority",
+        comparison,
+        (t, dof, p),
+        (mean, sd, level, float(ci.low), float(ci.high)),
+        x.size,
+        f"margin = {margin:g}",
+        verdict,
+        extra,
     )
 
 
@@ -708,13 +699,41 @@ def equivalence(
         verdict = f"{la} and {lb} are equivalent in {measure} ({numbers})"
     else:
         verdict = f"equivalence of {la} and {lb} in {measure} is not shown ({numbers})"
+    return _tost_result(
+        "TOST equivalence",
+        comparison,
+        (t, dof, p),
+        (mean, sd, level, float(ci.low), float(ci.high)),
+        x.size,
+        f"bounds = ±{bound:g}",
+        verdict,
+        extra,
+    )
+
+
+def _tost_result(
+    test: str,
+    comparison: str,
+    t_dof_p: tuple[float, float, float],
+    difference: tuple[float, float, float, float, float],
+    n: int,
+    tail: str,
+    verdict: str,
+    extra: Mapping[str, float | str | bool],
+) -> TestResult:
+    """The record of a TOST-type test on paired differences.
+
+    ``difference`` is (mean, sd, CI level, CI low, CI high); ``tail`` ends the
+    report (the margin or the bounds).
+    """
+    t, dof, p = t_dof_p
+    mean, sd, level, low, high = difference
     report = (
         f"t({_df_text((dof,))}) = {_number(t, 2)}, {_p_clause(p)}, ΔM = {_number(mean, 2)}, "
-        f"{level:.0%} CI [{_number(float(ci.low), 2)}, {_number(float(ci.high), 2)}], "
-        f"bounds = ±{bound:g}"
+        f"{level:.0%} CI [{_number(low, 2)}, {_number(high, 2)}], {tail}"
     )
     return TestResult(
-        test="TOST equivalence",
+        test=test,
         comparison=comparison,
         statistic=t,
         df=(dof,),
@@ -722,7 +741,7 @@ def equivalence(
         p_corrected=None,
         effect="dz",
         effect_size=mean / sd,
-        n=x.size,
+        n=n,
         verdict=verdict,
         report=report,
         extra=extra,
