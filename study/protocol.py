@@ -2,7 +2,7 @@
 
 A protocol names the study and its version, the scene layout, the
 teleoperation interface, the participants (simulated, with every parameter of
-:class:`~study.participants.SimulatedConfig`, or real, at a device), the
+:class:`~study.trial.participants.SimulatedConfig`, or real, at a device), the
 phases run in order, and the survey at the end. :func:`load_protocol` checks a
 file completely before anything runs; every error is one line naming the file,
 the key path, the reason and the valid choices, e.g.
@@ -71,9 +71,9 @@ from pydantic import (
 from robot.errors import SceneConfigError
 from robot.scene import OBJECTS, Placement, SceneConfig
 from study.errors import StudyError, UsageError
-from study.interface import InterfaceConfig
-from study.participants import STYLES, SimulatedConfig
-from study.tasks import TASKS
+from study.trial.participants import STYLES, SimulatedConfig
+from study.trial.tasks import TASKS
+from study.trial.teleop import InterfaceConfig
 
 CONDITIONS: Mapping[str, str] = {
     "noassist": "the human alone (beta = 0)",
@@ -194,7 +194,7 @@ class _Model(BaseModel):
 
 
 class InterfaceSpec(_Model):
-    """The teleoperation interface (see :class:`~study.interface.InterfaceConfig`).
+    """The teleoperation interface (see :class:`~study.trial.teleop.InterfaceConfig`).
 
     Attributes:
         max_speed: End-effector speed at full joystick deflection [m/s].

@@ -48,10 +48,7 @@ import pandas as pd
 from pydantic import ValidationError
 
 from robot.scene import Scene
-from study.devices import JoystickDevice, KeyboardDevice
 from study.errors import UsageError
-from study.interface import InputDevice, Participant
-from study.participants import DeviceParticipant
 from study.protocol import (
     INPUTS,
     Protocol,
@@ -60,16 +57,19 @@ from study.protocol import (
     load_protocol,
     protocol_sha256,
 )
-from study.runner import (
+from study.run.hooks import (
     Decision,
     PhaseOrderError,
     SessionHooks,
     SessionStopped,
     TrialInfo,
-    run_participant,
 )
+from study.run.runner import run_participant
 from study.store import META, RunStore
-from study.tasks import Task
+from study.trial.devices import JoystickDevice, KeyboardDevice
+from study.trial.participants import DeviceParticipant
+from study.trial.tasks import Task
+from study.trial.teleop import InputDevice, Participant
 
 HASHED_INDICES = 10_000
 """Unlisted pseudonyms get an index in ``range(HASHED_INDICES)`` from their sha256."""
@@ -466,7 +466,7 @@ def run_session(
         out: The run folder (default ``runs/<study>``); it may hold other
             participants' sessions of the same protocol.
         resume: Continue this participant's stopped session in ``out``.
-        train: Learner config overrides (as :func:`study.runner.run_participant`;
+        train: Learner config overrides (as :func:`study.run.runner.run_participant`;
             for tests); recorded with a new run, and a resumed run must match.
         stdin: The experimenter's answers, one per line (default: ``sys.stdin``).
         stdout: Where prompts and outcomes go (default: ``sys.stdout``).

@@ -19,7 +19,7 @@ from robot.panda import Panda
 from study.errors import StudyError
 
 if TYPE_CHECKING:
-    from study.tasks import Task
+    from study.trial.tasks import Task
 
 
 @dataclass(frozen=True)

@@ -18,34 +18,17 @@ import numpy as np
 import pandas as pd
 
 from analysis.metrics import trial_metrics
+from analysis.schema import STEP_FIELDS, STEP_KEY
 from assist.base import Assistant
 from assist.data import Interaction
 from robot._bullet import pb
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
-from study.interface import InterfaceConfig, Observation, Participant, joystick_to_joint
-from study.tasks import Task
+from study.trial.tasks import Task
+from study.trial.teleop import InterfaceConfig, Observation, Participant, joystick_to_joint
 
 Outcome = Literal["success", "timeout", "aborted"]
-
-# Columnar step record: name -> width (1 = a scalar per step).
-STEP_FIELDS: Mapping[str, int] = {
-    "t": 1,
-    "q": 7,
-    "u_h": 3,
-    "button": 1,
-    "a_h": 7,
-    "a_r": 7,
-    "beta": 1,
-    "a": 7,
-    "a_safe": 7,
-    "filter_status": 1,
-    "ee": 3,
-    "progress": 1,
-    "grasped": 1,
-}
-_EE_NAMES = ("ee_x", "ee_y", "ee_z")
 
 Observer = Callable[[int, Scene], None]
 """Called after every control step with the step index and the scene (e.g. to render)."""
@@ -60,7 +43,8 @@ class TrialResult:
         outcome: ``success``, ``timeout`` or ``aborted``.
         duration_s: Time until the trial ended [s].
         dt: Control period [s].
-        steps: Per-step arrays by field (see :data:`STEP_FIELDS`), each with one row per step.
+        steps: Per-step arrays by field (see :data:`analysis.schema.STEP_FIELDS`), one
+            row per step.
         q_start: Joint positions before the first step [rad].
         target: End-effector position that completes the task [m].
         final_error_m: Distance of the hand from ``target`` at the end [m].
@@ -95,42 +79,50 @@ class TrialResult:
         """Mean arbitration over the trial."""
         return float(np.mean(self.steps["beta"])) if self.n_steps else 0.0
 
-    def step_frame(self) -> pd.DataFrame:
-        """The steps as a flat table (``q_0..q_6``, ``ee_x``... as in :mod:`analysis.metrics`)."""
-        columns: dict[str, np.ndarray] = {}
-        for name, width in STEP_FIELDS.items():
-            values = self.steps[name]
-            if width == 1:
-                columns[name] = values
-            elif name == "ee":
-                for i, col in enumerate(_EE_NAMES):
-                    columns[col] = values[:, i]
-            else:
-                for i in range(width):
-                    columns[f"{name}_{i}"] = values[:, i]
-        return pd.DataFrame(columns)
+    def step_frame(self, trial: int | None = None) -> pd.DataFrame:
+        """The steps as a flat table with the columns of :data:`analysis.schema.STEP_COLUMNS`.
 
-    def trial_row(
-        self, trial: int = 0, reference_time_s: float = float("nan")
-    ) -> dict[str, object]:
-        """This trial's row of the trials table read by :func:`analysis.metrics.trial_metrics`."""
+        Args:
+            trial: The trial's index in its phase, put in front as the ``trial``
+                column (None: no such column).
+        """
+        columns: dict[str, np.ndarray] = {}
+        for f in STEP_FIELDS:
+            values = self.steps[f.name]
+            if f.width == 1:
+                columns[f.name] = values
+            else:
+                for i, col in enumerate(f.columns):
+                    columns[col] = values[:, i]
+        frame = pd.DataFrame(columns)
+        if trial is not None:
+            frame.insert(0, STEP_KEY, trial)
+        return frame
+
+    def trial_row(self, trial: int = 0) -> dict[str, object]:
+        """What this trial measured, as columns of :data:`analysis.schema.TRIAL_COLUMNS`.
+
+        Nothing derived: the metrics are computed from the steps on read.
+        """
         row: dict[str, object] = {
             "trial": trial,
             "task": self.task,
             "outcome": self.outcome,
             "success": self.success,
             "dt": self.dt,
-            "reference_time_s": reference_time_s,
         }
         row.update({f"target_{axis}": float(v) for axis, v in zip("xyz", self.target, strict=True)})
         row.update({f"q_start_{i}": float(v) for i, v in enumerate(self.q_start)})
+        # Steps times the control period, as analysis.metrics defines a trial's
+        # duration (the loop's clock, ``duration_s``, sums k·dt + dt and can differ
+        # from it in the last bit).
+        row["duration_s"] = self.dt * self.n_steps
         return row
 
     def metrics(self, reference_time_s: float = float("nan")) -> dict[str, float]:
         """DESIGN §9 metrics of this trial alone; effort is against ``reference_time_s`` [s]."""
-        steps = self.step_frame()
-        steps.insert(0, "trial", 0)
-        table = trial_metrics(steps, pd.DataFrame([self.trial_row(0, reference_time_s)]))
+        trials = pd.DataFrame([{**self.trial_row(0), "reference_time_s": reference_time_s}])
+        table = trial_metrics(self.step_frame(trial=0), trials)
         return {str(key): _plain(value) for key, value in table.iloc[0].items()}
 
     def interaction(self) -> Interaction:
@@ -157,10 +149,7 @@ class _Recorder:
     """Preallocated step arrays, trimmed at the end."""
 
     def __init__(self, capacity: int) -> None:
-        self.arrays: dict[str, np.ndarray] = {
-            name: np.zeros((capacity,) if width == 1 else (capacity, width), dtype=_dtype(name))
-            for name, width in STEP_FIELDS.items()
-        }
+        self.arrays: dict[str, np.ndarray] = {f.name: f.empty(capacity) for f in STEP_FIELDS}
         self.n = 0
 
     def trimmed(self) -> dict[str, np.ndarray]:
@@ -170,14 +159,6 @@ class _Recorder:
             view.setflags(write=False)
             out[name] = view
         return out
-
-
-def _dtype(name: str) -> type:
-    if name in ("button", "grasped"):
-        return np.bool_
-    if name == "filter_status":
-        return np.int8
-    return np.float64
 
 
 def run_trial(

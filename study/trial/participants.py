@@ -10,7 +10,7 @@ longer before the next one. With co-adaptation on, assisted successes build
 trust, which widens what counts as "the way I want" and shortens the wait.
 
 Units: joystick deflection is a fraction of full deflection (1 = the
-interface's top speed, :attr:`study.interface.InterfaceConfig.max_speed`), so
+interface's top speed, :attr:`study.trial.teleop.InterfaceConfig.max_speed`), so
 ``sigma`` = 0.1 is Gaussian noise of 10 % of full deflection on each axis,
 i.e. ``a_H ~ N(a*, sigma)`` in the paper's notation after the linear map.
 """
@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from study.errors import StudyError
-from study.interface import (
+from study.trial.tasks import TASKS, Task
+from study.trial.teleop import (
     IDLE,
     InputDevice,
     InterfaceConfig,
@@ -32,7 +33,6 @@ from study.interface import (
     Observation,
     Participant,
 )
-from study.tasks import TASKS, Task
 
 STYLES = ("direct", "arc", "cautious")
 """Personal ways of doing a task: a straight line; rising over the table clutter

@@ -1,12 +1,12 @@
 """Where participants run: this process, a pool of spawned processes, or Ray tasks.
 
 Every backend runs one participant per job and streams that participant's
-records back one at a time (a trial, a checkpoint, the survey, then ``done``)
-through a queue; only the driver writes the run folder, in arrival order. So a
-killed run loses at most the trials in flight, and, since every record carries
-its own seeds and the store orders its tables by participant then journal
-order, the files a run ends with do not depend on the backend or on how many
-workers interleave.
+records back one at a time (the typed records of :mod:`study.run.messages`,
+then a :class:`~study.run.messages.Done`) through a queue; only the driver
+writes the run folder, in arrival order. So a killed run loses at most the
+trials in flight, and, since every record carries its own seeds and the store
+orders its tables by participant then journal order, the files a run ends
+with do not depend on the backend or on how many workers interleave.
 
 A job is a :class:`Job`: the protocol as plain data (it crosses a process
 boundary), the participant's index, the run seed, what the store already holds
@@ -17,83 +17,54 @@ from __future__ import annotations
 
 import os
 import queue as queue_module
-import tempfile
 import traceback
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal
-
-import pandas as pd
+from typing import Any
 
 from study.errors import UsageError
+from study.run.messages import Done, Message, QueueSink
+from study.run.recorded import Recorded
 
-if TYPE_CHECKING:
-    from assist.base import Assistant
-    from study.runner import _Recorded
-
-Backend = Literal["inline", "process", "ray"]
 BACKENDS: tuple[str, ...] = ("process", "ray")
-
-Message = tuple[Any, ...]
-"""``("trial", index, participant, trial_id, seed, steps, row)``,
-``("model", index, participant, round, weights, sidecar)``,
-``("survey", index, participant, answers)`` or ``("done", index, traceback | None)``."""
+_GUARD_HINT = (
+    " (a spawned worker re-imports the script that started the run: a script must call"
+    ' run() under `if __name__ == "__main__":`)'
+)
+"""Where the participants of a run with more than one worker (or Ray) run."""
 
 
 @dataclass(frozen=True)
 class Job:
-    """One participant's session, as data that pickles."""
+    """One participant's session, as data that pickles.
+
+    Attributes:
+        protocol: The protocol as plain data (``Protocol.model_dump(mode="json")``).
+        index: The participant's index.
+        run_seed: The run seed.
+        recorded: What the store already holds of the participant.
+        train: Learner config overrides.
+        phases: The phases to run (None: all).
+    """
 
     protocol: dict[str, Any]
     index: int
     run_seed: int
-    recorded: _Recorded
+    recorded: Recorded
     train: dict[str, Any]
     phases: tuple[str, ...] | None = None
 
 
-class QueueSink:
-    """A :class:`study.runner.Sink` that sends each record to the driver as it is made."""
-
-    def __init__(self, index: int, put: Callable[[Message], None]) -> None:
-        self.index = index
-        self.put = put
-
-    def record_trial(
-        self,
-        participant: str,
-        trial_id: str,
-        seed: int,
-        steps: pd.DataFrame,
-        row: Mapping[str, object],
-    ) -> None:
-        """Send one finished trial."""
-        self.put(("trial", self.index, participant, trial_id, seed, steps, dict(row)))
-
-    def save_model(self, participant: str, round: int, assistant: Assistant) -> None:
-        """Send a checkpoint as the bytes of its files."""
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "model.pt"
-            assistant.save(path)
-            sidecar = path.with_suffix(".json")
-            extra = sidecar.read_bytes() if sidecar.is_file() else None
-            self.put(("model", self.index, participant, round, path.read_bytes(), extra))
-
-    def record_survey(self, participant: str, answers: pd.DataFrame) -> None:
-        """Send the survey answers."""
-        self.put(("survey", self.index, participant, answers))
-
-
 def run_job(job: Job, put: Callable[[Message], None]) -> None:
-    """Run ``job`` in this process, sending its records and then ``done`` through ``put``."""
+    """Run ``job`` in this process, sending its records and then :class:`Done` through ``put``."""
     from study.protocol import parse_protocol
-    from study.runner import _session
+    from study.run.participant import ParticipantSession
 
     error: str | None = None
     try:
-        _session(
+        ParticipantSession(
             parse_protocol(job.protocol),
             job.index,
             job.run_seed,
@@ -101,10 +72,10 @@ def run_job(job: Job, put: Callable[[Message], None]) -> None:
             job.recorded,
             job.train,
             phases=job.phases,
-        )
+        ).run()
     except Exception:
         error = traceback.format_exc()
-    put(("done", job.index, error))
+    put(Done(job.index, error))
 
 
 # ------------------------------------------------------------------ process pool
@@ -129,10 +100,10 @@ def _drain(
     pending: set[int],
     alive: Callable[[], dict[int, str]],
 ) -> Iterator[Message]:
-    """Messages until every job in ``pending`` said ``done``.
+    """Messages until every job in ``pending`` said :class:`Done`.
 
-    ``alive`` reports jobs that ended without a ``done`` (a worker that died):
-    they are turned into a ``done`` with the reason, after the queue is empty.
+    ``alive`` reports jobs that ended without a :class:`Done` (a worker that died):
+    they are turned into one with the reason, after the queue is empty.
     """
     while pending:
         try:
@@ -141,10 +112,10 @@ def _drain(
             for index, reason in alive().items():
                 if index in pending:
                     pending.discard(index)
-                    yield ("done", index, reason)
+                    yield Done(index, reason)
             continue
-        if message[0] == "done":
-            pending.discard(int(message[1]))
+        if isinstance(message, Done):
+            pending.discard(message.index)
         yield message
 
 
@@ -166,7 +137,9 @@ def process_messages(jobs: Sequence[Job], workers: int) -> Iterator[Message]:
             for index, future in futures.items():
                 if future.done() and future.exception() is not None:
                     exc = future.exception()
-                    out[index] = f"the worker process failed: {exc!r}"
+                    out[index] = f"the worker process failed: {exc!r}" + (
+                        _GUARD_HINT if isinstance(exc, BrokenProcessPool) else ""
+                    )
             return out
 
         yield from _drain(lambda t: q.get(timeout=t), {job.index for job in jobs}, ended)

@@ -1,0 +1,9 @@
+"""The handlers of the ``sari`` commands, grouped by what they touch; :mod:`study.cli` parses.
+
+- :mod:`~study.commands.sim`: ``render``, ``reach``, ``trial`` (the scene and one trial).
+- :mod:`~study.commands.study`: ``validate``, ``run``, ``resume``, ``session``, ``demo``,
+  ``report``, ``power`` (protocols, runs and their analysis).
+- :mod:`~study.commands.bench`: ``bench``, ``experiment``.
+
+Each handler takes the parsed arguments and returns the exit status.
+"""

@@ -1,0 +1,66 @@
+"""``sari bench`` and ``sari experiment``: benchmarks and the paper's simulations."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from study.errors import UsageError
+
+
+def bench(args: argparse.Namespace) -> int:
+    """Run one benchmark and print its result."""
+    if args.n is not None and args.n < 1:
+        raise UsageError(f"bench -n must be a positive count, got {args.n}")
+    result: dict[str, object]
+    if args.what == "safety":
+        from study.bench.recorded_states import bench_safety_recorded
+
+        result = bench_safety_recorded(n=args.n or 10_000, seed=args.seed)
+    elif args.what == "sim":
+        from study.bench.sim import bench_sim
+
+        result = bench_sim(steps=args.n or 5000)
+    elif args.what == "step":
+        from study.bench.step import bench_step
+
+        result = bench_step(trials=args.n or 6, seed=args.seed)
+    elif args.what == "study":
+        from study.bench.study import bench_study
+
+        if args.participants < 1:
+            raise UsageError(f"--participants must be >= 1, got {args.participants}")
+        result = bench_study(participants=args.participants, seed=args.seed or 1)
+    else:
+        from study.bench.train import bench_train
+
+        result = bench_train(interactions=args.n or 30, seed=args.seed)
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for key, value in result.items():
+            print(f"{key:>16}: {value}")
+    return 0
+
+
+def experiment(args: argparse.Namespace) -> int:
+    """Run one of the paper's simulations; write its table and figure."""
+    from analysis.figures import experiment_figure, save
+    from study.experiments.suite import run_experiment
+
+    table = run_experiment(args.name, seeds=args.seeds, workers=args.workers, quick=args.quick)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = args.name.replace("-", "_")
+    (out / f"{stem}.json").write_text(json.dumps(table, indent=1) + "\n")
+    figure = save(experiment_figure(table), out / f"{stem}.png")
+    if args.json:
+        print(json.dumps({k: v for k, v in table.items() if k not in ("beta", "per_seed")}))
+    else:
+        for key, value in table.items():
+            if key not in ("beta", "per_seed"):
+                print(f"{key:>14}: {value}")
+        print(f"{'table':>14}: {out / f'{stem}.json'}")
+        print(f"{'figure':>14}: {figure}")
+    return 0

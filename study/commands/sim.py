@@ -1,0 +1,150 @@
+"""``sari render``, ``sari reach`` and ``sari trial``: the scene, the filter and one trial."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from study.errors import UsageError
+
+
+def render(args: argparse.Namespace) -> int:
+    """A headless picture of the scene."""
+    from robot.render import Camera, render, save_png
+    from robot.scene import Scene
+
+    camera = (
+        Camera.top_down(args.width, args.height)
+        if args.top
+        else Camera(width=args.width, height=args.height)
+    )
+    with Scene() as scene:
+        path = save_png(render(scene.client, camera), args.out)
+    print(f"wrote {path}")
+    return 0
+
+
+def reach(args: argparse.Namespace) -> int:
+    """The scripted reach through the safety filter, with a picture and a summary."""
+    from robot.render import render, save_png
+    from robot.safety import SafetyFilter
+    from robot.scene import Scene
+    from study.experiments.reach import demo_waypoints, scripted_reach
+
+    out = Path(args.out)
+    with Scene() as scene:
+        flt = SafetyFilter()
+        log = scripted_reach(scene, flt, demo_waypoints(scene))
+        summary = log.summary(scene, flt)
+        import numpy as np
+
+        picture = render(scene.client, trajectories=[np.array(log.ee)], labels=["end effector"])
+        path = save_png(picture, out / "demo.png")
+    (out / "demo.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print("Scripted reach through the safety filter (notepad, into the table, open the drawer)")
+    for key, value in summary.items():
+        print(f"  {key:>22}: {value}")
+    print(f"picture: {path}")
+    print(f"summary: {out / 'demo.json'}")
+    return 0
+
+
+def trial(args: argparse.Namespace) -> int:
+    """One trial of one task by a simulated participant or a person; prints its metrics."""
+    import numpy as np
+
+    from assist.base import NoAssist
+    from robot.render import Camera, render, save_gif
+    from robot.safety import SafetyFilter
+    from robot.scene import Scene
+    from study.trial.loop import run_trial
+    from study.trial.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
+    from study.trial.tasks import get_task
+    from study.trial.teleop import InterfaceConfig, Participant
+
+    task = get_task(args.task)
+    config = SimulatedConfig(
+        style=args.style, sigma=args.sigma, deadband=args.deadband, delay=args.delay
+    )
+    interface = InterfaceConfig(max_speed=args.speed)
+    if args.input != "simulated" and not args.gui and args.input == "keyboard":
+        raise UsageError("--input keyboard reads keys from the PyBullet window: add --gui")
+    with Scene(gui=args.gui) as scene:
+        safety = SafetyFilter()
+
+        def simulated() -> SimulatedParticipant:
+            return SimulatedParticipant(config, interface)
+
+        # The effort's reference: an unassisted rollout of the simulated participant, same seed.
+        reference = run_trial(
+            scene,
+            task,
+            simulated(),
+            NoAssist(),
+            safety,
+            rng=np.random.default_rng(args.seed),
+            interface=interface,
+        )
+        ref_time = reference.duration_s if reference.success else float("nan")
+        frames: list[np.ndarray] = []
+        camera = Camera(width=320, height=240)
+        every = max(1, round(1.0 / (args.fps * scene.panda.dt)))
+
+        def grab(k: int, s: Scene) -> None:
+            if k % every == 0:
+                frames.append(render(s.client, camera))
+
+        participant: Participant
+        if args.input == "simulated":
+            participant = simulated()
+        else:
+            from study.trial import devices
+
+            device = (
+                devices.KeyboardDevice(scene.client)
+                if args.input == "keyboard"
+                else devices.JoystickDevice()
+            )
+            participant = DeviceParticipant(device)
+        if args.input == "simulated" and not args.gui and not args.gif:
+            result = reference  # the unassisted trial is the trial itself
+        else:
+            result = run_trial(
+                scene,
+                task,
+                participant,
+                NoAssist(),
+                safety,
+                rng=np.random.default_rng(args.seed),
+                interface=interface,
+                paced=args.gui,
+                observer=grab if args.gif else None,
+            )
+        if args.gif and frames:
+            frames.append(render(scene.client, camera))
+            save_gif(frames, args.gif, fps=args.fps)
+    m = result.metrics(ref_time)
+    summary = {
+        "task": task.name,
+        "outcome": result.outcome,
+        "success": result.success,
+        "duration_s": round(result.duration_s, 3),
+        "input_time_s": round(m["input_time_s"], 3),
+        "effort": None if np.isnan(m["effort"]) else round(m["effort"], 4),
+        "final_error_m": round(result.final_error_m, 4),
+        "mean_beta": round(m["mean_beta"], 4),
+        "motion_effort_rad": round(m["motion_effort"], 4),
+        "conflict_fraction": round(m["conflict_fraction"], 4),
+        "faults": result.faults,
+        "reference_time_s": None if np.isnan(ref_time) else round(ref_time, 3),
+        "seed": args.seed,
+    }
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for key, value in summary.items():
+            print(f"{key:>18}: {value}")
+        if args.gif:
+            print(f"{'gif':>18}: {args.gif}")
+    return 0

@@ -1,0 +1,127 @@
+"""``sari validate``, ``run``, ``resume``, ``session``, ``demo``, ``report`` and ``power``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def validate(args: argparse.Namespace) -> int:
+    """Check a protocol and print its summary."""
+    from study.protocol import describe, load_protocol, protocol_sha256
+
+    protocol = load_protocol(args.file)
+    print(describe(protocol))
+    print(f"sha256: {protocol_sha256(protocol)}")
+    print(f"{args.file}: valid")
+    return 0
+
+
+def _phases(text: str | None) -> list[str] | None:
+    return None if text is None else [name.strip() for name in text.split(",") if name.strip()]
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run a protocol with simulated participants."""
+    from study.run.runner import run
+
+    out = args.out
+    if out is None:
+        from study.protocol import load_protocol
+
+        out = Path("runs") / load_protocol(args.protocol).study
+    folder = run(
+        args.protocol,
+        out,
+        args.participants,
+        args.workers,
+        args.seed,
+        backend=args.backend,
+        address=args.address,
+        phases=_phases(args.phases),
+    )
+    print(f"run folder: {folder}")
+    return 0
+
+
+def resume(args: argparse.Namespace) -> int:
+    """Continue a stopped run."""
+    from study.run.runner import resume
+
+    folder = resume(
+        args.folder,
+        workers=args.workers,
+        backend=args.backend,
+        address=args.address,
+        phases=_phases(args.phases),
+    )
+    print(f"run folder: {folder}")
+    return 0
+
+
+def session(args: argparse.Namespace) -> int:
+    """A real participant's session."""
+    from study.session import run_session
+
+    result = run_session(
+        args.protocol,
+        args.participant,
+        input_kind=args.input,
+        out=args.out,
+        resume=args.resume,
+        countdown=args.countdown,
+    )
+    return 0 if result.complete else 1
+
+
+def demo(args: argparse.Namespace) -> int:
+    """The smoke study end to end, then its report."""
+    import time
+
+    from study.run.runner import resume, run
+
+    out = Path(args.out)
+    protocol = Path(__file__).resolve().parents[2] / "protocols" / "smoke.yaml"
+    t0 = time.perf_counter()
+    if (out / "meta.json").is_file():
+        print(f"{out} holds a run: resuming it (remove the folder for a fresh one)")
+        folder = resume(out, workers=args.workers)
+    else:
+        print(f"running {protocol.name} with simulated participants into {out}")
+        folder = run(protocol, out, workers=args.workers, seed=args.seed)
+    print(f"run folder: {folder} ({time.perf_counter() - t0:.0f} s)")
+    print(f"report: {_write_report(folder)}")
+    return 0
+
+
+def _write_report(folder: Path) -> Path:
+    from analysis.report import write_report
+
+    return write_report(folder)
+
+
+def report(args: argparse.Namespace) -> int:
+    """Statistics, verdicts and figures of a run."""
+    import json as json_module
+
+    path = _write_report(Path(args.folder))
+    stats = json_module.loads((path.parent / "stats.json").read_text())
+    for record in stats["hypotheses"]:
+        verdict = "supported" if record["supported"] else "not supported"
+        print(f"{record['hypothesis']:>7}: {verdict}")
+    print(f"report: {path}")
+    print(f"statistics: {path.parent / 'stats.json'}")
+    return 0
+
+
+def power(args: argparse.Namespace) -> int:
+    """Participants each test needs for 80 % power."""
+    from analysis.report import power_table
+
+    table = power_table(args.folder)
+    if args.json:
+        print(table.to_json(orient="records"))
+    else:
+        with_pandas = table.to_string(index=False)
+        print(with_pandas)
+    return 0

@@ -1,0 +1,68 @@
+"""Running a study: simulated participants through a protocol into a run folder.
+
+- :mod:`~study.run.runner`: :func:`run`, :func:`resume`, :func:`run_participant`.
+- :mod:`~study.run.participant`: :class:`ParticipantSession`, one participant's phases.
+- :mod:`~study.run.hooks`: :class:`SessionHooks` (start, skip, redo, stop) and phase order.
+- :mod:`~study.run.learners`: the assistant of each trial and the models' training rounds.
+- :mod:`~study.run.messages`: the typed records a session sends, and the sinks.
+- :mod:`~study.run.executors`: the process-pool and Ray backends.
+- :mod:`~study.run.recorded`: what a run folder already holds (resume).
+- :mod:`~study.run.seeds`: every random stream from the run seed.
+
+The names load on first use.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from study.run.hooks import (
+        Decision,
+        PhaseOrderError,
+        SessionHooks,
+        SessionStopped,
+        TrialInfo,
+    )
+    from study.run.messages import Sink
+    from study.run.participant import ParticipantSession
+    from study.run.runner import RunFailed, resume, run, run_participant
+
+_LAZY = {
+    "Decision": "study.run.hooks",
+    "ParticipantSession": "study.run.participant",
+    "PhaseOrderError": "study.run.hooks",
+    "RunFailed": "study.run.runner",
+    "SessionHooks": "study.run.hooks",
+    "SessionStopped": "study.run.hooks",
+    "Sink": "study.run.messages",
+    "TrialInfo": "study.run.hooks",
+    "resume": "study.run.runner",
+    "run": "study.run.runner",
+    "run_participant": "study.run.runner",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'study.run' has no attribute {name!r}")
+
+
+__all__ = [
+    "Decision",
+    "ParticipantSession",
+    "PhaseOrderError",
+    "RunFailed",
+    "SessionHooks",
+    "SessionStopped",
+    "Sink",
+    "TrialInfo",
+    "resume",
+    "run",
+    "run_participant",
+]

@@ -1,0 +1,343 @@
+"""One participant's session: every phase of the protocol, trial by trial, into a sink.
+
+:class:`ParticipantSession` runs the protocol's phases in order. For each
+scheduled trial it either replays what the store already recorded (a resume:
+the interaction is rebuilt from the steps, the participant's trust from the
+outcome and beta) or asks the hooks and runs it; before a trial it (re)trains
+the phase's model when the protocol's cadence says so. Training data are the
+last attempt of every trial that ran, in the order they ran, filtered by the
+condition's data scope (all, the task's, or the phase's).
+
+Every session runs its linear algebra on one thread (:func:`single_threaded`):
+floating-point results of a product depend on how many threads split it, and
+this is what makes a session give the same numbers in this process, a spawned
+worker or a Ray task.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from assist.bayes import Bayes
+from assist.data import Interaction
+from robot.safety import SafetyFilter
+from robot.scene import Scene
+from study.errors import UsageError
+from study.protocol import Phase, Protocol, condition_order, trial_schedule
+from study.run.hooks import (
+    SessionHooks,
+    SessionStopped,
+    TrialInfo,
+    check_phases,
+    check_started,
+    wanted_phases,
+)
+from study.run.learners import Model, assistant_for, new_learner
+from study.run.messages import Sink
+from study.run.recorded import Recorded, interaction_from_record
+from study.run.seeds import MODEL_TAG, PARTICIPANT_TAG, SURVEY_TAG, rng_of, seed_of, trial_id
+from study.trial.loop import TrialResult, run_trial
+from study.trial.participants import SimulatedParticipant
+from study.trial.tasks import get_task
+from study.trial.teleop import Participant
+
+_ASSISTED_BETA = 0.05
+"""Mean beta above which a trial counts as assisted for the participant's trust."""
+
+
+@contextmanager
+def single_threaded() -> Iterator[None]:
+    """One BLAS/OpenMP thread and one torch thread for the session, restored after."""
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with threadpool_limits(limits=1):
+            yield
+    finally:
+        torch.set_num_threads(before)
+
+
+@dataclass
+class _PhaseState:
+    """The models of one phase and what they have seen."""
+
+    models: dict[tuple[str, str], Model] = field(default_factory=dict)
+    counts: dict[tuple[str, str], int] = field(default_factory=dict)
+    bayes: Bayes | None = None
+
+
+class ParticipantSession:
+    """Participant ``index`` of a run through the protocol's phases, into ``sink``.
+
+    Args:
+        protocol: The protocol.
+        index: 0-based participant index (seeds, Latin-square row, simulated pseudonym).
+        run_seed: The run seed.
+        sink: Where the records go.
+        recorded: What the run folder already holds of this participant.
+        train: Learner config overrides (see :func:`study.run.learners.new_learner`).
+        phases: Run only these phases (default: all). A phase left out still
+            contributes its recorded trials to the training data of later phases.
+        participant: Pseudonym of a given ``human`` (a real participant).
+        human: A participant to run instead of the protocol's simulated one.
+        hooks: How trials are started, redone or stopped.
+    """
+
+    def __init__(
+        self,
+        protocol: Protocol,
+        index: int,
+        run_seed: int,
+        sink: Sink,
+        recorded: Recorded,
+        train: Mapping[str, Any],
+        *,
+        phases: Sequence[str] | None = None,
+        participant: str | None = None,
+        human: Participant | None = None,
+        hooks: SessionHooks | None = None,
+    ) -> None:
+        self.protocol = protocol
+        self.index = index
+        self.run_seed = run_seed
+        self.sink = sink
+        self.recorded = recorded
+        self.train = train
+        self.wanted = wanted_phases(protocol, phases)
+        self.participant = participant
+        self.human = human
+        self.hooks = hooks or SessionHooks()
+        self.history: list[tuple[str, str, Interaction]] = []  # (phase, task, interaction)
+        self.ran: set[str] = set()  # phases with a trial that ran (not skipped)
+        self.started: set[str] = set()
+        self.next_round = 0
+
+    def run(self) -> None:
+        """Run the session.
+
+        Raises:
+            PhaseOrderError: If a phase would start before a phase it requires ran.
+            SessionStopped: If the hooks stopped the session.
+        """
+        if self.participant is None and self.protocol.participants.simulated is not None:
+            who = self.protocol.participants.ids()[self.index]
+        else:
+            who = self.participant or "the participant"
+        check_phases(self.protocol, who, self.wanted, self.recorded.phases)
+        with single_threaded(), Scene(self.protocol.scene_config(), gui=self.hooks.gui) as scene:
+            human, pseudonym = self._who(scene)
+            for p, phase in enumerate(self.protocol.phases):
+                self._phase(scene, human, pseudonym, p, phase)
+            self._survey(pseudonym)
+
+    def _who(self, scene: Scene) -> tuple[Participant, str]:
+        human = self.hooks.participant(scene) or self.human
+        participant = self.participant
+        if human is None:
+            spec = self.protocol.participants.simulated
+            if spec is None:
+                raise UsageError("the runner runs simulated participants only (use `sari session`)")
+            participant = self.protocol.participants.ids()[self.index]
+            human = SimulatedParticipant(
+                spec.config(seed=seed_of(self.run_seed, self.index, PARTICIPANT_TAG)),
+                self.protocol.interface.config(),
+            )
+        if participant is None:
+            raise UsageError("a session with a given participant needs its pseudonym")
+        return human, participant
+
+    def _phase(
+        self, scene: Scene, human: Participant, participant: str, p: int, phase: Phase
+    ) -> None:
+        active = phase.name in self.wanted
+        order = condition_order(phase, self.index, self.protocol.counterbalanced(phase))
+        schedule = trial_schedule(phase, order, rng_of(self.run_seed, self.index, p))
+        state = _PhaseState()
+        for k, (condition, task_name, repetition) in enumerate(schedule):
+            if not active and trial_id(phase.name, k, 0) not in self.recorded.rows:
+                continue
+            model = self._model(phase, state, condition, task_name, participant)
+            info = TrialInfo(
+                participant,
+                phase.name,
+                trial_id(phase.name, k, 0),
+                k,
+                len(schedule),
+                task_name,
+                condition,
+                repetition,
+                0,
+            )
+            last = self._attempts(scene, human, p, phase, state, model, info)
+            if last is None:
+                continue  # skipped: no data, no count
+            self.ran.add(phase.name)
+            self.history.append((phase.name, task_name, last))
+            state.counts[condition, task_name] = state.counts.get((condition, task_name), 0) + 1
+
+    def _model(
+        self, phase: Phase, state: _PhaseState, condition: str, task: str, participant: str
+    ) -> Model | None:
+        """The phase's model for this trial, (re)trained first when the cadence says so."""
+        scope = phase.scope_of(condition)
+        if scope is None:
+            return None
+        key = (condition, task if scope == "task" else "")
+        model = state.models.get(key)
+        n_run = state.counts.get((condition, task), 0)
+        due = model is None or (
+            phase.retrain_every > 0 and n_run > 0 and n_run % phase.retrain_every == 0
+        )
+        if not due:
+            return model
+        data = [
+            inter
+            for ph, tk, inter in self.history
+            if scope == "all"
+            or (scope == "task" and tk == task)
+            or (scope == "phase" and ph == phase.name)
+        ]
+        if model is None:
+            model = Model(new_learner(condition, 0, self.train))
+            state.models[key] = model
+        if data:
+            model.round = self.next_round
+            self.next_round += 1
+            model.data = data
+            model.seed = seed_of(self.run_seed, self.index, MODEL_TAG, model.round)
+            model.fitted = False
+            if model.round not in self.recorded.models:
+                model.fit(condition, self.train)
+                self.sink.save_model(participant, model.round, model.assistant)
+        return model
+
+    def _attempts(
+        self,
+        scene: Scene,
+        human: Participant,
+        p: int,
+        phase: Phase,
+        state: _PhaseState,
+        model: Model | None,
+        first: TrialInfo,
+    ) -> Interaction | None:
+        """Every attempt of one scheduled trial; the interaction of the last that ran counts."""
+        last: Interaction | None = None
+        attempt = 0
+        while True:
+            tid = trial_id(phase.name, first.index, attempt)
+            extra = (attempt,) if attempt else ()
+            seed = seed_of(self.run_seed, self.index, p, first.index, *extra)
+            if tid in self.recorded.rows:
+                replayed = self._replayed(human, tid)
+                if replayed is not None:
+                    last = replayed
+                attempt += 1
+                if trial_id(phase.name, first.index, attempt) in self.recorded.rows:
+                    continue
+                return last  # a trial recorded on another day stands as it is
+            if phase.name not in self.started:
+                check_started(phase, first.participant, self.ran)
+                self.started.add(phase.name)
+            info = replace(first, trial_id=tid, attempt=attempt)
+            decision = self.hooks.before(info)
+            if decision == "stop":
+                raise SessionStopped(
+                    f"session of {info.participant} stopped before {tid}; what ran "
+                    "is recorded and the session can be resumed"
+                )
+            if decision == "skip":
+                self.sink.record_trial(info.participant, tid, seed, pd.DataFrame(), _skipped(info))
+                return last
+            assistant = assistant_for(model, info.condition, scene, phase, state.bayes, self.train)
+            if isinstance(assistant, Bayes):
+                state.bayes = assistant
+            t0 = time.perf_counter()
+            result: TrialResult = run_trial(
+                scene,
+                get_task(info.task),
+                human,
+                assistant,
+                SafetyFilter(),
+                rng=rng_of(self.run_seed, self.index, p, first.index, *extra),
+                interface=self.protocol.interface.config(),
+                paced=self.hooks.paced,
+            )
+            row = {
+                **result.trial_row(first.index),
+                "phase": phase.name,
+                "condition": info.condition,
+                "repetition": info.repetition,
+                "attempt": attempt,
+                "model_round": -1 if model is None or model.round is None else model.round,
+                "wall_duration_s": time.perf_counter() - t0,
+            }
+            self.sink.record_trial(
+                info.participant, tid, seed, result.step_frame(trial=first.index), row
+            )
+            last = result.interaction()
+            if not self.hooks.after(info, row):
+                return last
+            attempt += 1
+
+    def _replayed(self, human: Participant, tid: str) -> Interaction | None:
+        """A recorded attempt as it ran (None: it was skipped)."""
+        row = self.recorded.rows[tid]
+        if row.get("outcome") == "skipped":
+            return None
+        steps = self.recorded.steps.get(tid, pd.DataFrame())
+        beta = float(np.mean(steps["beta"])) if len(steps) else 0.0
+        human.end_trial(bool(row["success"]), assisted=beta > _ASSISTED_BETA)
+        return interaction_from_record(row, steps)
+
+    def _survey(self, participant: str) -> None:
+        survey = self.protocol.survey
+        if (
+            survey is None
+            or self.recorded.surveyed
+            or self.protocol.phases[-1].name not in self.wanted
+        ):
+            return
+        if survey.synthetic:
+            rng = rng_of(self.run_seed, self.index, SURVEY_TAG)
+            answers: pd.DataFrame | None = pd.DataFrame(
+                [
+                    {
+                        "scale": scale,
+                        "item": f"{scale}_{i + 1}",
+                        "value": float(rng.integers(survey.low, survey.high + 1)),
+                        "synthetic": True,
+                    }
+                    for scale, n in survey.scales.items()
+                    for i in range(n)
+                ]
+            )
+        else:
+            answers = self.hooks.survey(participant, survey)
+        if answers is not None:
+            self.sink.record_survey(participant, answers)
+
+
+def _skipped(info: TrialInfo) -> dict[str, Any]:
+    """The row of a skipped trial: where it stood in the protocol, nothing measured."""
+    return {
+        "trial": info.index,
+        "task": info.task,
+        "outcome": "skipped",
+        "success": float("nan"),
+        "duration_s": 0.0,
+        "phase": info.phase,
+        "condition": info.condition,
+        "repetition": info.repetition,
+        "attempt": info.attempt,
+    }

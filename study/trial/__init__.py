@@ -1,0 +1,84 @@
+"""One trial of one task: what the person wants, how it reaches the arm, the control loop.
+
+- :mod:`~study.trial.tasks`: the tasks (goals and skills), their success tests and timeouts.
+- :mod:`~study.trial.teleop`: the joystick command, what a participant observes, the
+  participant and device interfaces, and the joystick-to-joint mapping.
+- :mod:`~study.trial.participants`: simulated participants and the device-driven one.
+- :mod:`~study.trial.devices`: input devices for people (gamepad, keyboard, replay).
+- :mod:`~study.trial.loop`: :func:`run_trial`, the control step of DESIGN §2, and
+  :class:`TrialResult`.
+
+The names load on first use, so ``import study.trial.teleop`` does not start PyBullet.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from study.trial.loop import TrialResult, run_trial
+    from study.trial.participants import (
+        STYLES,
+        DeviceParticipant,
+        SimulatedConfig,
+        SimulatedParticipant,
+    )
+    from study.trial.tasks import TASKS, Task, get_task
+    from study.trial.teleop import (
+        IDLE,
+        InputDevice,
+        InterfaceConfig,
+        JoystickCommand,
+        Observation,
+        Participant,
+        joystick_to_joint,
+    )
+
+_LAZY = {
+    "DeviceParticipant": "study.trial.participants",
+    "IDLE": "study.trial.teleop",
+    "InputDevice": "study.trial.teleop",
+    "InterfaceConfig": "study.trial.teleop",
+    "JoystickCommand": "study.trial.teleop",
+    "Observation": "study.trial.teleop",
+    "Participant": "study.trial.teleop",
+    "STYLES": "study.trial.participants",
+    "SimulatedConfig": "study.trial.participants",
+    "SimulatedParticipant": "study.trial.participants",
+    "TASKS": "study.trial.tasks",
+    "Task": "study.trial.tasks",
+    "TrialResult": "study.trial.loop",
+    "get_task": "study.trial.tasks",
+    "joystick_to_joint": "study.trial.teleop",
+    "run_trial": "study.trial.loop",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'study.trial' has no attribute {name!r}")
+
+
+__all__ = [
+    "DeviceParticipant",
+    "IDLE",
+    "InputDevice",
+    "InterfaceConfig",
+    "JoystickCommand",
+    "Observation",
+    "Participant",
+    "STYLES",
+    "SimulatedConfig",
+    "SimulatedParticipant",
+    "TASKS",
+    "Task",
+    "TrialResult",
+    "get_task",
+    "joystick_to_joint",
+    "run_trial",
+]
