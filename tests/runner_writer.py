@@ -14,7 +14,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from study.protocol import Protocol, load_protocol, with_overrides  # noqa: E402
-from study.runner import resume, run  # noqa: E402
+from study.run.runner import resume, run  # noqa: E402
 
 TRAIN = {"sari": {"steps": 20, "disc_steps": 5, "warm_steps": 5}}
 

@@ -42,7 +42,7 @@ def smoke_run_folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = root / SMOKE_NAME
     with filelock.FileLock(str(root / f"{SMOKE_NAME}.lock")):
         if not (folder / "trials.parquet").is_file():
-            from study.runner import run
+            from study.run.runner import run
 
             partial = root / f"{SMOKE_NAME}.partial"
             shutil.rmtree(partial, ignore_errors=True)

@@ -20,7 +20,7 @@ from xvfb import start_xvfb, stop_xvfb
 
 from robot._bullet import connect, pb
 from robot.scene import Scene
-from study.devices import (
+from study.trial.devices import (
     ESCAPE,
     DeviceError,
     JoystickConfig,
@@ -31,7 +31,7 @@ from study.devices import (
     keys_to_command,
     map_axes,
 )
-from study.interface import InputDevice, JoystickCommand
+from study.trial.teleop import InputDevice, JoystickCommand
 
 # ----------------------------------------------------------------------------- map_axes
 PLAIN = JoystickConfig(
@@ -397,7 +397,7 @@ def test_joystick_device_rejects_a_device_index_out_of_range(fake_pad: FakeJoyst
 
 def test_importing_devices_needs_no_pygame_and_pygame_stays_quiet() -> None:
     code = (
-        "import sys, study.devices as d; loaded = 'pygame' in sys.modules; "
+        "import sys, study.trial.devices as d; loaded = 'pygame' in sys.modules; "
         "d._import_pygame(); print('loaded' if loaded else 'lazy')"
     )
     out = subprocess.run(
@@ -570,9 +570,9 @@ def test_a_paced_gui_trial_follows_the_keyboard_in_real_time(
 
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
-    from study.participants import DeviceParticipant
-    from study.tasks import get_task
-    from study.trial import run_trial
+    from study.trial.participants import DeviceParticipant
+    from study.trial.tasks import get_task
+    from study.trial.loop import run_trial
 
     display, own = x_display
     xdotool = shutil.which("xdotool")

@@ -7,7 +7,7 @@ import pytest
 
 from analysis.figures import experiment_figure, save
 from study.cli import main
-from study.experiments import check_claims, run_experiment
+from study.experiments.suite import check_claims, run_experiment
 
 
 @pytest.fixture(scope="module")

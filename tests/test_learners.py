@@ -111,9 +111,9 @@ def test_the_discriminator_separates_held_out_real_from_deformed() -> None:
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.participants import SimulatedParticipant
-    from study.tasks import TASKS, get_task
-    from study.trial import run_trial
+    from study.trial.participants import SimulatedParticipant
+    from study.trial.tasks import TASKS, get_task
+    from study.trial.loop import run_trial
 
     rng = np.random.default_rng(0)
     with Scene() as scene:

@@ -5,10 +5,10 @@ from assist.base import Assistant, NoAssist
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
-from study.interface import InterfaceConfig, JoystickCommand, Observation
-from study.participants import STYLES, SimulatedConfig, SimulatedParticipant
-from study.tasks import TASKS, get_task
-from study.trial import TrialResult, run_trial
+from study.trial.teleop import InterfaceConfig, JoystickCommand, Observation
+from study.trial.participants import STYLES, SimulatedConfig, SimulatedParticipant
+from study.trial.tasks import TASKS, get_task
+from study.trial.loop import TrialResult, run_trial
 
 
 def _trial(

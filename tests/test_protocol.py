@@ -12,7 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from study.errors import StudyError, UsageError
-from study.participants import STYLES, SimulatedConfig
+from study.trial.participants import STYLES, SimulatedConfig
 from study.protocol import (
     CONDITIONS,
     Phase,
@@ -27,7 +27,7 @@ from study.protocol import (
     trial_schedule,
     with_overrides,
 )
-from study.tasks import TASKS
+from study.trial.tasks import TASKS
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER, SMOKE, PAPER_REAL = (

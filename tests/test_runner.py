@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from study.protocol import load_protocol, with_overrides
-from study.runner import resume, run
+from study.run.runner import resume, run
 from study.store import RunStore
 
 TRAIN = {"sari": {"steps": 20, "disc_steps": 5, "warm_steps": 5}}

@@ -19,7 +19,7 @@ import pytest
 
 from study.errors import UsageError
 from study.protocol import Protocol
-from study.runner import (
+from study.run import (
     PhaseOrderError,
     RunFailed,
     SessionHooks,
@@ -136,6 +136,72 @@ def test_a_parallel_run_killed_with_sigkill_resumes_to_the_uninterrupted_run(
     assert after[: len(before)] == before
     assert len(after) == len(set(after)) == len(_journaled_trials(reference))
     _assert_same_run(reference, folder)
+
+
+def _start_writer(folder: Path) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(
+        [sys.executable, str(WRITER), str(folder), "2"],
+        start_new_session=True,  # its own process group: the kill takes the workers too
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+
+
+def _kill_after(proc: subprocess.Popen[bytes], folder: Path, trials: int) -> None:
+    deadline = time.monotonic() + 120
+    try:
+        while len(_journaled_trials(folder)) < trials:
+            if proc.poll() is not None:
+                pytest.fail(f"the run ended before the kill: {proc.stderr.read().decode()}")  # type: ignore[union-attr]
+            if time.monotonic() > deadline:
+                pytest.fail("no progress within 120 s")
+            time.sleep(0.005)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+
+
+def test_a_run_killed_twice_once_during_its_resume_ends_as_the_uninterrupted_run(
+    reference: Path, tmp_path: Path
+) -> None:
+    folder = tmp_path / "killed"
+    _kill_after(_start_writer(folder), folder, 2)
+    first = _journaled_trials(folder)
+    _kill_after(_start_writer(folder), folder, len(first) + 3)  # the writer resumes
+    second = _journaled_trials(folder)
+    assert second[: len(first)] == first
+    resume(folder, workers=2, progress=False)
+    after = _journaled_trials(folder)
+    assert after[: len(second)] == second
+    assert len(after) == len(set(after)) == len(_journaled_trials(reference))
+    _assert_same_run(reference, folder)
+
+
+UNGUARDED = """
+import sys
+sys.path.insert(0, {tests!r})
+from runner_writer import TRAIN, tiny_protocol
+from study.run import run
+
+run(tiny_protocol(), {out!r}, workers=2, train=TRAIN, progress=False)
+"""
+
+
+def test_a_script_without_a_main_guard_gets_one_line_that_says_what_to_do(
+    tmp_path: Path,
+) -> None:
+    script = tmp_path / "study_script.py"
+    out = tmp_path / "run"
+    script.write_text(UNGUARDED.format(tests=str(WRITER.parent), out=str(out)))
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode != 0
+    advice = 'put the call under `if __name__ == "__main__":`'
+    lines = [line for line in done.stderr.splitlines() if advice in line]
+    # each spawned worker says it in one line, and the driver's failure repeats the advice
+    assert any(line.startswith("sari: run() was called while a worker") for line in lines)
+    assert "already holds a run" not in done.stderr
 
 
 def test_a_participant_that_raises_is_reported_and_the_others_are_recorded(

@@ -3,7 +3,7 @@ import pytest
 
 from robot.scene import Scene
 from study.errors import StudyError
-from study.tasks import TASKS, get_task
+from study.trial.tasks import TASKS, get_task
 
 
 def test_unknown_task_lists_the_known_ones() -> None:

@@ -7,10 +7,11 @@ from assist.base import Assistant, NoAssist
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
-from study.interface import IDLE, JoystickCommand, Observation, Participant
-from study.participants import SimulatedConfig, SimulatedParticipant
-from study.tasks import Task, get_task
-from study.trial import STEP_FIELDS, run_trial
+from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
+from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.trial.tasks import Task, get_task
+from analysis.schema import STEP_WIDTHS
+from study.trial.loop import run_trial
 
 
 class _Scripted(Participant):
@@ -40,7 +41,7 @@ def test_every_step_is_recorded_with_consistent_shapes(scene: Scene) -> None:
     )
     n = result.n_steps
     assert result.success and n == round(result.duration_s / result.dt)
-    for name, width in STEP_FIELDS.items():
+    for name, width in STEP_WIDTHS.items():
         assert result.steps[name].shape == ((n,) if width == 1 else (n, width)), name
     np.testing.assert_allclose(np.diff(result.steps["t"]), result.dt)
     # no assistance: the blend is the human's command, and beta is zero throughout

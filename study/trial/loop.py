@@ -108,7 +108,7 @@ class TrialResult:
             "trial": trial,
             "task": self.task,
             "outcome": self.outcome,
-            "success": self.success,
+            "success": float(self.success),  # a float column: NaN marks a skipped trial
             "dt": self.dt,
         }
         row.update({f"target_{axis}": float(v) for axis, v in zip("xyz", self.target, strict=True)})
