@@ -1,16 +1,38 @@
-"""The simulated Panda, its household scene, pictures, and the safety filter (no torch)."""
+"""The simulated Franka Panda, its household scene, pictures, and the safety filter (no torch).
+
+Inside: ``limits`` (Franka's joint limits), ``state`` (the arm's state as the filter sees it),
+``model`` (timing, home pose, link indices, loading the URDF), ``kinematics`` (frames and damped
+least squares), ``grasp`` (attachment constraints), ``panda`` (the arm in its own PyBullet
+client), ``layout`` (object placements and their checks), ``scene`` (the table scene),
+``safety/`` (the filter: config, QP rows, persistent solver, the filter itself), ``render``
+(offscreen pictures), ``gui`` (public PyBullet helpers for the GUI and the trial loop: keyboard,
+status text, pacing) and ``errors`` (:class:`RobotError` and its subclasses).
+"""
 
 from robot.errors import AssetError, RobotError, SceneConfigError, ShapeError, SimulationError
-from robot.limits import JointLimits
-from robot.panda import CONTROL_DT, HOME_Q, PHYSICS_SUBSTEPS, Panda
+from robot.gui import DebugText, Pacer
+from robot.limits import N_JOINTS, JointLimits
+from robot.model import CONTROL_DT, HOME_Q, PHYSICS_SUBSTEPS
+from robot.panda import Panda
 from robot.render import Camera, render, save_png
-from robot.safety import FilterConfig, FilterResult, FilterState, FilterStatus, SafetyFilter
+from robot.safety import (
+    BOX_KINDS,
+    FilterConfig,
+    FilterResult,
+    FilterStatus,
+    SafetyFilter,
+    build_problem,
+    violation,
+)
 from robot.scene import GOALS, OBJECTS, Placement, Scene, SceneConfig
+from robot.state import FilterState
 
 __all__ = [
     "AssetError",
+    "BOX_KINDS",
     "CONTROL_DT",
     "Camera",
+    "DebugText",
     "FilterConfig",
     "FilterResult",
     "FilterState",
@@ -18,8 +40,10 @@ __all__ = [
     "GOALS",
     "HOME_Q",
     "JointLimits",
+    "N_JOINTS",
     "OBJECTS",
     "PHYSICS_SUBSTEPS",
+    "Pacer",
     "Panda",
     "Placement",
     "RobotError",
@@ -29,6 +53,8 @@ __all__ = [
     "SceneConfigError",
     "ShapeError",
     "SimulationError",
+    "build_problem",
     "render",
     "save_png",
+    "violation",
 ]

@@ -18,71 +18,30 @@ velocity tracking stays within a few 1e-4 rad per step (see ``sari bench sim``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import pybullet_data
 
 from robot._bullet import connect, pb
-from robot.errors import RobotError, ShapeError, SimulationError
+from robot.errors import RobotError, SimulationError
+from robot.grasp import attach_fixed
+from robot.kinematics import as_vector, damped_least_squares, frame_from_com, rotation_error
 from robot.limits import N_JOINTS, JointLimits
-from robot.safety import FilterState
-
-CONTROL_DT = 0.02
-"""Control period [s]."""
-
-PHYSICS_SUBSTEPS = 2
-"""Physics steps per control period."""
-
-HOME_Q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
-"""Home configuration [rad]: gripper pointing down above the table."""
-
-ARM_JOINTS = tuple(range(N_JOINTS))
-FINGER_JOINTS = (9, 10)
-EE_LINK = 11
-"""``panda_grasptarget``: the point between the fingertips."""
-WRIST_LINK = 6
-"""``panda_link7``: the flange side of the wrist."""
-
-GRIPPER_OPEN = 0.08
-"""Maximum finger opening [m] (both fingers together)."""
-
-SINGULAR_BAND = 0.1
-"""Smallest singular value of the Jacobian [m/rad] below which DLS damping starts."""
-
-_POINT_LINKS = {"ee": EE_LINK, "wrist": WRIST_LINK}
-
-
-def as_vector(x: object, n: int, name: str) -> np.ndarray:
-    """Return ``x`` as a float vector of length ``n`` or raise :class:`ShapeError`."""
-    arr = np.asarray(x, dtype=float)
-    if arr.shape != (n,):
-        raise ShapeError(f"{name}: expected shape ({n},), got {arr.shape}")
-    return arr
-
-
-def _rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
-    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
-    x, y, z, w = quat
-    vx, vy, vz = v
-    # t = 2 (u x v), v' = v + w t + u x t, written out: np.cross costs 20x more here.
-    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
-    return np.array(
-        [
-            vx + w * tx + (y * tz - z * ty),
-            vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx),
-        ]
-    )
-
-
-def _frame_from_com(
-    com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
-) -> np.ndarray:
-    """World position of a link frame's origin from its centre-of-mass pose."""
-    return np.asarray(com_pos, dtype=float) + _rotate(com_orn, origin_in_com)
+from robot.model import (
+    ARM_JOINTS,
+    CONTROL_DT,
+    EE_LINK,
+    FINGER_JOINTS,
+    GRIPPER_OPEN,
+    HOME_Q,
+    PHYSICS_SUBSTEPS,
+    POINT_LINKS,
+    SINGULAR_BAND,
+    WRIST_LINK,
+    load_panda,
+)
+from robot.state import FilterState
 
 
 class Panda:
@@ -119,42 +78,14 @@ class Panda:
             raise SimulationError("could not start a PyBullet client (is a display available?)")
         self.gui = gui
         cid = self.client
-        pb.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
-        pb.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=self.dt / self.substeps, numSubSteps=0, physicsClientId=cid
-        )
-        try:
-            self.body = pb.loadURDF(
-                "franka_panda/panda.urdf",
-                basePosition=list(base_position),
-                useFixedBase=True,
-                physicsClientId=cid,
-            )
-        except pb.error as exc:  # pragma: no cover - pybullet_data ships the model
-            pb.disconnect(cid)
-            raise SimulationError(f"could not load the Panda model: {exc}") from exc
-        for link in range(-1, pb.getNumJoints(self.body, physicsClientId=cid)):
-            pb.changeDynamics(
-                self.body,
-                link,
-                linearDamping=0.0,
-                angularDamping=0.0,
-                jointDamping=0.0,
-                physicsClientId=cid,
-            )
-        self._movable = [
-            j
-            for j in range(pb.getNumJoints(self.body, physicsClientId=cid))
-            if pb.getJointInfo(self.body, j, physicsClientId=cid)[2] != pb.JOINT_FIXED
-        ]
+        self.body, self._movable = load_panda(cid, base_position, self.dt / self.substeps)
         # Where each guarded link's frame origin sits in its centre-of-mass frame
         # (for forward kinematics from the double-precision COM pose). Note that
         # calculateJacobian takes its point in link-frame coordinates in this
         # PyBullet build (checked against finite differences in the tests), so
         # the Jacobian of a frame origin uses the local point (0, 0, 0).
         self._com_offsets = {
-            name: self._frame_origin_in_com(link) for name, link in _POINT_LINKS.items()
+            name: self._frame_origin_in_com(link) for name, link in POINT_LINKS.items()
         }
         self._origin = [0.0, 0.0, 0.0]
         self._guarded_links = [EE_LINK, WRIST_LINK]
@@ -299,19 +230,19 @@ class Panda:
         state = self._link_state(self._link(name))
         # The link-frame fields of getLinkState are single precision; rebuild the
         # frame origin from the (double precision) centre-of-mass pose instead.
-        return _frame_from_com(state[0], state[1], self._com_offsets[name])
+        return frame_from_com(state[0], state[1], self._com_offsets[name])
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """End-effector position [m] and orientation quaternion (x, y, z, w)."""
         state = self._link_state(EE_LINK)
-        return _frame_from_com(state[0], state[1], self._com_offsets["ee"]), np.array(state[5])
+        return frame_from_com(state[0], state[1], self._com_offsets["ee"]), np.array(state[5])
 
     def _link(self, name: str) -> int:
         try:
-            return _POINT_LINKS[name]
+            return POINT_LINKS[name]
         except KeyError:
             raise RobotError(
-                f"unknown point {name!r} (known: {', '.join(sorted(_POINT_LINKS))})"
+                f"unknown point {name!r} (known: {', '.join(sorted(POINT_LINKS))})"
             ) from None
 
     def jacobian(self, name: str = "ee") -> np.ndarray:
@@ -345,7 +276,7 @@ class Panda:
         state = pb.getLinkState(
             self.body, self._link(name), computeForwardKinematics=True, physicsClientId=self.client
         )
-        pos = _frame_from_com(state[0], state[1], self._com_offsets[name])
+        pos = frame_from_com(state[0], state[1], self._com_offsets[name])
         for j in ARM_JOINTS:
             pb.resetJointState(self.body, j, saved_q[j], saved_dq[j], physicsClientId=self.client)
         return pos
@@ -361,7 +292,7 @@ class Panda:
         jac_z = np.empty((2, N_JOINTS))
         for k, name in enumerate(("ee", "wrist")):
             heights[k] = (
-                _frame_from_com(states[k][0], states[k][1], self._com_offsets[name])[2]
+                frame_from_com(states[k][0], states[k][1], self._com_offsets[name])[2]
                 - self.table_z
             )
             jac_z[k] = self.jacobian(name)[2]
@@ -375,20 +306,7 @@ class Panda:
         Args:
             target: Desired orientation as a quaternion (x, y, z, w).
         """
-        cx, cy, cz, cw = self._link_state(EE_LINK)[1]
-        tx, ty, tz, tw = target
-        # err = target * conj(current), Hamilton product written out
-        x = -tw * cx + tx * cw - ty * cz + tz * cy
-        y = -tw * cy + ty * cw - tz * cx + tx * cz
-        z = -tw * cz + tz * cw - tx * cy + ty * cx
-        w = tw * cw + tx * cx + ty * cy + tz * cz
-        if w < 0:  # the shorter way round
-            x, y, z, w = -x, -y, -z, -w
-        s = math.sqrt(x * x + y * y + z * z)
-        if s < 1e-12:
-            return np.zeros(3)
-        angle = 2.0 * math.atan2(s, w)
-        return np.array([x, y, z]) * (angle / s)
+        return rotation_error(self._link_state(EE_LINK)[1], target)
 
     def cartesian_to_joint(
         self,
@@ -424,17 +342,9 @@ class Panda:
             w = w + orientation_gain * self.orientation_error(orientation)
         jac = self.jacobian("ee")
         twist = np.concatenate([v, w])
-        # With J = U S Vᵀ, Jᵀ (J Jᵀ + λ² I)⁻¹ = V diag(s / (s² + λ²)) Uᵀ. Damping
-        # fades in only near a singularity (smallest singular value below
-        # SINGULAR_BAND), so that elsewhere the map is the exact pseudo-inverse.
-        u, sv, vt = np.linalg.svd(jac, full_matrices=False)
-        lam2 = damping**2 * max(0.0, 1.0 - (float(sv[-1]) / SINGULAR_BAND) ** 2)
-        a = vt.T @ ((sv / (sv * sv + lam2)) * (u.T @ twist))
-        if posture_gain > 0.0:
-            # Null-space projector I - J⁺J of the same damped inverse.
-            pull = posture_gain * (HOME_Q - self._q)
-            a = a + pull - vt.T @ ((sv * sv / (sv * sv + lam2)) * (vt @ pull))
-        return a
+        # Null-space pull towards the home posture, away from the joint limits.
+        pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None
+        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull)
 
     # ------------------------------------------------------------------ grasping
     def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:
@@ -445,29 +355,7 @@ class Panda:
         """
         if self._attachment is not None:
             raise RobotError("attach: something is already attached; detach it first")
-        cid = self.client
-        ee = pb.getLinkState(self.body, EE_LINK, computeForwardKinematics=True, physicsClientId=cid)
-        if link == -1:
-            obj_pos, obj_orn = pb.getBasePositionAndOrientation(body, physicsClientId=cid)
-        else:
-            state = pb.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=cid)
-            obj_pos, obj_orn = state[0], state[1]
-        inv_pos, inv_orn = pb.invertTransform(ee[0], ee[1])
-        rel_pos, rel_orn = pb.multiplyTransforms(inv_pos, inv_orn, obj_pos, obj_orn)
-        constraint = pb.createConstraint(
-            self.body,
-            EE_LINK,
-            body,
-            link,
-            pb.JOINT_FIXED,
-            [0, 0, 0],
-            parentFramePosition=rel_pos,
-            childFramePosition=[0, 0, 0],
-            parentFrameOrientation=rel_orn,
-            childFrameOrientation=[0, 0, 0, 1],
-            physicsClientId=cid,
-        )
-        pb.changeConstraint(constraint, maxForce=max_force, physicsClientId=cid)
+        constraint = attach_fixed(self.client, self.body, EE_LINK, body, link, max_force)
         self._attachment = constraint
         return constraint
 

@@ -128,3 +128,32 @@ def test_a_closed_client_refuses_work() -> None:
     p.close()  # idempotent
     with pytest.raises(RobotError, match="closed"):
         p.apply(np.zeros(7))
+
+
+def test_gui_helpers_read_a_direct_client_and_fail_cleanly_once_it_is_gone():
+    from robot import gui
+    from robot.errors import SimulationError
+
+    client = gui.connect(gui=False)
+    assert gui.is_connected(client) and gui.connection_method(client) != gui.GUI_METHOD
+    assert gui.keyboard_events(client) == {}  # DIRECT clients have no keyboard
+    text = gui.DebugText(client, (0.0, 0.0, 1.0), size=1.2)
+    text.clear()  # nothing shown yet: a no-op
+    gui.disconnect(client)
+    gui.disconnect(client)  # idempotent
+    assert not gui.is_connected(client)
+    with pytest.raises(SimulationError):
+        gui.keyboard_events(client)
+
+
+def test_pacer_waits_until_the_step_is_due():
+    import time
+
+    from robot.gui import Pacer
+
+    pacer = Pacer(0.01)
+    pacer.wait(3)
+    assert time.perf_counter() - pacer.start >= 0.03
+    t0 = time.perf_counter()
+    pacer.wait(1)  # long past due: returns at once
+    assert time.perf_counter() - t0 < 0.01

@@ -401,7 +401,7 @@ def test_filter_faults_when_the_solver_does_not_deliver(monkeypatch):
         (FakeSolver(error=RuntimeError("boom")), "solver error: RuntimeError: boom"),
     ]
     for count, (fake, reason) in enumerate(cases, start=1):
-        monkeypatch.setattr(flt, "_solver", fake)
+        monkeypatch.setattr(flt._qp, "osqp", fake)
         result = flt(state, cmd)
         assert result.status is FilterStatus.FAULT and reason in result.fault
         np.testing.assert_array_equal(result.command, flt.fail_safe(state))

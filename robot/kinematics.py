@@ -1,0 +1,89 @@
+"""Pure kinematics helpers of the arm: frames, orientation error, damped least squares.
+
+No PyBullet here: :class:`robot.panda.Panda` reads the simulator and hands plain numbers in.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from robot.errors import ShapeError
+
+
+def as_vector(x: object, n: int, name: str) -> np.ndarray:
+    """Return ``x`` as a float vector of length ``n`` or raise :class:`ShapeError`."""
+    arr = np.asarray(x, dtype=float)
+    if arr.shape != (n,):
+        raise ShapeError(f"{name}: expected shape ({n},), got {arr.shape}")
+    return arr
+
+
+def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
+    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+    x, y, z, w = quat
+    vx, vy, vz = v
+    # t = 2 (u x v), v' = v + w t + u x t, written out: np.cross costs 20x more here.
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return np.array(
+        [
+            vx + w * tx + (y * tz - z * ty),
+            vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx),
+        ]
+    )
+
+
+def frame_from_com(
+    com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
+) -> np.ndarray:
+    """World position of a link frame's origin from its centre-of-mass pose."""
+    return np.asarray(com_pos, dtype=float) + rotate(com_orn, origin_in_com)
+
+
+def rotation_error(
+    current: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray
+) -> np.ndarray:
+    """Rotation vector [rad] that turns orientation ``current`` into ``target`` (x, y, z, w)."""
+    cx, cy, cz, cw = current
+    tx, ty, tz, tw = target
+    # err = target * conj(current), Hamilton product written out
+    x = -tw * cx + tx * cw - ty * cz + tz * cy
+    y = -tw * cy + ty * cw - tz * cx + tx * cz
+    z = -tw * cz + tz * cw - tx * cy + ty * cx
+    w = tw * cw + tx * cx + ty * cy + tz * cz
+    if w < 0:  # the shorter way round
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    if s < 1e-12:
+        return np.zeros(3)
+    angle = 2.0 * math.atan2(s, w)
+    return np.array([x, y, z]) * (angle / s)
+
+
+def damped_least_squares(
+    jac: np.ndarray, twist: np.ndarray, damping: float, band: float, pull: np.ndarray | None
+) -> np.ndarray:
+    """Joint velocity ``J^T (J J^T + lambda^2 I)^-1 twist``, plus ``pull`` in the null space.
+
+    With ``J = U S V^T`` the inverse is ``V diag(s / (s^2 + lambda^2)) U^T``. Damping fades in
+    only near a singularity (smallest singular value below ``band``), so that elsewhere the map
+    is the exact pseudo-inverse.
+
+    Args:
+        jac: Jacobian (6, 7), linear rows [m/rad] then angular.
+        twist: End-effector twist (6,): [m/s] then [rad/s].
+        damping: Largest lambda, reached at a singularity.
+        band: Smallest singular value [m/rad] below which damping starts.
+        pull: Joint velocity (7,) [rad/s] projected onto the null space (``I - J^+ J``) of the
+            same damped inverse, or None.
+    """
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
+    lam2 = damping**2 * max(0.0, 1.0 - (float(sv[-1]) / band) ** 2)
+    a = vt.T @ ((sv / (sv * sv + lam2)) * (u.T @ twist))
+    if pull is not None:
+        a = a + pull - vt.T @ ((sv * sv / (sv * sv + lam2)) * (vt @ pull))
+    result: np.ndarray = a
+    return result
