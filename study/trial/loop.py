@@ -9,7 +9,6 @@ clock, and the window shows the task, the time and beta.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Literal
@@ -21,7 +20,7 @@ from analysis.metrics import trial_metrics
 from analysis.schema import STEP_FIELDS, STEP_KEY
 from assist.base import Assistant
 from assist.data import Interaction
-from robot._bullet import pb
+from robot.gui import DebugText, Pacer
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
@@ -207,7 +206,7 @@ def run_trial(
     progress = run.progress()
     outcome: Outcome = "timeout"
     status_text = _StatusText(scene, task) if paced else None
-    wall_start = time.perf_counter()
+    pacer = Pacer(dt) if paced else None
     for k in range(capacity):
         t = k * dt
         obs = Observation(t, ee, ee_velocity, run.grasped, progress, run.target())
@@ -250,11 +249,9 @@ def run_trial(
         rec.n += 1
         if observer is not None:
             observer(k, scene)
-        if status_text is not None:
+        if status_text is not None and pacer is not None:
             status_text.show(t + dt, beta)
-            delay = wall_start + (k + 1) * dt - time.perf_counter()
-            if delay > 0:
-                time.sleep(delay)
+            pacer.wait(k + 1)
         if run.succeeded():
             outcome = "success"
             break
@@ -280,27 +277,17 @@ class _StatusText:
     """Task, time and beta drawn in the GUI above the table."""
 
     def __init__(self, scene: Scene, task: Task) -> None:
-        self.client = scene.client
         self.task = task
-        self.item = -1
+        self.text = DebugText(scene.client, (0.2, 0.0, 0.75), color=(0.1, 0.1, 0.1), size=1.4)
         self.last = -1.0
 
     def show(self, t: float, beta: float) -> None:
         if t - self.last < 0.2:
             return
         self.last = t
-        text = f"{self.task.name}   t = {t:4.1f} s / {self.task.timeout:.0f} s   beta = {beta:.2f}"
-        kwargs = {"replaceItemUniqueId": self.item} if self.item >= 0 else {}
-        self.item = pb.addUserDebugText(
-            text,
-            [0.2, 0.0, 0.75],
-            textColorRGB=[0.1, 0.1, 0.1],
-            textSize=1.4,
-            physicsClientId=self.client,
-            **kwargs,
+        self.text.show(
+            f"{self.task.name}   t = {t:4.1f} s / {self.task.timeout:.0f} s   beta = {beta:.2f}"
         )
 
     def clear(self) -> None:
-        if self.item >= 0:
-            pb.removeUserDebugItem(self.item, physicsClientId=self.client)
-            self.item = -1
+        self.text.clear()

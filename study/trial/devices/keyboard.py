@@ -11,14 +11,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot._bullet import pb
+from robot import gui
+from robot.errors import SimulationError
 from study.trial.devices.base import Device, DeviceError
 from study.trial.teleop import JoystickCommand
 
-ESCAPE = 27
+ESCAPE = gui.KEY_ESCAPE
 """PyBullet's key code for Esc (see :class:`KeyboardConfig` before relying on it)."""
 
-UNMAPPED_KEY = -1
+UNMAPPED_KEY = gui.KEY_UNMAPPED
 """PyBullet reports every key it has no code for (Page Up on Linux, End...) as -1."""
 
 
@@ -26,8 +27,8 @@ UNMAPPED_KEY = -1
 class KeyboardConfig:
     """Which PyBullet key codes drive which axis, the gripper and the stop.
 
-    Key codes are those of ``pb.getKeyboardEvents()``: ASCII for letters, space
-    and Esc, ``pb.B3G_*`` for the others. A held key commands ``speed`` along its
+    Key codes are those of :func:`robot.gui.keyboard_events`: ASCII for letters,
+    space and Esc, ``robot.gui.KEY_*`` for the others. A held key commands ``speed`` along its
     axis; opposite keys held together cancel.
 
     Attributes:
@@ -45,14 +46,14 @@ class KeyboardConfig:
         speed: Deflection a held key commands, in (0, 1].
     """
 
-    x_plus: tuple[int, ...] = (pb.B3G_UP_ARROW,)
-    x_minus: tuple[int, ...] = (pb.B3G_DOWN_ARROW,)
-    y_plus: tuple[int, ...] = (pb.B3G_LEFT_ARROW,)
-    y_minus: tuple[int, ...] = (pb.B3G_RIGHT_ARROW,)
-    z_plus: tuple[int, ...] = (pb.B3G_PAGE_UP, ord("e"))
-    z_minus: tuple[int, ...] = (pb.B3G_PAGE_DOWN, ord("q"))
-    gripper: tuple[int, ...] = (pb.B3G_SPACE,)
-    stop: tuple[int, ...] = (pb.B3G_RETURN, ESCAPE)
+    x_plus: tuple[int, ...] = (gui.KEY_UP_ARROW,)
+    x_minus: tuple[int, ...] = (gui.KEY_DOWN_ARROW,)
+    y_plus: tuple[int, ...] = (gui.KEY_LEFT_ARROW,)
+    y_minus: tuple[int, ...] = (gui.KEY_RIGHT_ARROW,)
+    z_plus: tuple[int, ...] = (gui.KEY_PAGE_UP, ord("e"))
+    z_minus: tuple[int, ...] = (gui.KEY_PAGE_DOWN, ord("q"))
+    gripper: tuple[int, ...] = (gui.KEY_SPACE,)
+    stop: tuple[int, ...] = (gui.KEY_RETURN, ESCAPE)
     speed: float = 1.0
 
     _ROLES = ("x_plus", "x_minus", "y_plus", "y_minus", "z_plus", "z_minus", "gripper", "stop")
@@ -89,15 +90,15 @@ def keys_to_command(events: Mapping[int, int], config: KeyboardConfig) -> Joysti
     fell between two polls as released only, and a quick tap must not be lost.
 
     Args:
-        events: Key code -> state flags, as ``pb.getKeyboardEvents()`` returns.
+        events: Key code -> state flags, as :func:`robot.gui.keyboard_events` returns.
         config: The key mapping.
     """
 
     def held(keys: tuple[int, ...]) -> bool:
-        return any(events.get(k, 0) & pb.KEY_IS_DOWN for k in keys)
+        return any(events.get(k, 0) & gui.KEY_IS_DOWN for k in keys)
 
     def hit(keys: tuple[int, ...]) -> bool:
-        flags = pb.KEY_IS_DOWN | pb.KEY_WAS_TRIGGERED | pb.KEY_WAS_RELEASED
+        flags = gui.KEY_IS_DOWN | gui.KEY_WAS_TRIGGERED | gui.KEY_WAS_RELEASED
         return any(events.get(k, 0) & flags for k in keys)
 
     pairs = ((config.x_plus, config.x_minus), (config.y_plus, config.y_minus))
@@ -126,12 +127,12 @@ class KeyboardDevice(Device):
     def __init__(self, client: int, config: KeyboardConfig | None = None) -> None:
         self.client = int(client)
         self.config = config or KeyboardConfig()
-        if not pb.isConnected(self.client):
+        if not gui.is_connected(self.client):
             raise DeviceError(f"KeyboardDevice: PyBullet client {self.client} is not connected")
-        method = pb.getConnectionInfo(self.client)["connectionMethod"]
-        if method != pb.GUI:
+        method = gui.connection_method(self.client)
+        if method != gui.GUI_METHOD:
             raise DeviceError(
-                f"KeyboardDevice needs a PyBullet GUI client (connection method {pb.GUI}); "
+                f"KeyboardDevice needs a PyBullet GUI client (connection method {gui.GUI_METHOD}); "
                 f"client {self.client} has method {method} (open the scene with gui=True)"
             )
 
@@ -144,8 +145,8 @@ class KeyboardDevice(Device):
         """
         self._check_open()
         try:
-            events = pb.getKeyboardEvents(physicsClientId=self.client)
-        except pb.error as exc:
+            events = gui.keyboard_events(self.client)
+        except SimulationError as exc:
             raise DeviceError(
                 f"the PyBullet GUI (client {self.client}) is gone: its window was closed "
                 f"(Esc closes it; stop with Return instead) ({exc})"
