@@ -245,11 +245,11 @@ def test_dropout_dagger_trusts_itself_on_training_data_and_not_far_from_it(data:
 def test_training_anneals_the_learning_rate_to_its_final_share() -> None:
     import torch
 
-    from assist.sari import _annealed
+    from assist.sari.training import annealed
 
     weight = torch.nn.Parameter(torch.zeros(3))
     opt = torch.optim.Adam([weight], lr=3e-3)
-    sched = _annealed(opt, 200, 0.05)
+    sched = annealed(opt, 200, 0.05)
     rates = []
     for _ in range(200):
         opt.step()
@@ -258,7 +258,7 @@ def test_training_anneals_the_learning_rate_to_its_final_share() -> None:
     assert all(b <= a + 1e-15 for a, b in zip(rates, rates[1:], strict=False))
     assert rates[-1] == pytest.approx(3e-3 * 0.05, rel=1e-9)
     flat = torch.optim.Adam([weight], lr=1e-3)
-    constant = _annealed(flat, 50, 1.0)
+    constant = annealed(flat, 50, 1.0)
     flat.step()
     constant.step()
     assert constant.get_last_lr() == [1e-3]

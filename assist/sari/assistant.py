@@ -1,0 +1,266 @@
+"""The learned assistant: networks, run-time step, fitting rounds and checkpoints.
+
+:class:`SariAssistant` holds the encoder, decoder and discriminator (see
+:mod:`assist.sari` for what each does), their numpy twins for the control loop,
+the normalizer and the history of the interaction in progress. A fitting round
+draws every random choice from generators seeded by ``SariConfig.seed`` and the
+number of interactions, so the same data gives the same weights.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from assist.arbitration import Arbiter, ArbitrationConfig
+from assist.base import Assistant, FitReport
+from assist.data import Interaction
+from assist.errors import AssistError
+from assist.history import FEATURES, History, Normalizer
+from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
+from assist.sari.config import FORMAT_VERSION, SariConfig
+from assist.sari.samples import Pair, discriminator_samples, stack
+from assist.sari.training import (
+    discriminator_auc,
+    discriminator_inputs,
+    fit_discriminator,
+    fit_policy,
+)
+
+
+class SariAssistant(Assistant):
+    """Learned shared autonomy from repeated interaction (the paper's method).
+
+    Args:
+        config: Network sizes, training and arbitration settings.
+    """
+
+    name = "sari"
+
+    def __init__(self, config: SariConfig | None = None) -> None:
+        self.config = config or SariConfig()
+        self.arbiter = Arbiter(self.config.arbitration)
+        self._build()
+        self.norm: Normalizer | None = None
+        self.trained_on = 0
+        self._fast: tuple[NumpyMLP, NumpyMLP, NumpyMLP] | None = None
+        self._history: History | None = None
+        self.confidence = 0.0
+
+    def _build(self) -> None:
+        cfg = self.config
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(cfg.seed)
+            self.encoder = Encoder(FEATURES, cfg.latent, cfg.hidden)
+            self.decoder = MLP([7 + cfg.latent, cfg.decoder_hidden, cfg.decoder_hidden, 7])
+            self.discriminator = MLP([FEATURES + 21, cfg.hidden, cfg.hidden, 1])
+
+    # ------------------------------------------------------------------ run time
+    @property
+    def trained(self) -> bool:
+        """Whether :meth:`fit` has run (an untrained assistant never takes control)."""
+        return self._fast is not None
+
+    def reset(self) -> None:
+        """Start a new interaction: empty history, no control."""
+        self.arbiter.reset()
+        self.confidence = 0.0
+        if self.norm is not None:
+            self._history = History(self.norm)
+
+    def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
+        """Recognize, replicate, arbitrate (see the module docstring)."""
+        if self._fast is None or self.norm is None or self._history is None:
+            return np.zeros(7), 0.0
+        enc, dec, disc = self._fast
+        norm, hist = self.norm, self._history
+        h = hist.features
+        qn = norm.q(q)
+        z = enc(h)[: self.config.latent]  # the latent's mean: deterministic assistance
+        predicted = dec(np.concatenate([qn, z]))
+        a_r = predicted * norm.a_scale
+        active = bool(np.any(a_h != 0.0))
+        cosine: float | None = None
+        if active:
+            an = norm.a(a_h)
+            logit = float(disc(np.concatenate([h, qn, an, an - predicted]))[0])
+            self.confidence = 1.0 / (1.0 + np.exp(-logit))
+            # agreement in the normalized action space the networks work in
+            size = float(np.linalg.norm(an) * np.linalg.norm(predicted))
+            cosine = float(an @ predicted) / size if size > 1e-12 else None
+        hist.update(q, a_h)
+        return a_r, self.arbiter.step(self.confidence, active, cosine)
+
+    def latent(self) -> np.ndarray:
+        """Mean of the latent for the history so far (for analysis)."""
+        if self._fast is None or self._history is None:
+            raise AssistError("latent: the assistant is not trained")
+        return self._fast[0](self._history.features)[: self.config.latent]
+
+    # ------------------------------------------------------------------ training
+    def fit(
+        self, interactions: Sequence[Interaction], warm_start: bool = False, progress: bool = False
+    ) -> FitReport:
+        """Train on ``interactions`` (from scratch, or continuing from the current weights).
+
+        Args:
+            interactions: The dataset D; task labels are not read.
+            warm_start: Keep the weights and normalizer and train ``warm_steps`` more.
+            progress: Show tqdm progress bars.
+
+        Returns:
+            Losses, wall time and the discriminator's held-out AUC.
+        """
+        if not interactions:
+            raise AssistError("fit: no interactions to learn from")
+        t0 = time.perf_counter()
+        cfg = self.config
+        pairs = [(np.asarray(i.q), np.asarray(i.a_h)) for i in interactions]
+        warm = warm_start and self.trained
+        if not warm:
+            self._build()
+            q_all = np.concatenate([p[0] for p in pairs])
+            a_all = np.concatenate([p[1] for p in pairs])
+            self.norm = Normalizer.fit(q_all, a_all)
+        norm = self.norm
+        if norm is None:  # pragma: no cover - set just above
+            raise AssistError("fit: no normalizer")
+        rng = np.random.default_rng(cfg.seed + len(interactions))
+        dt = interactions[0].dt
+        with torch.random.fork_rng(devices=[]):
+            gen = set_seed_locally(cfg.seed + len(interactions))
+            steps = cfg.warm_steps if warm else cfg.steps
+            data = stack(norm, pairs)
+            losses = fit_policy(self.encoder, self.decoder, norm, data, cfg, steps, gen, progress)
+            n_hold = int(round(cfg.holdout * len(pairs))) if len(pairs) >= 5 else 0
+            order = rng.permutation(len(pairs))
+            train_ids, hold_ids = order[n_hold:], order[:n_hold]
+            train = [pairs[i] for i in train_ids]
+            d_steps = cfg.warm_steps if warm else cfg.disc_steps
+            xp, xn = self._disc_data(train, rng, dt)
+            disc_loss = fit_discriminator(self.discriminator, xp, xn, cfg, d_steps, gen, progress)
+            metrics = {"disc_loss": disc_loss}
+            if n_hold:
+                hold = [pairs[i] for i in hold_ids]
+                xp, xn = self._disc_data(hold, rng, dt, augment=False)
+                metrics["auc"] = discriminator_auc(self.discriminator, xp, xn)
+                # then learn from the held-out interactions too
+                xp, xn = self._disc_data(pairs, rng, dt)
+                fit_discriminator(self.discriminator, xp, xn, cfg, cfg.warm_steps, gen, False)
+        self._freeze()
+        self.trained_on = len(interactions)
+        metrics["decoder_loss"] = losses[-1] if losses else float("nan")
+        return FitReport(
+            interactions=len(interactions),
+            seconds=time.perf_counter() - t0,
+            losses=tuple(losses),
+            metrics=metrics,
+        )
+
+    def _disc_data(
+        self,
+        pairs: list[Pair],
+        rng: np.random.Generator,
+        dt: float,
+        augment: bool = True,
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The discriminator's inputs for the positives and negatives made from ``pairs``."""
+        norm = self.norm
+        if norm is None:  # pragma: no cover - fit sets it first
+            raise AssistError("fit: no normalizer")
+        pos, neg = discriminator_samples(pairs, norm, self.config, rng, dt, augment)
+        return (
+            discriminator_inputs(self.encoder, self.decoder, pos),
+            discriminator_inputs(self.encoder, self.decoder, neg),
+        )
+
+    def _freeze(self) -> None:
+        self.encoder.eval()
+        self.decoder.eval()
+        self.discriminator.eval()
+        self._fast = (
+            NumpyMLP(self.encoder.mlp),
+            NumpyMLP(self.decoder),
+            NumpyMLP(self.discriminator),
+        )
+        self.reset()
+
+    # ------------------------------------------------------------------ checkpoints
+    def metadata(self) -> dict[str, Any]:
+        """Everything needed to rebuild the networks, without the weights."""
+        return {
+            "kind": self.name,
+            "format": FORMAT_VERSION,
+            "config": self.config.to_dict(),
+            "normalizer": self.norm.to_dict() if self.norm else None,
+            "trained_on": self.trained_on,
+            "torch": torch.__version__,
+        }
+
+    def save(self, path: str | Path) -> Path:
+        """Write ``path`` (weights, ``.pt``) and ``path`` with suffix ``.json`` (metadata)."""
+        if not self.trained:
+            raise AssistError("save: the assistant is not trained")
+        state = {
+            "encoder": self.encoder.state_dict(),
+            "decoder": self.decoder.state_dict(),
+            "discriminator": self.discriminator.state_dict(),
+        }
+        return save_checkpoint(path, state, self.metadata())
+
+    @classmethod
+    def load(cls, path: str | Path) -> SariAssistant:
+        """Read a checkpoint written by :meth:`save`.
+
+        Raises:
+            AssistError: If a file is missing, corrupt, of another kind or format,
+                or its weights do not fit the recorded sizes.
+        """
+        weights, meta_path = Path(path), Path(path).with_suffix(".json")
+        try:
+            meta = json.loads(meta_path.read_text())
+        except (OSError, ValueError) as exc:
+            raise AssistError(f"cannot read checkpoint metadata {meta_path}: {exc}") from exc
+        if meta.get("kind") != cls.name or meta.get("format") != FORMAT_VERSION:
+            raise AssistError(
+                f"{meta_path}: a {meta.get('kind')!r} checkpoint of format {meta.get('format')}, "
+                f"expected {cls.name!r} format {FORMAT_VERSION}"
+            )
+        try:
+            config = SariConfig.from_dict(meta["config"])
+            norm = Normalizer.from_dict(meta["normalizer"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise AssistError(f"{meta_path}: malformed metadata ({exc})") from exc
+        try:
+            state = torch.load(weights, weights_only=True)
+        except Exception as exc:  # torch raises many kinds on corrupt files
+            raise AssistError(f"cannot read checkpoint weights {weights}: {exc}") from exc
+        assistant = cls(config)
+        try:
+            assistant.encoder.load_state_dict(state["encoder"])
+            assistant.decoder.load_state_dict(state["decoder"])
+            assistant.discriminator.load_state_dict(state["discriminator"])
+        except (KeyError, RuntimeError, TypeError) as exc:
+            raise AssistError(
+                f"{weights}: weights do not match the recorded network sizes ({exc})"
+            ) from exc
+        assistant.norm = norm
+        assistant.trained_on = int(meta.get("trained_on", 0))
+        assistant._freeze()
+        return assistant
+
+    def with_arbitration(self, arbitration: ArbitrationConfig) -> SariAssistant:
+        """The same trained networks with other arbitration settings (shares the weights)."""
+        other = SariAssistant.__new__(SariAssistant)
+        other.__dict__.update(self.__dict__)
+        other.config = replace(self.config, arbitration=arbitration)
+        other.arbiter = Arbiter(arbitration)
+        other.reset()
+        return other

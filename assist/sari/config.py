@@ -1,0 +1,78 @@
+"""The learned assistant's configuration: network sizes, training and arbitration settings."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from assist.arbitration import ArbitrationConfig
+from assist.deform import DeformConfig
+
+FORMAT_VERSION = 1
+"""Version of the checkpoint metadata written by :meth:`SariAssistant.save`."""
+
+
+@dataclass(frozen=True)
+class SariConfig:
+    """Sizes and training settings of the learned assistant.
+
+    Attributes:
+        latent: Dimension of the latent task space.
+        hidden: Width of the encoder's and discriminator's hidden layers.
+        decoder_hidden: Width of the decoder's hidden layers.
+        steps: Gradient steps of the encoder-decoder per training round.
+        disc_steps: Gradient steps of the discriminator per training round.
+        batch: Minibatch size [samples].
+        lr: Adam learning rate.
+        lr_final: The learning rate decays (cosine) to this share of ``lr`` by the
+            last step of each network's training (1: constant).
+        kl_weight: Weight of the latent's KL divergence to the unit Gaussian.
+        earlier_prefix: Share of samples whose latent comes from an earlier prefix.
+        negatives_per_interaction: Deformed copies per recorded interaction.
+        holdout: Share of interactions held out to measure the discriminator's AUC.
+        warm_steps: Gradient steps of a warm-started round (each network).
+        state_noise: Std of the perturbation of training states (normalized units) for
+            corrective labels; 0 trains on the recorded states only.
+        correction_gain: Gain [1/s] of the corrective pull back to the recorded state.
+        positive_noise: Largest std of the noise [rad/s] on the human commands of the
+            extra, noisier copy of each recorded interaction shown to the
+            discriminator as seen behaviour.
+        seed: Seed of every random choice in training.
+        deform: How negatives are made.
+        arbitration: How confidence becomes beta.
+    """
+
+    latent: int = 4
+    hidden: int = 64
+    decoder_hidden: int = 128
+    steps: int = 2500
+    disc_steps: int = 1000
+    batch: int = 128
+    lr: float = 3e-3
+    lr_final: float = 0.05
+    kl_weight: float = 1e-3
+    earlier_prefix: float = 0.5
+    negatives_per_interaction: int = 3
+    holdout: float = 0.2
+    warm_steps: int = 400
+    state_noise: float = 0.15
+    correction_gain: float = 2.0
+    positive_noise: float = 0.1
+    seed: int = 0
+    deform: DeformConfig = field(default_factory=DeformConfig)
+    arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> SariConfig:
+        """Inverse of :meth:`to_dict`."""
+        data = dict(data)
+        fields: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in data.pop("deform").items()
+        }
+        deform = DeformConfig(**fields)
+        arbitration = ArbitrationConfig(**data.pop("arbitration"))
+        return cls(**data, deform=deform, arbitration=arbitration)
