@@ -1,11 +1,22 @@
-"""Learned shared autonomy and its baselines: arrays in, arrays out (no simulator)."""
+"""Learned shared autonomy and its baselines: arrays in, arrays out (no simulator).
+
+Inside: ``base`` (the :class:`Assistant` interface, :class:`FitReport`,
+:class:`NoAssist`), ``data`` (a recorded :class:`Interaction`), ``networks``
+(MLPs, the encoder, their numpy twins, checkpoints), ``history`` (the summary of
+the human's inputs so far and the :class:`Normalizer`), ``deform`` (unseen
+behaviour made from seen), ``arbitration`` (confidence to beta), ``sari`` (the
+paper's method, :class:`SariAssistant`), and the baselines ``bayes``
+(:class:`Bayes`), ``dagger`` (:class:`DAgger`) and ``dropout``
+(:class:`DropoutDAgger`); ``errors`` holds the root :class:`AssistError`.
+"""
 
 from assist.arbitration import Arbiter, ArbitrationConfig
 from assist.base import Assistant, FitReport, NoAssist
 from assist.bayes import Bayes, BayesConfig
-from assist.dagger import DAgger, DaggerConfig, DropoutDAgger
+from assist.dagger import DAgger, DaggerConfig
 from assist.data import Interaction
 from assist.deform import DeformConfig, DeformError, deformed, negatives, redirected
+from assist.dropout import DropoutDAgger
 from assist.errors import AssistError
 from assist.history import History, Normalizer
 from assist.sari import SariAssistant, SariConfig

@@ -10,7 +10,8 @@ import pytest
 import torch
 from assist_data import GOALS, HOME, dataset, reach
 
-from assist.dagger import DAgger, DaggerConfig, DropoutDAgger
+from assist.dagger import DAgger, DaggerConfig
+from assist.dropout import DropoutDAgger
 from assist.errors import AssistError
 from assist.networks import MLP, NumpyMLP
 from assist.sari import SariAssistant, SariConfig
