@@ -231,3 +231,17 @@ class DAgger(Assistant):
         assistant._fast = NumpyMLP(assistant.policy)
         assistant.reset()
         return assistant
+
+
+def __getattr__(name: str) -> Any:
+    """Transitional: ``from assist.dagger import DropoutDAgger`` (now in :mod:`assist.dropout`).
+
+    Resolved lazily, so that importing either module first works and neither
+    imports the other at import time. Remove once nothing imports it from here
+    (study/runner.py and study/experiments.py did).
+    """
+    if name == "DropoutDAgger":
+        from assist.dropout import DropoutDAgger
+
+        return DropoutDAgger
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
