@@ -18,7 +18,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from xvfb import start_xvfb, stop_xvfb
 
-from robot._bullet import connect, pb
+from robot import gui
+from robot.gui import connect
 from robot.scene import Scene
 from study.trial.devices import (
     ESCAPE,
@@ -187,10 +188,10 @@ def test_joystick_config_rejects_impossible_mappings(changes: dict, match: str) 
 
 
 # ----------------------------------------------------------------------------- keyboard
-DOWN = pb.KEY_IS_DOWN | pb.KEY_WAS_TRIGGERED  # first poll after a press
-HELD = pb.KEY_IS_DOWN
-RELEASED = pb.KEY_WAS_RELEASED
-TAPPED = pb.KEY_WAS_TRIGGERED | pb.KEY_WAS_RELEASED  # pressed and released between two polls
+DOWN = gui.KEY_IS_DOWN | gui.KEY_WAS_TRIGGERED  # first poll after a press
+HELD = gui.KEY_IS_DOWN
+RELEASED = gui.KEY_WAS_RELEASED
+TAPPED = gui.KEY_WAS_TRIGGERED | gui.KEY_WAS_RELEASED  # pressed and released between two polls
 KEYS = KeyboardConfig()
 
 
@@ -198,13 +199,13 @@ KEYS = KeyboardConfig()
 @pytest.mark.parametrize(
     ("key", "expected"),
     [
-        (pb.B3G_UP_ARROW, [1, 0, 0]),
-        (pb.B3G_DOWN_ARROW, [-1, 0, 0]),
-        (pb.B3G_LEFT_ARROW, [0, 1, 0]),
-        (pb.B3G_RIGHT_ARROW, [0, -1, 0]),
-        (pb.B3G_PAGE_UP, [0, 0, 1]),
+        (gui.KEY_UP_ARROW, [1, 0, 0]),
+        (gui.KEY_DOWN_ARROW, [-1, 0, 0]),
+        (gui.KEY_LEFT_ARROW, [0, 1, 0]),
+        (gui.KEY_RIGHT_ARROW, [0, -1, 0]),
+        (gui.KEY_PAGE_UP, [0, 0, 1]),
         (ord("e"), [0, 0, 1]),
-        (pb.B3G_PAGE_DOWN, [0, 0, -1]),
+        (gui.KEY_PAGE_DOWN, [0, 0, -1]),
         (ord("q"), [0, 0, -1]),
     ],
 )
@@ -217,10 +218,10 @@ def test_each_motion_key_gives_its_signed_axis(key: int, expected: list[int], st
 @pytest.mark.parametrize(
     "pair",
     [
-        (pb.B3G_UP_ARROW, pb.B3G_DOWN_ARROW),
-        (pb.B3G_LEFT_ARROW, pb.B3G_RIGHT_ARROW),
+        (gui.KEY_UP_ARROW, gui.KEY_DOWN_ARROW),
+        (gui.KEY_LEFT_ARROW, gui.KEY_RIGHT_ARROW),
         (ord("e"), ord("q")),
-        (pb.B3G_PAGE_UP, ord("q")),
+        (gui.KEY_PAGE_UP, ord("q")),
     ],
 )
 def test_opposite_keys_cancel(pair: tuple[int, int]) -> None:
@@ -229,11 +230,11 @@ def test_opposite_keys_cancel(pair: tuple[int, int]) -> None:
 
 
 def test_keys_on_different_axes_combine() -> None:
-    cmd = keys_to_command({pb.B3G_UP_ARROW: HELD, pb.B3G_LEFT_ARROW: HELD, ord("q"): HELD}, KEYS)
+    cmd = keys_to_command({gui.KEY_UP_ARROW: HELD, gui.KEY_LEFT_ARROW: HELD, ord("q"): HELD}, KEYS)
     assert np.array_equal(cmd.translation, [1, 1, -1])
 
 
-@pytest.mark.parametrize("key", [ESCAPE, pb.B3G_RETURN])
+@pytest.mark.parametrize("key", [ESCAPE, gui.KEY_RETURN])
 @pytest.mark.parametrize("state", [DOWN, HELD, TAPPED, RELEASED])
 def test_a_stop_key_sets_stop(key: int, state: int) -> None:
     cmd = keys_to_command({key: state}, KEYS)
@@ -242,7 +243,7 @@ def test_a_stop_key_sets_stop(key: int, state: int) -> None:
 
 @pytest.mark.parametrize("state", [RELEASED, TAPPED])
 def test_a_motion_key_that_is_not_held_gives_no_motion(state: int) -> None:
-    cmd = keys_to_command({pb.B3G_UP_ARROW: state}, KEYS)
+    cmd = keys_to_command({gui.KEY_UP_ARROW: state}, KEYS)
     assert np.array_equal(cmd.translation, np.zeros(3)) and not cmd.stop
 
 
@@ -251,30 +252,30 @@ def test_a_motion_key_that_is_not_held_gives_no_motion(state: int) -> None:
 )
 def test_space_is_the_gripper_button(state: int, pressed: bool) -> None:
     """A release since the last poll counts: PyBullet reports a quick tap as released only."""
-    cmd = keys_to_command({pb.B3G_SPACE: state}, KEYS)
+    cmd = keys_to_command({gui.KEY_SPACE: state}, KEYS)
     assert cmd.button == pressed and not cmd.active
 
 
 def test_unmapped_keys_are_ignored() -> None:
-    cmd = keys_to_command({-1: HELD, ord("w"): DOWN, pb.B3G_F1: HELD}, KEYS)
+    cmd = keys_to_command({-1: HELD, ord("w"): DOWN, gui.KEY_F1: HELD}, KEYS)
     assert not cmd.active and not cmd.button and not cmd.stop
 
 
 def test_keyboard_speed_scales_a_held_key() -> None:
-    cmd = keys_to_command({pb.B3G_RIGHT_ARROW: HELD}, replace(KEYS, speed=0.4))
+    cmd = keys_to_command({gui.KEY_RIGHT_ARROW: HELD}, replace(KEYS, speed=0.4))
     assert np.array_equal(cmd.translation, [0.0, -0.4, 0.0])
 
 
 def test_keyboard_keys_are_configurable() -> None:
     wasd = replace(KEYS, x_plus=(ord("w"),), x_minus=(ord("s"),), z_plus=(ord("r"),))
     assert np.array_equal(keys_to_command({ord("w"): HELD}, wasd).translation, [1, 0, 0])
-    assert not keys_to_command({pb.B3G_UP_ARROW: HELD}, wasd).active
+    assert not keys_to_command({gui.KEY_UP_ARROW: HELD}, wasd).active
 
 
 @pytest.mark.parametrize(
     ("changes", "match"),
     [
-        ({"x_plus": (pb.B3G_DOWN_ARROW,)}, "in both x_plus and x_minus"),
+        ({"x_plus": (gui.KEY_DOWN_ARROW,)}, "in both x_plus and x_minus"),
         ({"gripper": (ESCAPE,)}, "in both gripper and stop"),
         ({"z_plus": (-1,)}, "unmapped"),
         ({"speed": 0.0}, "speed"),
@@ -292,7 +293,7 @@ def test_keyboard_device_refuses_a_direct_client() -> None:
         with pytest.raises(DeviceError, match="needs a PyBullet GUI client"):
             KeyboardDevice(client)
     finally:
-        pb.disconnect(client)
+        gui.disconnect(client)
     with pytest.raises(DeviceError, match="not connected"):
         KeyboardDevice(client)
 
@@ -570,9 +571,9 @@ def test_a_paced_gui_trial_follows_the_keyboard_in_real_time(
 
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
+    from study.trial.loop import run_trial
     from study.trial.participants import DeviceParticipant
     from study.trial.tasks import get_task
-    from study.trial.loop import run_trial
 
     display, own = x_display
     xdotool = shutil.which("xdotool")

@@ -3,15 +3,15 @@ import dataclasses
 import numpy as np
 import pytest
 
+from analysis.schema import STEP_WIDTHS
 from assist.base import Assistant, NoAssist
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
-from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
+from study.trial.loop import run_trial
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import Task, get_task
-from analysis.schema import STEP_WIDTHS
-from study.trial.loop import run_trial
+from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
 
 
 class _Scripted(Participant):

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from assist.base import Assistant
-from assist.dagger import DropoutDAgger
+from assist.dropout import DropoutDAgger
 from assist.sari import SariAssistant
 from study.experiments.common import (
     DROPOUT_QUANTILES,

@@ -15,8 +15,9 @@ import numpy as np
 
 from assist.base import Assistant, NoAssist
 from assist.bayes import Bayes
-from assist.dagger import DAgger, DaggerConfig, DropoutDAgger
+from assist.dagger import DAgger, DaggerConfig
 from assist.data import Interaction
+from assist.dropout import DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from robot.scene import Scene
 from study.protocol import Phase
