@@ -1,0 +1,47 @@
+"""Participant and trial ids: the one rule for each, shared by protocols, sessions and the store.
+
+Three rules, from strict to loose:
+
+- A **pseudonym** (:data:`PSEUDONYM`) is how a protocol lists, and a session
+  names, a person: 1-3 capital letters and 2-4 digits, like ``P07``, so that a
+  name or an e-mail address can never be typed in its place. Simulated
+  participants are ``S01``, ``S02``...
+- A **participant id** (:data:`PARTICIPANT_ID`) is what a run folder files a
+  participant under: a letter, then up to 31 letters, digits, ``_`` or ``-``.
+  It names folders, so it holds no ``/``, ``.`` or space. Every pseudonym is a
+  participant id; the store accepts the wider set so that a recording made by
+  hand (a test, a benchmark) need not use a study's codes.
+- A **trial id** (:data:`TRIAL_ID`) names a trial's files within its
+  participant: a letter or digit, then up to 63 letters, digits, ``_`` or ``-``.
+
+Each rule is a full match of the whole string (a trailing newline is not part
+of an id). This module imports nothing but :mod:`re`, so any module may use it.
+"""
+
+from __future__ import annotations
+
+import re
+
+PSEUDONYM = re.compile(r"[A-Z]{1,3}[0-9]{2,4}")
+"""A person's pseudonym: 1-3 capital letters, then 2-4 digits (``P07``)."""
+
+PARTICIPANT_ID = re.compile(r"[A-Za-z][A-Za-z0-9_-]{0,31}")
+"""A participant id in a run folder: a letter, then up to 31 letters, digits, ``_`` or ``-``."""
+
+TRIAL_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
+"""A trial id: a letter or digit, then up to 63 letters, digits, ``_`` or ``-``."""
+
+
+def is_pseudonym(value: object) -> bool:
+    """Whether ``value`` is a string that is a pseudonym (:data:`PSEUDONYM`)."""
+    return isinstance(value, str) and PSEUDONYM.fullmatch(value) is not None
+
+
+def is_participant_id(value: object) -> bool:
+    """Whether ``value`` is a string that is a participant id (:data:`PARTICIPANT_ID`)."""
+    return isinstance(value, str) and PARTICIPANT_ID.fullmatch(value) is not None
+
+
+def is_trial_id(value: object) -> bool:
+    """Whether ``value`` is a string that is a trial id (:data:`TRIAL_ID`)."""
+    return isinstance(value, str) and TRIAL_ID.fullmatch(value) is not None

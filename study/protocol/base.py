@@ -1,0 +1,35 @@
+"""The base of every protocol model: frozen, strict, and unknown keys named with the known ones."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, model_validator
+
+from study.protocol.errors import Problem
+
+
+class StrictModel(BaseModel):
+    """Frozen, strict, and unknown keys are named with the known ones."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys_only(cls, data: Any) -> Any:
+        if isinstance(data, Mapping):
+            for key in data:
+                if key not in cls.model_fields:
+                    raise Problem(f"unknown key {key!r} (known: {', '.join(cls.model_fields)})")
+        return data
+
+
+def first_duplicate(values: Sequence[Any]) -> int | None:
+    """Index of the first value seen before, if any."""
+    seen: set[Any] = set()
+    for i, value in enumerate(values):
+        if value in seen:
+            return i
+        seen.add(value)
+    return None

@@ -1,0 +1,48 @@
+"""The short summary of a protocol that ``sari validate`` prints."""
+
+from __future__ import annotations
+
+from study.protocol.identity import protocol_sha256
+from study.protocol.schema import Protocol
+
+
+def _trials(n: int) -> str:
+    return f"{n} trial" if n == 1 else f"{n} trials"
+
+
+def describe(protocol: Protocol) -> str:
+    """A short human summary: participants, phases, trials per participant and in total."""
+    parts = protocol.participants
+    if parts.simulated is not None:
+        who = f"{parts.simulated.count} simulated participants"
+    else:
+        device = parts.real.input if parts.real is not None else "?"
+        who = f"{parts.count or 'session-time'} real participants ({device})"
+    lines = [
+        f"{protocol.study} v{protocol.version} (sha256 {protocol_sha256(protocol)[:12]}): "
+        f"{who}, seed {protocol.seed}"
+    ]
+    for i, phase in enumerate(protocol.phases, 1):
+        notes = [phase.order]
+        if len(phase.conditions) > 1:
+            notes.append("counterbalanced" if protocol.counterbalanced(phase) else "fixed order")
+        if phase.retrain_every:
+            notes.append(f"retrain every {phase.retrain_every}")
+        if any(c in ("sari", "dagger", "dropout") for c in phase.conditions):
+            notes.append(f"data scope {phase.data_scope}")
+        if phase.requires:
+            notes.append(f"requires {', '.join(phase.requires)}")
+        lines.append(
+            f"  {i}. {phase.name}: {', '.join(phase.tasks)} x{phase.trials_per_task} | "
+            f"{', '.join(phase.conditions)} | {'; '.join(notes)} -> {_trials(phase.trials)}"
+        )
+    if protocol.survey is not None:
+        s = protocol.survey
+        lines.append(
+            f"  survey: {len(s.scales)} scales, {s.items} items, {s.low}-{s.high}"
+            + (" (synthetic responder)" if s.synthetic else "")
+        )
+    per = protocol.trials_per_participant
+    total = f"{per * parts.count}" if parts.count else "per participant only"
+    lines.append(f"  trials: {per} per participant, {total} in total")
+    return "\n".join(lines)

@@ -1,0 +1,172 @@
+"""Who takes part, and through what: the participants and interface sections of a protocol.
+
+Simulated participants: ``style`` is the style for tasks not in ``styles``.
+With ``style_pool``, each participant's default style is instead drawn from
+the pool as ``pool[np.random.default_rng(seed).integers(len(pool))]`` with
+that participant's seed (:meth:`SimulatedSpec.config`); ``styles`` still wins
+per task. Real participants are listed by pseudonym (:mod:`study.ids`), or
+given at session time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from study.errors import StudyError, UsageError
+from study.interface import InterfaceConfig
+from study.participants import SimulatedConfig
+from study.protocol.base import StrictModel, first_duplicate
+from study.protocol.errors import Problem, ProtocolError
+from study.protocol.names import InputName, Pseudonym, StyleName, TaskName
+
+_SIM = SimulatedConfig()
+
+
+class InterfaceSpec(StrictModel):
+    """The teleoperation interface (see :class:`~study.interface.InterfaceConfig`).
+
+    Attributes:
+        max_speed: End-effector speed at full joystick deflection [m/s].
+    """
+
+    max_speed: float = Field(default=InterfaceConfig().max_speed, gt=0)
+
+    def config(self) -> InterfaceConfig:
+        """The interface config the trial loop uses."""
+        return InterfaceConfig(max_speed=self.max_speed)
+
+
+class SimulatedSpec(StrictModel):
+    """Simulated participants; the fields after ``style_pool`` are :class:`SimulatedConfig`'s.
+
+    Attributes:
+        count: Number of participants.
+        style: Style for tasks not listed in ``styles`` (unless drawn from ``style_pool``).
+        styles: Style per task.
+        style_pool: Styles from which each participant's default style is drawn.
+        sigma: Joystick noise per axis [full deflection].
+        deadband: Radial deadband [full deflection].
+        delay: Reaction delay [s].
+        speed: Cruise deflection in (0, 1].
+        gain: Approach gain [1/s].
+        agree_cos: Smallest cosine of robot vs. wanted motion that counts as agreeing.
+        agree_speed: Smallest share of the wanted speed that counts as progress.
+        probe_after: Time pushing before letting go to watch the robot [s].
+        probe_backoff: Factor on ``probe_after`` after a probe that found no help.
+        probe_max: Longest time between probes [s].
+        patience: Time the robot may disagree before the participant pushes again [s].
+        arc_rise: ``arc`` style: via-point height above the path's higher end [m].
+        cautious_speed: ``cautious`` style: factor on the cruise speed.
+        cautious_height: ``cautious`` style: height where the descent starts [m].
+        trust_rate: Co-adaptation: share of the remaining trust gained per assisted success.
+        trust_max: Largest trust, in [0, 1).
+        impatience: Slow help is accepted while progress keeps up with this many
+            times the participant's own time; 0: accepted until the timeout.
+    """
+
+    count: int = Field(ge=1)
+    style: StyleName = _SIM.style
+    styles: dict[TaskName, StyleName] = {}
+    style_pool: list[StyleName] | None = Field(default=None, min_length=1)
+    sigma: float = Field(default=_SIM.sigma, ge=0)
+    deadband: float = Field(default=_SIM.deadband, ge=0, lt=1)
+    delay: float = Field(default=_SIM.delay, ge=0)
+    speed: float = Field(default=_SIM.speed, gt=0, le=1)
+    gain: float = Field(default=_SIM.gain, gt=0)
+    agree_cos: float = Field(default=_SIM.agree_cos, ge=-1, le=1)
+    agree_speed: float = Field(default=_SIM.agree_speed, ge=0)
+    probe_after: float = Field(default=_SIM.probe_after, gt=0)
+    probe_backoff: float = Field(default=_SIM.probe_backoff, ge=1)
+    probe_max: float = Field(default=_SIM.probe_max, gt=0)
+    patience: float = Field(default=_SIM.patience, ge=0)
+    arc_rise: float = _SIM.arc_rise
+    cautious_speed: float = Field(default=_SIM.cautious_speed, gt=0, le=1)
+    cautious_height: float = _SIM.cautious_height
+    trust_rate: float = Field(default=_SIM.trust_rate, ge=0, le=1)
+    trust_max: float = Field(default=_SIM.trust_max, ge=0, lt=1)
+    impatience: float = Field(default=_SIM.impatience, ge=0)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> SimulatedSpec:
+        if self.probe_max < self.probe_after:
+            raise Problem(
+                f"must be >= probe_after ({self.probe_after}), got {self.probe_max}", "probe_max"
+            )
+        try:
+            self._build(self.style)
+        except StudyError as exc:
+            raise Problem(str(exc)) from None
+        return self
+
+    def _build(self, style: str) -> SimulatedConfig:
+        params = self.model_dump(exclude={"count", "style", "styles", "style_pool"})
+        return SimulatedConfig(style=style, styles=dict(self.styles), **params)
+
+    def config(self, seed: int | None = None) -> SimulatedConfig:
+        """The participant config of one simulated participant.
+
+        Args:
+            seed: The participant's seed; required with ``style_pool``, from
+                which it draws the participant's default style.
+
+        Raises:
+            ProtocolError: If :class:`SimulatedConfig` rejects the values.
+            UsageError: With ``style_pool`` but no seed.
+        """
+        style = self.style
+        if self.style_pool:
+            if seed is None:
+                raise UsageError("participants.simulated.style_pool: pass the participant's seed")
+            style = self.style_pool[int(np.random.default_rng(seed).integers(len(self.style_pool)))]
+        try:
+            return self._build(style)
+        except StudyError as exc:
+            raise ProtocolError(str(exc), path="participants.simulated") from None
+
+
+class RealSpec(StrictModel):
+    """People at an input device.
+
+    Attributes:
+        input: ``joystick`` or ``keyboard`` (keys in the PyBullet window).
+        ids: Pseudonyms of the expected participants (e.g. ``P07``); empty when
+            they are given at session time.
+    """
+
+    input: InputName
+    ids: list[Pseudonym] = []
+
+    @model_validator(mode="after")
+    def _unique(self) -> RealSpec:
+        dup = first_duplicate(self.ids)
+        if dup is not None:
+            raise Problem(f"duplicate participant id {self.ids[dup]!r}", "ids", dup)
+        return self
+
+
+class Participants(StrictModel):
+    """Exactly one of ``simulated`` or ``real``."""
+
+    simulated: SimulatedSpec | None = None
+    real: RealSpec | None = None
+
+    @model_validator(mode="after")
+    def _exactly_one(self) -> Participants:
+        if (self.simulated is None) == (self.real is None):
+            got = "both" if self.simulated is not None else "neither"
+            raise Problem(f"give exactly one of 'simulated' or 'real' (got {got})")
+        return self
+
+    @property
+    def count(self) -> int:
+        """Number of participants (real: the listed ids, 0 if given at session time)."""
+        if self.simulated is not None:
+            return self.simulated.count
+        return len(self.real.ids) if self.real is not None else 0
+
+    def ids(self) -> list[str]:
+        """Pseudonyms: ``S01``, ``S02``... for simulated participants, else the listed ids."""
+        if self.simulated is not None:
+            return [f"S{i + 1:02d}" for i in range(self.simulated.count)]
+        return list(self.real.ids) if self.real is not None else []

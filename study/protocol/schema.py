@@ -1,0 +1,293 @@
+"""The protocol's models: a whole study, its phases and its survey (the YAML schema).
+
+A protocol names the study and its version, the scene layout, the
+teleoperation interface, the participants (simulated, with every parameter of
+:class:`~study.participants.SimulatedConfig`, or real, at a device), the
+phases run in order, and the survey at the end.
+:func:`~study.protocol.load_protocol` checks a file completely before anything
+runs; every error is one line naming the file, the key path, the reason and
+the valid choices, e.g.
+``protocols/x.yaml: phases[1].tasks[0]: unknown task 'cupp' (known: notepad, ...)``.
+
+What a phase means for the runner:
+
+- Trials: for every condition, in the participant's condition order
+  (:func:`~study.protocol.condition_order`: a balanced Latin square over
+  participants when counterbalanced, else as listed), every task ``trials_per_task`` times,
+  arranged by ``order`` (:func:`~study.protocol.trial_schedule`).
+- Models: a condition that needs a learned model (``sari``, ``sari_task``,
+  ``sari_all``, ``dagger``, ``dropout``) is fit just before its first trial of
+  the phase on the interactions recorded so far that its data scope allows,
+  and refit after every ``retrain_every`` trials it runs of a task (0: not
+  refit during the phase).
+  ``sari``, ``dagger`` and ``dropout`` learn from the phase's ``data_scope``:
+  ``all`` (everything this participant recorded so far), ``task`` (only the
+  task about to be run), ``phase`` (only this phase's trials). ``sari_task``
+  always uses ``task`` (the paper's "Ours (task)"), ``sari_all`` always
+  ``all`` ("Ours (all)").
+- Data before the first trial (checked on load): a model condition is refused
+  unless, for every task of the phase, some interaction in its scope can exist
+  before its first trial of that task, i.e. at least one of: ``retrain_every``
+  > 0 (the first trials run untrained and teach it); the phase is not
+  counterbalanced and another condition (typically ``noassist``) is listed
+  before it, so its trials of every task of the phase run first; an earlier
+  phase has trials in scope (scope ``all``: any earlier phase; scope ``task``:
+  an earlier phase with that task; scope ``phase``: none).
+- ``requires`` names phases that must have run for this participant first;
+  each must exist and come earlier in the list.
+- ``bayes`` knows the goal set ``known_goals`` (goal tasks only), which must
+  not be empty when it is a condition.
+
+The models are frozen and strict, and refuse unknown keys; :mod:`study.protocol.loader`
+turns a validation failure into one :class:`~study.protocol.ProtocolError` line.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from pydantic import (
+    Field,
+    PrivateAttr,
+    ValidationInfo,
+    field_validator,
+    model_validator,
+)
+
+from analysis.schema import MODEL_CONDITIONS
+from robot.scene import SceneConfig
+from study.errors import UsageError
+from study.protocol.base import StrictModel, first_duplicate
+from study.protocol.errors import Problem
+from study.protocol.names import (
+    GOAL_TASKS,
+    ConditionName,
+    GoalName,
+    Name,
+    OrderName,
+    ScopeName,
+    TaskName,
+)
+from study.protocol.participants import InterfaceSpec, Participants
+from study.protocol.scene import resolve_scene
+
+SOURCE = "source"
+"""Key of the validation context that names where the protocol came from (a file path)."""
+
+
+class Phase(StrictModel):
+    """One part of the study (see the module docstring for what the runner does with it).
+
+    Attributes:
+        name: Unique phase name.
+        tasks: Tasks of the phase.
+        conditions: Conditions compared (each runs every task).
+        trials_per_task: Trials of each task under each condition.
+        order: ``blocked`` (all of task A, then task B), ``alternating``
+            (A B A B) or ``random`` (a seeded permutation).
+        retrain_every: Refit the models after this many trials of a task (0: never).
+        data_scope: Interactions ``sari``, ``dagger`` and ``dropout`` learn from:
+            ``all``, ``task`` or ``phase``.
+        requires: Phases that must have run before (each earlier in the list).
+        known_goals: The goal set ``bayes`` knows (goal tasks only).
+        counterbalance: Overrides the protocol's ``counterbalance``.
+    """
+
+    name: Name
+    tasks: list[TaskName] = Field(min_length=1)
+    conditions: list[ConditionName] = Field(min_length=1)
+    trials_per_task: int = Field(ge=1)
+    order: OrderName = "blocked"
+    retrain_every: int = Field(default=0, ge=0)
+    data_scope: ScopeName = "all"
+    requires: list[str] = []
+    known_goals: list[GoalName] = []
+    counterbalance: bool | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Phase:
+        for key in ("tasks", "conditions", "known_goals"):
+            values = getattr(self, key)
+            dup = first_duplicate(values)
+            if dup is not None:
+                raise Problem(f"{values[dup]!r} is listed twice", key, dup)
+        if self.retrain_every > self.trials_per_task:
+            raise Problem(
+                f"retrains every {self.retrain_every} trials, but there are only "
+                f"{self.trials_per_task} trials per task (use 0..{self.trials_per_task})",
+                "retrain_every",
+            )
+        if "bayes" in self.conditions and not self.known_goals:
+            raise Problem(
+                f"required when 'bayes' is a condition: the goals it knows "
+                f"(choose from: {', '.join(GOAL_TASKS)})",
+                "known_goals",
+            )
+        return self
+
+    @property
+    def trials(self) -> int:
+        """Trials of this phase for one participant."""
+        return len(self.tasks) * self.trials_per_task * len(self.conditions)
+
+    def scope_of(self, condition: str) -> str | None:
+        """Data scope a condition's model learns from (None: it needs no model)."""
+        if condition not in MODEL_CONDITIONS:
+            return None
+        return {"sari_task": "task", "sari_all": "all"}.get(condition, self.data_scope)
+
+
+class Survey(StrictModel):
+    """The Likert survey after the last phase.
+
+    Attributes:
+        scales: Items per scale (the paper's: recognize, replicate, return,
+            improve, prefer).
+        low: Lowest answer.
+        high: Highest answer.
+        synthetic: Simulated participants answer with a synthetic responder
+            (answers flagged synthetic); without it they skip the survey.
+    """
+
+    scales: dict[Name, Annotated[int, Field(ge=1)]] = Field(min_length=1)
+    low: int = 1
+    high: int = 7
+    synthetic: bool = False
+
+    @model_validator(mode="after")
+    def _range(self) -> Survey:
+        if self.low >= self.high:
+            raise Problem(f"must be greater than low ({self.low}), got {self.high}", "high")
+        return self
+
+    @property
+    def items(self) -> int:
+        """Number of questions."""
+        return sum(self.scales.values())
+
+
+class Protocol(StrictModel):
+    """A whole study protocol.
+
+    Attributes:
+        study: Study id (also used in run folder names).
+        version: Protocol version, a string (quote numbers in YAML).
+        seed: Run seed from which every participant's seeds are derived.
+        scene: Scene config keys (:meth:`SceneConfig.from_mapping`); holds the
+            full resolved layout once validated.
+        interface: The teleoperation interface.
+        participants: Who takes part.
+        phases: Phases, run in this order.
+        counterbalance: Counterbalance condition order over participants
+            (balanced Latin square), unless a phase says otherwise.
+        survey: The survey at the end, if any.
+    """
+
+    study: Name
+    version: str = Field(min_length=1)
+    seed: int = Field(default=0, ge=0)
+    scene: dict[str, Any] = Field(default_factory=dict, validate_default=True)
+    interface: InterfaceSpec = InterfaceSpec()
+    participants: Participants
+    phases: list[Phase] = Field(min_length=1)
+    counterbalance: bool = True
+    survey: Survey | None = None
+
+    _source: str = PrivateAttr(default="<dict>")
+
+    @field_validator("scene")
+    @classmethod
+    def _resolve(cls, value: dict[str, Any]) -> dict[str, Any]:
+        return resolve_scene(value)
+
+    @model_validator(mode="after")
+    def _remember_source(self, info: ValidationInfo) -> Protocol:
+        """Keep the source named by the validation context (see :data:`SOURCE`)."""
+        if info.context and SOURCE in info.context:
+            self._source = str(info.context[SOURCE])
+        return self
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Protocol:
+        index: dict[str, int] = {}
+        for i, phase in enumerate(self.phases):
+            if phase.name in index:
+                raise Problem(f"duplicate phase name {phase.name!r}", "phases", i, "name")
+            index[phase.name] = i
+        for i, phase in enumerate(self.phases):
+            for j, required in enumerate(phase.requires):
+                where = ("phases", i, "requires", j)
+                if required not in index:
+                    raise Problem(
+                        f"unknown phase {required!r} (phases: {', '.join(index)})", *where
+                    )
+                if index[required] >= i:
+                    raise Problem(
+                        f"phase {required!r} does not run before {phase.name!r}: "
+                        f"a required phase must come earlier in the list",
+                        *where,
+                    )
+            self._check_data(i)
+        if self.survey is not None and self.survey.synthetic and self.participants.real is not None:
+            raise Problem(
+                "a synthetic responder needs simulated participants", "survey", "synthetic"
+            )
+        return self
+
+    def _check_data(self, i: int) -> None:
+        """Refuse a model condition that could run before any data in its scope exists."""
+        phase = self.phases[i]
+        earlier = self.phases[:i]
+        if phase.retrain_every > 0:
+            return
+        for j, condition in enumerate(phase.conditions):
+            scope = phase.scope_of(condition)
+            if scope is None:
+                continue
+            if j > 0 and not self.counterbalanced(phase):
+                continue  # the conditions listed before it run first, on every task
+            for task in phase.tasks:
+                if scope == "all" and earlier:
+                    continue
+                if scope == "task" and any(task in q.tasks for q in earlier):
+                    continue
+                raise Problem(
+                    f"{condition!r} needs a learned model, but no interactions in its data "
+                    f"scope ({scope}) exist before its first {task!r} trial: add an earlier "
+                    f"phase with such trials, list 'noassist' before it and set "
+                    f"counterbalance: false, or set retrain_every > 0",
+                    "phases",
+                    i,
+                    "conditions",
+                    j,
+                )
+
+    @property
+    def source(self) -> str:
+        """Where the protocol came from (a file path, or ``<dict>``)."""
+        return self._source
+
+    def phase(self, name: str) -> Phase:
+        """The phase called ``name``.
+
+        Raises:
+            UsageError: For an unknown name, listing the phases.
+        """
+        for phase in self.phases:
+            if phase.name == name:
+                return phase
+        names = ", ".join(p.name for p in self.phases)
+        raise UsageError(f"unknown phase {name!r} (phases: {names})")
+
+    def counterbalanced(self, phase: Phase) -> bool:
+        """Whether ``phase``'s condition order is counterbalanced over participants."""
+        return self.counterbalance if phase.counterbalance is None else phase.counterbalance
+
+    @property
+    def trials_per_participant(self) -> int:
+        """Trials one participant runs over all phases."""
+        return sum(phase.trials for phase in self.phases)
+
+    def scene_config(self) -> SceneConfig:
+        """The scene config (geometry is checked when the scene loads)."""
+        return SceneConfig.from_mapping(self.scene)
