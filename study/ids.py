@@ -15,12 +15,13 @@ Three rules, from strict to loose:
   participant: a letter or digit, then up to 63 letters, digits, ``_`` or ``-``.
 
 Each rule is a full match of the whole string (a trailing newline is not part
-of an id). This module imports nothing but :mod:`re`, so any module may use it.
+of an id). This module imports only the standard library, so any module may use it.
 """
 
 from __future__ import annotations
 
 import re
+from typing import TypeGuard
 
 PSEUDONYM = re.compile(r"[A-Z]{1,3}[0-9]{2,4}")
 """A person's pseudonym: 1-3 capital letters, then 2-4 digits (``P07``)."""
@@ -32,16 +33,16 @@ TRIAL_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]{0,63}")
 """A trial id: a letter or digit, then up to 63 letters, digits, ``_`` or ``-``."""
 
 
-def is_pseudonym(value: object) -> bool:
+def is_pseudonym(value: object) -> TypeGuard[str]:
     """Whether ``value`` is a string that is a pseudonym (:data:`PSEUDONYM`)."""
     return isinstance(value, str) and PSEUDONYM.fullmatch(value) is not None
 
 
-def is_participant_id(value: object) -> bool:
+def is_participant_id(value: object) -> TypeGuard[str]:
     """Whether ``value`` is a string that is a participant id (:data:`PARTICIPANT_ID`)."""
     return isinstance(value, str) and PARTICIPANT_ID.fullmatch(value) is not None
 
 
-def is_trial_id(value: object) -> bool:
+def is_trial_id(value: object) -> TypeGuard[str]:
     """Whether ``value`` is a string that is a trial id (:data:`TRIAL_ID`)."""
     return isinstance(value, str) and TRIAL_ID.fullmatch(value) is not None

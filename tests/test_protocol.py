@@ -12,6 +12,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from study.errors import StudyError, UsageError
+from study.ids import PSEUDONYM, is_participant_id
 from study.participants import STYLES, SimulatedConfig
 from study.protocol import (
     CONDITIONS,
@@ -303,6 +304,20 @@ def test_participant_ids_are_pseudonyms() -> None:
     assert parse_protocol(_minimal()).participants.ids() == ["S01", "S02"]
     real = parse_protocol(_minimal(participants={"real": {"input": "joystick", "ids": ["P07"]}}))
     assert real.participants.ids() == ["P07"] and real.participants.count == 1
+
+
+@pytest.mark.parametrize("pid", ["P07\n", "p07", "P7", "ABCD07", "P07123", "S-01"])
+def test_a_listed_id_must_be_a_whole_pseudonym(pid: str) -> None:
+    real = {"real": {"input": "joystick", "ids": [pid]}}
+    with pytest.raises(ProtocolError, match=r"participants\.real\.ids\[0\]: .* is not a pseudonym"):
+        parse_protocol(_minimal(participants=real))
+
+
+@given(st.from_regex(PSEUDONYM, fullmatch=True))
+def test_every_pseudonym_is_accepted_by_the_protocol_and_is_a_participant_id(pid: str) -> None:
+    real = {"real": {"input": "joystick", "ids": [pid]}}
+    assert parse_protocol(_minimal(participants=real)).participants.ids() == [pid]
+    assert is_participant_id(pid)
 
 
 # ---------------------------------------------------------------------- overrides
