@@ -346,6 +346,10 @@ def test_a_trial_is_recorded_once(store, folder):
         "P" * 33,
         "Pé",
         "P07\n",
+        "p",
+        "Anon_3",
+        "x-y",
+        "A" * 32,
         7,
         None,
     ],
@@ -361,8 +365,8 @@ def test_a_participant_must_be_a_pseudonym(store: RunStore, participant: object)
     assert list((store.folder / "parts").iterdir()) == []
 
 
-@pytest.mark.parametrize("participant", ["P07", "p", "Anon_3", "x-y", "A" * 32])
-def test_pseudonyms_of_letters_digits_dash_and_underscore_are_accepted(store, participant):
+@pytest.mark.parametrize("participant", ["P07", "S01", "ABC1234", "X00"])
+def test_pseudonyms_of_the_one_rule_are_accepted(store, participant):
     store.record_trial(participant, "t0", 0, make_steps(0), {})
     assert store.done() == {(participant, "t0")}
 
