@@ -736,7 +736,7 @@ _ROW = st.fixed_dictionaries(
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.lists(st.tuples(st.sampled_from(["Pa", "Pb", "Pc"]), _ROW), max_size=6))
+@given(st.lists(st.tuples(st.sampled_from(["P01", "P02", "P03"]), _ROW), max_size=6))
 def test_any_recorded_rows_read_back_in_participant_then_journal_order(trials) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         s = RunStore.create(Path(tmp) / "run", META, SHA)
