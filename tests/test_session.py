@@ -28,7 +28,7 @@ from robot.scene import Scene
 from study.cli import main
 from study.errors import UsageError
 from study.protocol import Protocol, load_protocol, protocol_sha256
-from study.run.runner import PhaseOrderError, SessionHooks, TrialInfo, run_participant
+from study.run import PhaseOrderError, SessionHooks, TrialInfo, run_participant
 from study.session import HASHED_INDICES, participant_index, run_session
 from study.store import RecordingError, RunStore
 from study.trial.devices import ReplayDevice

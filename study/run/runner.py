@@ -191,11 +191,14 @@ def _run_all(
 def _refuse_in_spawned_worker(what: str) -> None:
     """End a spawned worker that re-imported an unguarded script, with one line that says why.
 
-    A worker process started with *spawn* imports the script that started the
-    run as ``__mp_main__``; a module-level call to :func:`run` there would
-    start the same run again in every worker.
+    A worker process started with *spawn* runs the script that started the run
+    again, as the module ``__mp_main__``, before it takes any work; a
+    module-level call to :func:`run` there would start the same run again in
+    every worker. While that happens, ``__mp_main__`` is a module of its own
+    (it becomes ``__main__`` only once the script has run).
     """
-    if getattr(sys.modules.get("__main__"), "__name__", None) == "__mp_main__":
+    mp_main = sys.modules.get("__mp_main__")
+    if mp_main is not None and sys.modules.get("__main__") is not mp_main:
         raise SystemExit(
             f"sari: {what}() was called while a worker process imported the script that "
             f'started the run; put the call under `if __name__ == "__main__":`'
