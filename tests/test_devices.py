@@ -398,7 +398,7 @@ def test_joystick_device_rejects_a_device_index_out_of_range(fake_pad: FakeJoyst
 
 def test_importing_devices_needs_no_pygame_and_pygame_stays_quiet() -> None:
     code = (
-        "import sys, study.trial.devices as d; loaded = 'pygame' in sys.modules; "
+        "import sys, study.trial.devices.joystick as d; loaded = 'pygame' in sys.modules; "
         "d._import_pygame(); print('loaded' if loaded else 'lazy')"
     )
     out = subprocess.run(
