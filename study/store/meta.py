@@ -3,7 +3,10 @@
 The store adds four keys to the caller's meta (:data:`RESERVED_META`): the
 run-folder :data:`FORMAT_VERSION`, the creation time (UTC, seconds), the
 protocol's sha256, and the versions of python, numpy, torch, pybullet and
-sari (read from the installed distributions, without importing them).
+sari (read from the installed distributions, without importing them). It also
+records the ``code_revision`` (:func:`study.store.provenance.code_revision`: the
+checkout's commit and whether it had local changes, ``None`` for an installed
+package); older runs lack that key, so reading does not require it.
 """
 
 from __future__ import annotations
@@ -18,12 +21,16 @@ from typing import Any
 
 from study.store.checks import check_sha
 from study.store.errors import RecordingError
+from study.store.provenance import code_revision
 
 FORMAT_VERSION = 1
 """Version of the run-folder layout written by this package."""
 
 RESERVED_META = ("format_version", "created", "protocol_sha256", "versions")
-"""Keys of ``meta.json`` the store writes (the caller's meta may not set them)."""
+"""Keys of ``meta.json`` the store writes and requires on reading."""
+
+WRITTEN_META = (*RESERVED_META, "code_revision")
+"""Every key the store writes (the caller's meta may not set them)."""
 
 _DISTRIBUTIONS = (
     ("numpy", "numpy"),
@@ -52,7 +59,7 @@ def check_meta(meta: object) -> None:
     """
     if not isinstance(meta, Mapping) or any(not isinstance(k, str) for k in meta):
         raise RecordingError("meta must be a mapping with string keys")
-    clash = [key for key in RESERVED_META if key in meta]
+    clash = [key for key in WRITTEN_META if key in meta]
     if clash:
         raise RecordingError(f"meta may not set {clash}: the store writes those keys")
 
@@ -64,6 +71,7 @@ def new_meta(meta: Mapping[str, Any], protocol_sha: str) -> dict[str, Any]:
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
         "protocol_sha256": protocol_sha,
         "versions": versions(),
+        "code_revision": code_revision(),
         **meta,
     }
 
