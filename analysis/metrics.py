@@ -1,9 +1,10 @@
 """Per-trial metrics computed from the recorded control steps (DESIGN §9).
 
-A recording holds one row per control step (:data:`STEP_COLUMNS`, several
-trials stacked) and one row per trial (control period, target, success, the
-reference time of the paper's effort measure). :func:`trial_metrics` reduces
-the steps to one row per trial:
+A recording holds one row per control step (:data:`analysis.schema.STEP_COLUMNS`,
+several trials stacked) and one row per trial (control period, target, success).
+The metrics are never recorded: :func:`analysis.load.load` computes them on read,
+with the run-wide No-Assist reference time of the paper's effort measure.
+:func:`trial_metrics` reduces the steps to one row per trial:
 
 - ``input_time_s`` [s]: control period times the number of steps in which the
   joystick deflection ``||u_H||`` exceeds the deadband.
@@ -34,13 +35,16 @@ import numpy as np
 import pandas as pd
 
 from analysis.errors import AnalysisError
-
-N_JOINTS = 7
-N_INPUT = 3
-
-# Values of ``filter_status`` (the safety filter's outcome, robot.safety.FilterStatus).
-_STATUS_CLAMPED = 1
-_STATUS_FAULT = 2
+from analysis.schema import (
+    BASELINE,
+    N_JOINTS,
+    STATUS_CLAMPED,
+    STATUS_FAULT,
+    STEP_KEY,
+    field,
+)
+from analysis.schema import STEP_COLUMNS as STEP_COLUMNS
+from analysis.schema import vector_columns as vector_columns
 
 _Numbers: TypeAlias = "float | np.ndarray | pd.Series"
 
@@ -48,43 +52,6 @@ _Numbers: TypeAlias = "float | np.ndarray | pd.Series"
 class MetricsError(AnalysisError, ValueError):
     """A step or trials table cannot be turned into metrics (missing data, bad keys...)."""
 
-
-def vector_columns(prefix: str, n: int) -> list[str]:
-    """Names of the columns that hold one vector, ``prefix_0 .. prefix_{n-1}``.
-
-    Args:
-        prefix: Name of the vector, e.g. ``"q"``.
-        n: Number of components.
-
-    Returns:
-        The column names in component order.
-
-    Raises:
-        MetricsError: If ``n`` is negative.
-    """
-    if n < 0:
-        raise MetricsError(f"vector_columns: n must be >= 0, got {n}")
-    return [f"{prefix}_{i}" for i in range(n)]
-
-
-STEP_COLUMNS: tuple[str, ...] = (
-    "trial",
-    "t",
-    *vector_columns("q", N_JOINTS),
-    *vector_columns("u_h", N_INPUT),
-    *vector_columns("a_h", N_JOINTS),
-    *vector_columns("a_r", N_JOINTS),
-    "beta",
-    *vector_columns("a", N_JOINTS),
-    *vector_columns("a_safe", N_JOINTS),
-    "filter_status",
-    "ee_x",
-    "ee_y",
-    "ee_z",
-    "progress",
-    "grasped",
-)
-"""Columns of a step table, one row per control step (DESIGN §2)."""
 
 METRIC_COLUMNS: tuple[str, ...] = (
     "input_time_s",
@@ -100,17 +67,37 @@ METRIC_COLUMNS: tuple[str, ...] = (
 )
 """Columns of the table returned by :func:`trial_metrics`, in order."""
 
-_Q = vector_columns("q", N_JOINTS)
-_Q_START = vector_columns("q_start", N_JOINTS)
-_U_H = vector_columns("u_h", N_INPUT)
-_A_H = vector_columns("a_h", N_JOINTS)
-_A_R = vector_columns("a_r", N_JOINTS)
-_EE = ["ee_x", "ee_y", "ee_z"]
+_Q = list(field("q").columns)
+_Q_START = list(vector_columns("q_start", N_JOINTS))
+_U_H = list(field("u_h").columns)
+_A_H = list(field("a_h").columns)
+_A_R = list(field("a_r").columns)
+_EE = list(field("ee").columns)
 _TARGET = ["target_x", "target_y", "target_z"]
 
-# What the metrics read; the other step columns (a, a_safe, progress, grasped) may be absent.
-_STEP_NEEDS = ["trial", "t", *_Q, *_U_H, *_A_H, *_A_R, "beta", "filter_status", *_EE]
-_TRIAL_NEEDS = ["trial", "dt", "reference_time_s", *_TARGET, "success"]
+METRIC_STEP_COLUMNS: tuple[str, ...] = (
+    STEP_KEY,
+    "t",
+    *_Q,
+    *_U_H,
+    *_A_H,
+    *_A_R,
+    "beta",
+    "filter_status",
+    *_EE,
+)
+"""The step columns :func:`trial_metrics` reads (the others, e.g. ``a_safe``, may be absent)."""
+
+METRIC_TRIAL_COLUMNS: tuple[str, ...] = ("trial", "dt", *_TARGET, "success")
+"""The trial columns :func:`trial_metrics` needs (``reference_time_s``, ``q_start_*`` optional)."""
+
+DERIVED_COLUMNS: tuple[str, ...] = tuple(
+    c for c in ("reference_time_s", *METRIC_COLUMNS) if c not in ("duration_s", "success")
+)
+"""Trial columns computed from the steps, never recorded (older run folders stored them)."""
+
+_STEP_NEEDS = list(METRIC_STEP_COLUMNS)
+_TRIAL_NEEDS = list(METRIC_TRIAL_COLUMNS)
 
 
 def _require(table: pd.DataFrame, columns: Iterable[str], what: str) -> None:
@@ -180,7 +167,7 @@ def reference_times(
     trials: pd.DataFrame,
     by: Sequence[str] | str = ("participant", "task"),
     condition_col: str = "condition",
-    baseline: str = "noassist",
+    baseline: str = BASELINE,
     time_col: str = "duration_s",
 ) -> pd.Series:
     """Mean baseline completion time of each group, mapped back to every trial.
@@ -243,7 +230,13 @@ def _validate_trials(trials: pd.DataFrame, trial_ids: np.ndarray) -> pd.DataFram
     return by_trial
 
 
-def trial_metrics(steps: pd.DataFrame, trials: pd.DataFrame, deadband: float = 0.0) -> pd.DataFrame:
+def trial_metrics(
+    steps: pd.DataFrame,
+    trials: pd.DataFrame,
+    deadband: float = 0.0,
+    *,
+    reference_time_s: float | None = None,
+) -> pd.DataFrame:
     """Reduce a step table to one row of metrics per trial (DESIGN §9).
 
     The steps of a trial are put in time order first, so the row order of
@@ -256,11 +249,14 @@ def trial_metrics(steps: pd.DataFrame, trials: pd.DataFrame, deadband: float = 0
             [rad], ``u_h_*``, ``a_h_*`` and ``a_r_*`` [rad/s], ``beta``,
             ``filter_status`` and ``ee_*`` [m] (see :data:`STEP_COLUMNS`).
         trials: One row per trial; needs ``trial``, ``dt`` [s],
-            ``reference_time_s`` [s], ``target_x/y/z`` [m], ``success``, and
-            optionally ``q_start_0..6`` [rad].
+            ``target_x/y/z`` [m], ``success``, and optionally
+            ``reference_time_s`` [s] (the effort's reference; NaN effort without
+            it) and ``q_start_0..6`` [rad].
         deadband: A step has human input when ``||u_h|| > deadband``. The
             recorded ``u_h`` is already past the device deadband, so the default
             counts every nonzero deflection.
+        reference_time_s: The No-Assist reference of every trial [s], in place
+            of the trials table's ``reference_time_s`` column.
 
     Returns:
         The :data:`METRIC_COLUMNS` of every trial in ``steps``, indexed by
@@ -313,7 +309,12 @@ def trial_metrics(steps: pd.DataFrame, trials: pd.DataFrame, deadband: float = 0
     dt = by_trial["dt"].to_numpy(dtype=float)
     n_input = per_trial_sum(active)
     input_time = dt * n_input
-    reference = by_trial["reference_time_s"].to_numpy(dtype=float, na_value=np.nan)
+    if reference_time_s is not None:
+        reference = np.full(len(ids), float(reference_time_s))
+    elif "reference_time_s" in by_trial.columns:
+        reference = by_trial["reference_time_s"].to_numpy(dtype=float, na_value=np.nan)
+    else:
+        reference = np.full(len(ids), np.nan)
     ee_last = _floats(steps, _EE)[last]
     target = _floats(by_trial, _TARGET)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -328,8 +329,8 @@ def trial_metrics(steps: pd.DataFrame, trials: pd.DataFrame, deadband: float = 0
             "final_error_m": np.linalg.norm(ee_last - target, axis=1),
             "mean_beta": per_trial_sum(beta) / n_steps,
             "conflict_fraction": conflict_fraction,
-            "faults": np.add.reduceat((status == _STATUS_FAULT).astype(np.int64), starts),
-            "clamped_fraction": per_trial_sum(status == _STATUS_CLAMPED) / n_steps,
+            "faults": np.add.reduceat((status == STATUS_FAULT).astype(np.int64), starts),
+            "clamped_fraction": per_trial_sum(status == STATUS_CLAMPED) / n_steps,
             "success": by_trial["success"].to_numpy(),
         },
         index=pd.Index(ids, name="trial"),

@@ -109,18 +109,26 @@ TINY_EFFORT += [0.5 / 4, 1.5 / 4, 3.0 / 4, np.nan, np.nan, np.nan]
 
 
 def tiny_steps(trials: pd.DataFrame, participant: str) -> pd.DataFrame:
-    """A few straight-line control steps per trial of ``participant``."""
+    """Straight-line control steps of ``participant``'s trials, as the recorder writes them.
+
+    A trial has ``duration_s / dt`` steps; the joystick is deflected in the first
+    ``input_time_s / dt`` of them, so the metrics computed on read give back the
+    trials' ``duration_s`` and ``input_time_s``.
+    """
     frames = []
     for _, row in trials[trials["participant"] == participant].iterrows():
-        n = max(2, int(round(row["duration_s"] / TINY_DT)))
+        dt = float(row["dt"])
+        n = max(2, int(round(row["duration_s"] / dt)))
+        n_input = min(n, int(round(row["input_time_s"] / dt)))
         s = np.linspace(0.0, 1.0, n)
         frame = pd.DataFrame(
             {
                 "participant": participant,
                 "trial_id": row["trial_id"],
                 "trial": row["trial"],
-                "t": TINY_DT * np.arange(1, n + 1),
+                "t": dt * np.arange(1, n + 1),
                 "beta": 0.0 if row["condition"] == "noassist" else s * 0.8,
+                "filter_status": np.zeros(n, dtype=np.int8),
                 "ee_x": 0.3 + s * (row["target_x"] - 0.3),
                 "ee_y": s * row["target_y"],
                 "ee_z": 0.3 + 0 * s,
@@ -128,14 +136,37 @@ def tiny_steps(trials: pd.DataFrame, participant: str) -> pd.DataFrame:
         )
         for i in range(7):
             frame[f"q_{i}"] = s * 0.1 * i
+            frame[f"a_h_{i}"] = 0.0
+            frame[f"a_r_{i}"] = 0.0
         for i in range(3):
-            frame[f"u_h_{i}"] = 0.5
+            frame[f"u_h_{i}"] = np.where(np.arange(n) < n_input, 0.5, 0.0)
         frames.append(frame)
     return pd.concat(frames, ignore_index=True)
 
 
+DERIVED = ("input_time_s", "effort", "reference_time_s")
+"""Columns the test tables carry to build the steps, which a recorder does not store."""
+
+
+def write_trials(folder: Path, trials: pd.DataFrame, stored_metrics: bool = False) -> None:
+    """Write ``trials.parquet`` and the step files of ``trials`` into ``folder``.
+
+    Args:
+        folder: The run folder.
+        trials: The trials, with the ``input_time_s`` the steps realize.
+        stored_metrics: Keep the derived columns (as an older recorder did).
+    """
+    (folder / "steps").mkdir(exist_ok=True)
+    for participant in trials["participant"].unique():
+        tiny_steps(trials, participant).to_parquet(
+            folder / "steps" / f"{participant}.parquet", index=False
+        )
+    stored = trials if stored_metrics else trials.drop(columns=[*DERIVED], errors="ignore")
+    stored.to_parquet(folder / "trials.parquet", index=False)
+
+
 def tiny_trials() -> pd.DataFrame:
-    """The trials table of the tiny run, as the runner would store it."""
+    """The trials table of the tiny run, with the input times its steps realize."""
     columns = [
         "participant",
         "phase",
@@ -154,23 +185,21 @@ def tiny_trials() -> pd.DataFrame:
     targets = {"notepad": (0.42, 0.30, 0.07), "cup": (0.24, -0.50, 0.15)}
     for axis, i in (("x", 0), ("y", 1), ("z", 2)):
         frame[f"target_{axis}"] = frame["task"].map(lambda task, i=i: targets[task][i])
-    frame["effort"] = np.nan  # the online value: NaN when no reference was known yet
-    frame["reference_time_s"] = np.nan
     frame["attempt"] = 1  # a column the loader does not know: kept as it is
     return frame
 
 
-def write_tiny_run(folder: Path, survey: bool = True) -> Path:
-    """Write the tiny run into ``folder`` (created) and return it."""
+def write_tiny_run(folder: Path, survey: bool = True, stored_metrics: bool = False) -> Path:
+    """Write the tiny run into ``folder`` (created) and return it.
+
+    With ``stored_metrics`` its trials table also holds made-up stored metrics
+    (``input_time_s``, NaN ``effort`` and ``reference_time_s``), as an older
+    recorder wrote them.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "meta.json").write_text(json.dumps(TINY_META, indent=2))
     trials = tiny_trials()
-    trials.to_parquet(folder / "trials.parquet", index=False)
-    (folder / "steps").mkdir(exist_ok=True)
-    for participant in ("P1", "P2"):
-        tiny_steps(trials, participant).to_parquet(
-            folder / "steps" / f"{participant}.parquet", index=False
-        )
+    write_trials(folder, trials.assign(effort=np.nan, reference_time_s=np.nan), stored_metrics)
     if survey:
         answers = pd.DataFrame(
             {
@@ -194,6 +223,7 @@ STUDY_PHASES = [
     ("learn", ("cup", "drawer"), ("sari", "noassist"), 9, 3),
     ("revisit", ("notepad", "tape"), ("noassist", "sari_task", "sari_all"), 3, 0),
 ]
+STUDY_DT = 0.05
 _STUDY_EFFORT = {"noassist": 0.8, "bayes": 0.5, "sari": 0.3, "sari_task": 0.3, "sari_all": 0.28}
 _TARGETS = {
     "notepad": (0.42, 0.30, 0.07),
@@ -233,7 +263,7 @@ def study_trials(participants: int = 6, seed: int = 0) -> pd.DataFrame:
                                 "task": task,
                                 "outcome": "success",
                                 "success": 1.0,
-                                "dt": 0.5,
+                                "dt": STUDY_DT,
                                 "target_x": _TARGETS[task][0],
                                 "target_y": _TARGETS[task][1],
                                 "target_z": _TARGETS[task][2],
@@ -243,8 +273,6 @@ def study_trials(participants: int = 6, seed: int = 0) -> pd.DataFrame:
                                 "repetition": rep,
                                 "model_round": -1 if cond == "noassist" else rep // 3,
                                 "input_time_s": input_time,
-                                "effort": np.nan,
-                                "reference_time_s": np.nan,
                             }
                         )
                         k += 1
@@ -273,10 +301,7 @@ def write_study_run(folder: Path, participants: int = 6, seed: int = 0) -> Path:
     }
     (folder / "meta.json").write_text(json.dumps(meta, indent=2))
     trials = study_trials(participants, seed)
-    trials.to_parquet(folder / "trials.parquet", index=False)
-    (folder / "steps").mkdir(exist_ok=True)
-    for pid in trials["participant"].unique():
-        tiny_steps(trials, pid).to_parquet(folder / "steps" / f"{pid}.parquet", index=False)
+    write_trials(folder, trials)
     rng = np.random.default_rng(seed + 1)
     answers = [
         {

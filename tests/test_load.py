@@ -19,6 +19,7 @@ from analysis.load import (
     load,
     load_experiment,
 )
+from analysis.metrics import METRIC_COLUMNS, METRIC_STEP_COLUMNS, trial_metrics
 
 
 @pytest.fixture(scope="session")
@@ -39,10 +40,35 @@ def _truncate(path: Path) -> None:
 # ---------------------------------------------------------------- effort
 
 
-def test_effort_is_recomputed_against_every_successful_noassist_trial(tiny: Path) -> None:
+def test_effort_is_computed_against_every_successful_noassist_trial(tiny: Path) -> None:
     run = load(tiny)
     np.testing.assert_allclose(run.trials["effort"], TINY_EFFORT, rtol=1e-12, equal_nan=True)
-    assert run.trials["effort_online"].isna().all()  # the runner's value is kept
+    assert "effort_online" not in run.trials.columns
+    assert set(METRIC_COLUMNS) <= set(run.trials.columns)
+
+
+def test_stored_metrics_of_an_older_run_folder_are_ignored(tiny: Path, tmp_path: Path) -> None:
+    old = load(write_tiny_run(tmp_path / "old", stored_metrics=True))
+    assert pd.read_parquet(old.folder / "trials.parquet")["effort"].isna().all()
+    new = load(tiny)
+    pd.testing.assert_frame_equal(old.trials, new.trials)
+    pd.testing.assert_frame_equal(old.all_trials, new.all_trials)
+
+
+def test_the_metrics_are_those_of_trial_metrics_on_each_trial(smoke_run: Path) -> None:
+    run = load(smoke_run)
+    steps = run.step_table(list(METRIC_STEP_COLUMNS))
+    for _, row in run.trials.sample(8, random_state=0).iterrows():
+        mine = steps[
+            (steps["participant"] == row["participant"]) & (steps["trial_id"] == row["trial_id"])
+        ]
+        one = trial_metrics(
+            mine.drop(columns=["participant", "trial_id"]).assign(trial=0),
+            pd.DataFrame([row]).assign(trial=0),
+            reference_time_s=row["reference_time_s"],
+        ).iloc[0]
+        for column in METRIC_COLUMNS:
+            assert one[column] == row[column] or (pd.isna(one[column]) and pd.isna(row[column]))
 
 
 def test_reference_is_the_mean_successful_noassist_duration(tiny: Path) -> None:
@@ -53,16 +79,8 @@ def test_reference_is_the_mean_successful_noassist_duration(tiny: Path) -> None:
     assert trials.loc[("P2", "cup")].isna().all()
 
 
-def test_effort_of_the_smoke_run_matches_the_online_one_where_both_are_known(
-    smoke_run: Path,
-) -> None:
+def test_effort_of_the_smoke_run_is_input_time_over_reference(smoke_run: Path) -> None:
     trials = load(smoke_run).trials
-    assert trials["effort"].notna().sum() >= trials["effort_online"].notna().sum()
-    # Where the online reference already was the final one, both efforts agree.
-    same = np.isclose(trials["reference_time_s"], trials["reference_time_s_online"])
-    np.testing.assert_allclose(
-        trials.loc[same, "effort"], trials.loc[same, "effort_online"], rtol=1e-9
-    )
     expected = trials["input_time_s"] / trials["reference_time_s"]
     np.testing.assert_allclose(trials["effort"], expected, rtol=1e-12, equal_nan=True)
 
@@ -174,11 +192,18 @@ def test_corrupt_meta_is_named(tiny: Path) -> None:
 
 
 def test_a_trials_table_without_a_needed_column_is_named(tiny: Path) -> None:
-    trials = pd.read_parquet(tiny / "trials.parquet").drop(columns=["input_time_s"])
+    trials = pd.read_parquet(tiny / "trials.parquet").drop(columns=["dt"])
     trials.to_parquet(tiny / "trials.parquet", index=False)
-    with pytest.raises(
-        CorruptFileError, match=r"trials\.parquet: lacks columns \['input_time_s'\]"
-    ):
+    with pytest.raises(CorruptFileError, match=r"trials\.parquet: lacks columns \['dt'\]"):
+        load(tiny)
+
+
+def test_steps_of_an_unknown_trial_are_named(tiny: Path) -> None:
+    path = tiny / "steps" / "P1.parquet"
+    steps = pd.read_parquet(path)
+    steps.loc[steps.index[:3], "trial_id"] = "nowhere-000"
+    steps.to_parquet(path, index=False)
+    with pytest.raises(CorruptFileError, match=r"P1\.parquet: holds steps of trials not in"):
         load(tiny)
 
 
@@ -213,6 +238,10 @@ def test_only_the_last_attempt_of_a_trial_and_no_skipped_trial_counts(tiny: Path
     first = trials.iloc[[2]].assign(trial_id="known-002-r0", duration_s=60.0, attempt=0)
     redo = trials.index[2]
     trials.loc[redo, "trial_id"] = "known-002-r1"
+    steps_path = tiny / "steps" / "P1.parquet"
+    steps = pd.read_parquet(steps_path)
+    steps["trial_id"] = steps["trial_id"].replace("known-002", "known-002-r1")
+    steps.to_parquet(steps_path, index=False)
     skipped = trials.iloc[[5]].assign(
         trial_id="learn-009", trial=9, outcome="skipped", success=np.nan, duration_s=0.0
     )

@@ -22,11 +22,11 @@ from analysis import (
     vector_columns,
 )
 
-Q = vector_columns("q", 7)
-Q_START = vector_columns("q_start", 7)
-U_H = vector_columns("u_h", 3)
-A_H = vector_columns("a_h", 7)
-A_R = vector_columns("a_r", 7)
+Q = list(vector_columns("q", 7))
+Q_START = list(vector_columns("q_start", 7))
+U_H = list(vector_columns("u_h", 3))
+A_H = list(vector_columns("a_h", 7))
+A_R = list(vector_columns("a_r", 7))
 
 
 def _pad(v: tuple[float, ...]) -> list[float]:
@@ -48,6 +48,7 @@ def _step(
     row: dict[str, object] = {"trial": trial, "t": t}
     row.update(zip(Q, _pad(q), strict=True))
     row.update(zip(U_H, u, strict=True))
+    row["button"] = False
     row.update(zip(A_H, _pad(a_h), strict=True))
     row.update(zip(A_R, _pad(a_r), strict=True))
     row["beta"] = beta
@@ -142,9 +143,9 @@ def make_trials(q_start: bool = True) -> pd.DataFrame:
 
 
 def test_step_columns_are_built_from_the_vector_prefixes() -> None:
-    assert vector_columns("q", 3) == ["q_0", "q_1", "q_2"]
-    assert vector_columns("a_safe", 0) == []
-    assert len(STEP_COLUMNS) == 2 + 7 + 3 + 7 + 7 + 1 + 7 + 7 + 1 + 3 + 2
+    assert vector_columns("q", 3) == ("q_0", "q_1", "q_2")
+    assert vector_columns("a_safe", 0) == ()
+    assert len(STEP_COLUMNS) == 2 + 7 + 3 + 1 + 7 + 7 + 1 + 7 + 7 + 1 + 3 + 2
     assert STEP_COLUMNS[:3] == ("trial", "t", "q_0")
     assert STEP_COLUMNS[-2:] == ("progress", "grasped")
     assert STEP_COLUMNS.index("beta") == STEP_COLUMNS.index("a_r_6") + 1
