@@ -1,7 +1,16 @@
-"""Analysis of sari recordings: loading, metrics, statistics, figures, reports.
+"""Analysis of sari recordings: the schema, loading, metrics, statistics, figures, reports.
+
+- :mod:`analysis.schema`: the recording schema (step, trial and survey columns).
+- :mod:`analysis.load`: a run folder as tables, metrics computed on read.
+- :mod:`analysis.metrics`: the per-trial metrics (DESIGN §9).
+- :mod:`analysis.stats`: the statistical tests, typed results.
+- :mod:`analysis.hypotheses`: H1-H3 and the Likert survey on one run.
+- :mod:`analysis.power`: the sample sizes the observed effects need.
+- :mod:`analysis.figures`: experiment and study figures.
+- :mod:`analysis.report`: ``sari report``'s ``stats.json`` and ``index.html``.
 
 No robot, no torch: a notebook opens a run quickly. The statistics (pingouin,
-statsmodels) load on first use of their names, so ``analysis.load`` stays fast.
+statsmodels) load on first use of their names, so ``import analysis`` stays fast.
 """
 
 from __future__ import annotations
@@ -11,15 +20,8 @@ from typing import TYPE_CHECKING, Any
 
 from analysis.errors import AnalysisError
 from analysis.load import Run, RunFolderError, load, load_experiment
-from analysis.metrics import (
-    METRIC_COLUMNS,
-    STEP_COLUMNS,
-    MetricsError,
-    effort,
-    reference_times,
-    trial_metrics,
-    vector_columns,
-)
+from analysis.metrics import METRIC_COLUMNS, MetricsError, effort, reference_times, trial_metrics
+from analysis.schema import STEP_COLUMNS, vector_columns
 
 if TYPE_CHECKING:
     from analysis.hypotheses import HypothesisResult, HypothesisSpec, effort_table, evaluate

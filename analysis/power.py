@@ -7,11 +7,11 @@ size. The computations, by test:
 
 - paired t-test, and Wilcoxon signed-rank tests (paired or one-sample): the
   one-sample t-test power of statsmodels' ``TTestPower`` on the paired effect
-  ``dz`` (``extra["dz"]``). For a rank test the sample size is divided by the
+  ``dz`` (the details' ``dz``). For a rank test the sample size is divided by the
   Wilcoxon test's asymptotic relative efficiency 3/π (Lehmann), i.e. the rank
   test with ``n`` participants counts as a t-test with ``n * 3/π``.
 - TOST non-inferiority: the same on the shifted effect
-  ``(mean difference - margin) / sd`` (``extra["dz_shifted"]``), one-sided.
+  ``(mean difference - margin) / sd`` (the details' ``dz_shifted``), one-sided.
 - repeated-measures ANOVA: the noncentral F distribution with Cohen's
   ``f² = ηp² / (1 - ηp²)``; the noncentrality per participant is that of the
   observed F, ``f² (n_obs - 1)(k - 1) / n_obs``, scaled by ``n`` and by the
@@ -35,12 +35,18 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats as sps
+import pingouin as pg
 from statsmodels.stats.power import TTestPower
 
 from analysis.errors import AnalysisError
 from analysis.hypotheses import HypothesisResult
-from analysis.stats import TestResult
+from analysis.stats import (
+    AnovaDetails,
+    NonInferiorityDetails,
+    OneSampleDetails,
+    PairedDetails,
+    TestResult,
+)
 
 WILCOXON_ARE = 3.0 / math.pi
 N_MIN = 3  # fewest participants any test of analysis.stats accepts
@@ -121,6 +127,10 @@ def t_sample_size(d: float, power: float, alpha: float, alternative: str) -> flo
 def f_power(f2: float, n: float, k: int, n_obs: int, alpha: float, epsilon: float = 1.0) -> float:
     """Power of a one-way repeated-measures F test with the observed effect.
 
+    pingouin's ``power_rm_anova`` computes it: its noncentrality
+    ``f²_pg n k ε / (1 - ρ)`` (ρ = 0.5) is set to the observed one by passing
+    ``f²_pg = f² (n_obs - 1)(k - 1) / n_obs (1 - ρ) / k`` (as η² = f²_pg / (1 + f²_pg)).
+
     Args:
         f2: Cohen's f² of the observed test (``ηp² / (1 - ηp²)``).
         n: Participants.
@@ -134,10 +144,13 @@ def f_power(f2: float, n: float, k: int, n_obs: int, alpha: float, epsilon: floa
     """
     if n < 2 or not math.isfinite(f2):
         return math.nan
+    corr = 0.5
     per_participant = f2 * (n_obs - 1) * (k - 1) / n_obs
-    df1, df2 = (k - 1) * epsilon, (n - 1) * (k - 1) * epsilon
-    crit = sps.f.ppf(1.0 - alpha, df1, df2)
-    return float(sps.ncf.sf(crit, df1, df2, per_participant * n * epsilon))
+    f2_pg = per_participant * (1.0 - corr) / k
+    eta = f2_pg / (1.0 + f2_pg)
+    return float(
+        pg.power_rm_anova(eta_squared=eta, m=k, n=n, alpha=alpha, corr=corr, epsilon=epsilon)
+    )
 
 
 def _f_sample_size(
@@ -161,8 +174,8 @@ def _ceil(n: float | None) -> int | None:
 
 
 def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
-    extra, n_obs = test.extra, test.n
-    alternative = str(extra.get("alternative", "two-sided"))
+    details, n_obs = test.details, test.n
+    alternative = test.alternative or "two-sided"
     row: dict[str, Any] = {
         "test": test.test,
         "comparison": test.comparison,
@@ -174,11 +187,11 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
         "basis": "no power model for this test",
     }
     if test.test in ("paired t-test", "Wilcoxon signed-rank", "one-sample Wilcoxon"):
-        if "dz" not in extra:
+        if not isinstance(details, PairedDetails | OneSampleDetails):
             return row
         rank = test.test != "paired t-test"
         are = WILCOXON_ARE if rank else 1.0
-        d = float(extra["dz"])
+        d = float(details.dz)
         needed = t_sample_size(d, power, alpha, alternative)
         row.update(
             effect="dz",
@@ -187,8 +200,8 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
             achieved_power=t_power(d, n_obs * are, alpha, alternative),
             basis="t-test power on dz" + (", Wilcoxon ARE 3/π" if rank else ""),
         )
-    elif test.test == "TOST non-inferiority":
-        d = float(extra["dz_shifted"])
+    elif test.test == "TOST non-inferiority" and isinstance(details, NonInferiorityDetails):
+        d = float(details.dz_shifted)
         needed = t_sample_size(d, power, alpha, alternative)
         row.update(
             effect="dz_shifted",
@@ -198,9 +211,9 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
             basis="one-sided t-test power on (mean difference - margin) / sd",
         )
     elif test.test in ("repeated-measures ANOVA", "Friedman") and test.df:
-        if test.test == "repeated-measures ANOVA":
-            k = round(float(extra["F_df1_uncorrected"])) + 1
-            eps = float(extra["epsilon_gg"]) if bool(extra.get("gg_applied")) else 1.0
+        if isinstance(details, AnovaDetails):
+            k = round(details.df_uncorrected[0]) + 1
+            eps = details.epsilon_gg if details.gg_applied else 1.0
             are, basis = 1.0, "noncentral F on f² = ηp²/(1-ηp²)"
         else:
             k, eps = round(test.df[0]) + 1, 1.0

@@ -1,40 +1,19 @@
 """Figures of the simulation experiments (paper Fig. 6-9), drawn from their JSON tables.
 
 Every function takes the table written by ``sari experiment`` and returns a
-matplotlib figure (Agg backend: no display needed); :func:`save` writes it as
-PNG. Colours are the Okabe-Ito colour-blind safe palette; axes carry units.
+:class:`~matplotlib.figure.Figure`; :func:`analysis.figures.save` writes it as PNG.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-
-from analysis.errors import AnalysisError  # noqa: E402
-
-COLOURS: Mapping[str, str] = {
-    "sari": "#0072B2",
-    "dagger": "#E69F00",
-    "dropout": "#D55E00",
-    "noassist": "#999999",
-    "bayes": "#009E73",
-}
-LABELS: Mapping[str, str] = {
-    "sari": "Ours",
-    "dagger": "DAgger",
-    "dropout": "DropoutDAgger",
-    "noassist": "No Assist",
-    "bayes": "Bayes",
-}
+from analysis.errors import AnalysisError
+from analysis.figures.style import COLOURS, LABELS, subplots
 
 
 def _require(table: Mapping[str, Any], *keys: str) -> None:
@@ -48,7 +27,7 @@ def recognition_figure(table: Mapping[str, Any]) -> Figure:
     _require(table, "final_error_m")
     err = table["final_error_m"]
     demos = sorted(err["sari"], key=int)
-    fig, ax = plt.subplots(figsize=(4.5, 3.4), constrained_layout=True)
+    fig, ax = subplots(1, 1, figsize=(4.5, 3.4))
     width = 0.38
     x = np.arange(len(demos))
     per_seed = table.get("per_seed", [])
@@ -71,7 +50,7 @@ def return_figure(table: Mapping[str, Any]) -> Figure:
     """Beta over one trial of a seen skill, learned discriminator vs MC dropout."""
     _require(table, "beta", "mean_beta")
     dt = float(table.get("dt", 0.02))
-    fig, ax = plt.subplots(figsize=(5.0, 3.2), constrained_layout=True)
+    fig, ax = subplots(1, 1, figsize=(5.0, 3.2))
     for name in ("sari", "dropout"):
         beta = np.asarray(table["beta"][name], dtype=float)
         t = dt * np.arange(1, len(beta) + 1)
@@ -90,7 +69,7 @@ def new_tasks_figure(table: Mapping[str, Any]) -> Figure:
     _require(table, "effort", "success", "sigmas")
     sig = [str(s) for s in table["sigmas"]]
     xs = np.array(table["sigmas"], dtype=float)
-    fig, axes = plt.subplots(1, 2, figsize=(8.0, 3.3), constrained_layout=True, sharey=True)
+    fig, axes = subplots(1, 2, figsize=(8.0, 3.3), sharey=True)
     for ax, key, title in zip(
         axes, ("seen", "new"), ("seen task (drawer)", "new task (soup can)"), strict=True
     ):
@@ -116,7 +95,7 @@ def new_tasks_figure(table: Mapping[str, Any]) -> Figure:
     return fig
 
 
-FIGURES = {
+FIGURES: Mapping[str, Any] = {
     "recognition": recognition_figure,
     "return": return_figure,
     "new-tasks": new_tasks_figure,
@@ -130,12 +109,3 @@ def experiment_figure(table: Mapping[str, Any]) -> Figure:
         return FIGURES[table["experiment"]](table)
     except KeyError:
         raise AnalysisError(f"no figure for experiment {table['experiment']!r}") from None
-
-
-def save(fig: Figure, path: str | Path, dpi: int = 150) -> Path:
-    """Write ``fig`` as PNG (parent folders created) and close it."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
-    plt.close(fig)
-    return out

@@ -1,62 +1,40 @@
-"""The HTML report and the statistics file of a run (``sari report RUN_DIR``).
+"""The report page of a run (``index.html``): one self-contained HTML document.
 
-:func:`write_report` loads a run, tests the study's hypotheses
-(:func:`analysis.hypotheses.evaluate`), estimates their power
-(:func:`analysis.power.power_analysis`) and writes, into ``RUN_DIR/report/``:
-
-- ``stats.json``: run, seed, protocol sha256, every hypothesis with its tests,
-  the per-condition effort table and the power table; it follows the JSON
-  Schema ``analysis/report_schema.json`` (:data:`SCHEMA_PATH`). Numbers that
-  are not finite are written as ``null``.
-- ``index.html``: a single self-contained page (figures embedded as PNG):
-  run information, one section per hypothesis with its verdict in words, its
-  tests in APA style and its figure, further figures, the effort and power
-  tables, and a warning when the survey answers are synthetic.
-
-Only the report folder is written, each file atomically (temp file, then
-rename); the recordings are only read.
+Run information, one section per hypothesis with its verdict in words, its
+tests in APA style and its figure, further figures, the effort and power
+tables, and a warning when the survey answers are synthetic. Figures are
+embedded as PNG.
 """
 
 from __future__ import annotations
 
 import base64
 import html
-import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
 from datetime import UTC, datetime
-from pathlib import Path
 from typing import Any
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
 from analysis.errors import AnalysisError
-from analysis.hypotheses import HypothesisResult, effort_table, evaluate
-from analysis.load import META, STEPS, TRIALS, Run, load
-from analysis.power import power_analysis
-from analysis.study_figures import (
+from analysis.figures import (
     SignificanceMark,
     beta_figure,
     effort_figure,
+    figure_png,
     learning_curve_figure,
     likert_figure,
     phase_title,
     significance_marks,
     trajectory_figure,
 )
-
-SCHEMA_PATH = Path(__file__).with_name("report_schema.json")
-"""JSON Schema of ``stats.json``."""
-
-REPORT_DIR = "report"
-"""Folder of the report inside the run folder."""
+from analysis.hypotheses import HypothesisResult
+from analysis.load import Run
+from analysis.report.document import Statistics
 
 HYPOTHESIS_PHASES: Mapping[str, tuple[str, ...]] = {
     "H1": ("known_demos", "known"),
@@ -67,137 +45,10 @@ HYPOTHESIS_PHASES: Mapping[str, tuple[str, ...]] = {
 is the phase of a test that names none)."""
 
 _DPI = 110
-_PROTECTED = (STEPS, "models", "parts")
-
-
-class ReportError(AnalysisError):
-    """The report cannot be written (a bad output folder...)."""
-
-
-@dataclass(frozen=True)
-class Statistics:
-    """What the report says about a run.
-
-    Attributes:
-        results: One result per hypothesis.
-        effort: Effort per phase and condition (:func:`analysis.hypotheses.effort_table`).
-        power: Power of each comparison (:func:`analysis.power.power_analysis`).
-    """
-
-    results: list[HypothesisResult]
-    effort: pd.DataFrame
-    power: pd.DataFrame
-
-
-# ---------------------------------------------------------------- statistics
-
-
-def statistics(run: Run) -> Statistics:
-    """Test the hypotheses on a loaded run and estimate their power.
-
-    Args:
-        run: The run.
-
-    Returns:
-        The results, the effort table and the power table.
-    """
-    survey = None if run.survey.empty else run.survey
-    results = list(evaluate(run.trials, survey))
-    return Statistics(results, effort_table(run.trials), power_analysis(results))
-
-
-def power_table(run_dir: str | Path) -> pd.DataFrame:
-    """The power table of a run (``sari power RUN_DIR``).
-
-    Args:
-        run_dir: The run folder.
-
-    Returns:
-        One row per comparison: ``hypothesis``, ``comparison``, ``effect``,
-        ``effect_size``, ``n_observed``, ``n_required``, ``achieved_power``.
-
-    Raises:
-        analysis.load.RunFolderError: If the run folder cannot be read.
-    """
-    return statistics(load(run_dir)).power
-
-
-def jsonable(value: Any) -> Any:
-    """``value`` with numpy scalars as Python numbers and non-finite floats as ``None``."""
-    if isinstance(value, Mapping):
-        return {str(k): jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple | set | np.ndarray | pd.Series):
-        return [jsonable(v) for v in list(value)]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if value is None or isinstance(value, bool | int | str):
-        return value
-    if value is pd.NA or value is pd.NaT:
-        return None
-    if isinstance(value, Path):
-        return str(value)
-    return str(value)
-
-
-def _records(frame: pd.DataFrame) -> list[dict[str, Any]]:
-    return [jsonable(row) for row in frame.to_dict(orient="records")]
-
-
-def _hypothesis_record(result: HypothesisResult) -> dict[str, Any]:
-    record = dict(result.to_dict())
-    record.update(
-        hypothesis=str(result.hypothesis),
-        supported=bool(result.supported),
-        claim=str(result.claim),
-        summary=str(result.summary),
-        tests=[t.to_dict() for t in result.tests],
-    )
-    return jsonable(record)
-
-
-def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
-    """The content of ``stats.json`` (see ``analysis/report_schema.json``).
-
-    Args:
-        run: The run.
-        stats: Its statistics (:func:`statistics`).
-
-    Returns:
-        A JSON-ready mapping.
-    """
-    return jsonable(
-        {
-            "run": run.name,
-            "folder": str(run.folder.resolve()),
-            "study": run.protocol.get("study"),
-            "seed": run.seed,
-            "protocol_sha256": run.meta.get("protocol_sha256"),
-            "participants": list(run.participants),
-            "trials": len(run.trials),
-            "synthetic_survey": run.synthetic_survey,
-            "generated": datetime.now(UTC).isoformat(timespec="seconds"),
-            "hypotheses": [_hypothesis_record(r) for r in stats.results],
-            "effort": _records(stats.effort),
-            "power": _records(stats.power),
-        }
-    )
-
-
-# ---------------------------------------------------------------- HTML parts
-
-
-def figure_png(fig: Figure, dpi: int = _DPI) -> bytes:
-    """``fig`` as PNG bytes; the figure is closed."""
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
-    plt.close(fig)
-    return buffer.getvalue()
 
 
 def _img(fig: Figure, alt: str) -> str:
-    data = base64.b64encode(figure_png(fig)).decode("ascii")
+    data = base64.b64encode(figure_png(fig, _DPI)).decode("ascii")
     return (
         f'<figure><img src="data:image/png;base64,{data}" alt="{html.escape(alt)}">'
         f"<figcaption>{html.escape(alt)}</figcaption></figure>"
@@ -372,64 +223,3 @@ def render_html(run: Run, stats: Statistics) -> str:
         f"<h2>Power</h2>{_frame_table(stats.power)}"
         "</body></html>\n"
     )
-
-
-# ---------------------------------------------------------------- writing
-
-
-def _atomic_write_text(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
-def _report_folder(run: Run, out_dir: str | Path | None) -> Path:
-    folder = run.folder.resolve()
-    out = (folder / REPORT_DIR) if out_dir is None else Path(out_dir).resolve()
-    bad = out == folder or any(out == folder / p or folder / p in out.parents for p in _PROTECTED)
-    if bad or (out / META).exists() or (out / TRIALS).exists():
-        raise ReportError(
-            f"refusing to write the report into {out}: it is a run folder or holds its "
-            f"recordings (use a folder of its own, default {folder / REPORT_DIR})"
-        )
-    out.mkdir(parents=True, exist_ok=True)
-    return out
-
-
-def write_report(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
-    """Write ``index.html`` and ``stats.json`` of a run (``sari report RUN_DIR``).
-
-    Args:
-        run_dir: The run folder.
-        out_dir: Folder of the report (default ``RUN_DIR/report``); must not be
-            the run folder or one of its recording folders.
-
-    Returns:
-        The path of ``index.html``.
-
-    Raises:
-        analysis.load.RunFolderError: If the run folder cannot be read.
-        ReportError: If ``out_dir`` is the run folder or inside its recordings.
-    """
-    run = load(run_dir)
-    out = _report_folder(run, out_dir)
-    stats = statistics(run)
-    document = stats_document(run, stats)
-    page = render_html(run, stats)
-    _atomic_write_text(out / "stats.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
-    index = out / "index.html"
-    _atomic_write_text(index, page)
-    return index
-
-
-def load_schema() -> dict[str, Any]:
-    """The JSON Schema of ``stats.json``."""
-    schema: dict[str, Any] = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
-    return schema

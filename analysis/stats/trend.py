@@ -1,0 +1,120 @@
+"""Trends over time: a linear mixed model with a random intercept per participant.
+
+A mixed-model slope is the change of the dependent variable per unit of time.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+import statsmodels.formula.api as smf
+from scipy import stats as sps
+
+from analysis.stats.checks import (
+    check_alpha,
+    check_alternative,
+    check_not_constant,
+    require_columns,
+)
+from analysis.stats.details import Interval, TrendDetails
+from analysis.stats.errors import MIN_PARTICIPANTS, Alternative, InsufficientDataError
+from analysis.stats.results import TestResult
+from analysis.stats.wording import trend_report, trend_verdict
+
+
+def mixed_model_trend(
+    frame: pd.DataFrame,
+    dv: str,
+    time: str,
+    subject: str,
+    *,
+    comparison: str,
+    alpha: float = 0.05,
+    alternative: Alternative = "two-sided",
+    measure: str | None = None,
+) -> TestResult:
+    """Linear mixed model ``dv ~ time`` with a random intercept per participant.
+
+    Fitted by REML with statsmodels' ``mixedlm``; the slope's Wald z test is
+    the result (one-sided from the normal distribution when asked).
+
+    Args:
+        frame: One row per observation (e.g. trial); rows with a missing value are dropped.
+        dv: Column of the dependent variable.
+        time: Numeric column of the time (trial, repetition, round).
+        subject: Column of the participant.
+        comparison: What is modelled, in words.
+        alpha: Significance level of the verdict; the CI has level ``1 - alpha``.
+        alternative: ``"less"`` tests for a falling trend.
+        measure: Name of the measure in the verdict; ``dv`` by default.
+
+    Returns:
+        The slope [dv units per time unit] as effect, its z and p, its CI.
+
+    Raises:
+        StatsError: On a missing column or an unknown alternative.
+        InsufficientDataError: With fewer than 3 participants or 2 distinct times.
+        DegenerateDataError: If the dependent variable does not vary.
+    """
+    name = "mixed_model_trend"
+    check_alternative(alternative, name)
+    check_alpha(alpha, name)
+    require_columns(frame, [dv, time, subject], name)
+    data = pd.DataFrame(
+        {
+            "y": pd.to_numeric(frame[dv], errors="coerce").astype(float),
+            "t": pd.to_numeric(frame[time], errors="coerce").astype(float),
+            "g": frame[subject].astype(str),
+        }
+    )
+    complete = np.isfinite(data["y"]) & np.isfinite(data["t"])
+    n_rows_dropped = int((~complete).sum())
+    data = data[complete].reset_index(drop=True)
+    n = int(data["g"].nunique())
+    if n < MIN_PARTICIPANTS:
+        raise InsufficientDataError(
+            f"{name}: {n} participant(s) with data, need at least {MIN_PARTICIPANTS}"
+        )
+    if data["t"].nunique() < 2:
+        raise InsufficientDataError(f"{name}: {time!r} takes a single value; no trend to fit")
+    check_not_constant(data["y"].to_numpy(), name, f"value of {dv!r}")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fit = smf.mixedlm("y ~ t", data, groups=data["g"]).fit(reml=True)
+    slope, se, z = float(fit.params["t"]), float(fit.bse["t"]), float(fit.tvalues["t"])
+    if alternative == "two-sided":
+        p = float(fit.pvalues["t"])
+    else:
+        p = float(sps.norm.cdf(z) if alternative == "less" else sps.norm.sf(z))
+    bounds = fit.conf_int(alpha=alpha).loc["t"]
+    ci = Interval(float(bounds.iloc[0]), float(bounds.iloc[1]), 1.0 - alpha)
+    details = TrendDetails(
+        se=se,
+        z=z,
+        intercept=float(fit.params["Intercept"]),
+        group_var=float(np.asarray(fit.cov_re)[0, 0]),
+        residual_var=float(fit.scale),
+        n_obs=len(data),
+        converged=bool(fit.converged),
+        n_rows_dropped=n_rows_dropped,
+        fit_warnings="; ".join(sorted({str(w.message).splitlines()[0] for w in caught})),
+    )
+    return TestResult(
+        test="linear mixed model",
+        comparison=comparison,
+        statistic=z,
+        df=None,
+        p=p,
+        p_corrected=None,
+        effect="slope",
+        effect_size=slope,
+        n=n,
+        verdict=trend_verdict(measure or dv, time, slope, p, alpha, alternative),
+        report=trend_report(slope, ci.level, ci.low, ci.high, z, p),
+        alpha=alpha,
+        alternative=alternative,
+        ci=ci,
+        details=details,
+    )
