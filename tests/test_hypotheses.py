@@ -150,7 +150,7 @@ def test_the_margin_is_a_parameter() -> None:
     assert not by_name(evaluate(trials))["H1"].supported  # 0.15 worse > margin 0.10
     wide = by_name(evaluate(trials, spec=HypothesisSpec(margin=0.3)))["H1"]
     assert wide.supported
-    assert wide.tests[0].extra["margin"] == 0.3
+    assert wide.tests[0].details.margin == 0.3
 
 
 # ---------------------------------------------------------------------------------------------
@@ -199,8 +199,8 @@ def test_h2_rounds_follow_the_repetitions() -> None:
     last = sari[sari["repetition"] >= 6].groupby("participant")["effort"].mean()
     noassist = trials[(trials["phase"] == "learn") & (trials["condition"] == "noassist")]
     final = h2.tests[3]
-    assert final.extra["mean_a"] == pytest.approx(last.mean())
-    assert final.extra["mean_b"] == pytest.approx(
+    assert final.details.mean_a == pytest.approx(last.mean())
+    assert final.details.mean_b == pytest.approx(
         noassist.groupby("participant")["effort"].mean().mean()
     )
 
@@ -260,7 +260,7 @@ def test_nan_effort_rows_are_dropped_and_counted() -> None:
     trials.loc[s02_sari, "effort"] = np.nan  # S02 has no sari effort at all
     h1 = by_name(evaluate(trials))["H1"]
     assert h1.tests[1].n == 9  # S02 dropped from sari vs noassist
-    assert h1.tests[1].extra["n_dropped"] == 1
+    assert h1.tests[1].dropped.n == 1
     assert h1.tests[2].n == 10  # S01 kept with its remaining demonstrations
     assert "8 trial(s) without a recorded effort were dropped" in h1.summary
 
@@ -318,8 +318,8 @@ def test_likert_scales_above_neutral_are_supported_but_flagged_synthetic() -> No
         "Likert prefer vs neutral 4",
     ]
     assert likert.summary.startswith("Synthetic answers: not evidence.")
-    assert all(t.extra["synthetic"] is True for t in likert.tests)
-    assert all(t.extra["note"] == "synthetic answers: not evidence" for t in likert.tests)
+    assert all(t.details.synthetic is True for t in likert.tests)
+    assert all(t.extra()["note"] == "synthetic answers: not evidence" for t in likert.tests)
 
 
 def test_likert_uses_participant_scale_means_and_cronbach_alpha_per_scale() -> None:
@@ -332,7 +332,7 @@ def test_likert_uses_participant_scale_means_and_cronbach_alpha_per_scale() -> N
     alpha = k / (k - 1) * (1 - wide.var(axis=0, ddof=1).sum() / wide.sum(axis=1).var(ddof=1))
     test = likert.tests[2]
     assert test.p == pytest.approx(sps.wilcoxon(scores - 4.0).pvalue, rel=1e-10)
-    assert test.extra["cronbach_alpha"] == pytest.approx(alpha, rel=1e-10)
+    assert test.details.reliability.alpha == pytest.approx(alpha, rel=1e-10)
     assert not likert.summary.startswith("Synthetic")
 
 

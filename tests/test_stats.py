@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -14,6 +15,7 @@ from analysis.errors import AnalysisError
 from analysis.stats import (
     DegenerateDataError,
     InsufficientDataError,
+    OneSampleDetails,
     StatsError,
     TestResult,
     apa_report,
@@ -69,9 +71,11 @@ def test_paired_comparison_is_the_t_test_of_scipy_for_normal_differences(alterna
     assert result.n == 10
     assert result.effect == "dz"
     assert result.effect_size == pytest.approx(d.mean() / d.std(ddof=1), rel=1e-12)
-    assert result.extra["wilcoxon_W"] == pytest.approx(wilcoxon.statistic)
-    assert result.extra["wilcoxon_p"] == pytest.approx(wilcoxon.pvalue, rel=1e-10)
-    assert result.extra["normality_p"] == pytest.approx(sps.shapiro(d).pvalue, rel=1e-10)
+    assert result.details.wilcoxon_w == pytest.approx(wilcoxon.statistic)
+    assert result.details.wilcoxon_p == pytest.approx(wilcoxon.pvalue, rel=1e-10)
+    assert result.details.normality_p == pytest.approx(sps.shapiro(d).pvalue, rel=1e-10)
+    assert result.alpha == 0.05 and result.alternative == alternative
+    assert result.ci is not None and result.ci.level == 0.95
 
 
 def test_paired_comparison_switches_to_wilcoxon_when_the_differences_are_not_normal() -> None:
@@ -87,7 +91,7 @@ def test_paired_comparison_switches_to_wilcoxon_when_the_differences_are_not_nor
     assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
     assert result.effect == "r_rb"
     assert result.effect_size == pytest.approx(r_rb, rel=1e-12)
-    assert result.extra["t_p"] == pytest.approx(
+    assert result.details.t_p == pytest.approx(
         sps.ttest_rel(A_SKEW, B_SKEW, alternative="less").pvalue, rel=1e-10
     )
 
@@ -116,8 +120,8 @@ def test_paired_comparison_drops_incomplete_pairs_and_says_so() -> None:
     keep = np.ones(10, bool)
     keep[[2, 7]] = False
     assert result.n == 8
-    assert result.extra["n_dropped"] == 2
-    assert "2 participant(s)" in str(result.extra["dropped"])
+    assert result.dropped.n == 2
+    assert "2 participant(s)" in str(result.extra()["dropped"])
     assert result.p == pytest.approx(sps.ttest_rel(A[keep], B[keep]).pvalue, rel=1e-10)
 
 
@@ -146,11 +150,11 @@ def test_non_inferiority_is_the_one_sided_t_test_of_the_shifted_differences() ->
     assert result.statistic == pytest.approx(reference.statistic, rel=1e-10)
     assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
     assert result.df == (9.0,)
-    assert result.extra["margin"] == 0.1
-    assert result.extra["dz_shifted"] == pytest.approx((d.mean() - 0.1) / d.std(ddof=1))
+    assert result.details.margin == 0.1
+    assert result.details.dz_shifted == pytest.approx((d.mean() - 0.1) / d.std(ddof=1))
     ci = sps.ttest_1samp(d, 0.0).confidence_interval(0.90)
-    assert result.extra["ci_high"] == pytest.approx(ci.high)
-    assert result.extra["boot_ci_low"] <= d.mean() <= result.extra["boot_ci_high"]
+    assert result.ci.high == pytest.approx(ci.high)
+    assert result.details.boot_ci.low <= d.mean() <= result.details.boot_ci.high
     assert "margin 0.1" in result.verdict
     assert result.verdict.startswith("sari is no worse than bayes")
 
@@ -160,7 +164,7 @@ def test_non_inferiority_fails_when_a_is_worse_than_the_margin() -> None:
     result = non_inferiority(a, B, margin=0.1, comparison="c", labels=("sari", "bayes"))
     assert result.p > 0.5
     assert result.verdict.startswith("sari is not shown to be no worse than bayes")
-    assert result.extra["ci_high"] > 0.1
+    assert result.ci.high > 0.1
 
 
 def test_non_inferiority_agrees_with_its_confidence_bound() -> None:
@@ -168,7 +172,7 @@ def test_non_inferiority_agrees_with_its_confidence_bound() -> None:
     for _ in range(20):
         a, b = rng.normal(1.0, 0.2, 12), rng.normal(1.0, 0.2, 12)
         result = non_inferiority(a, b, margin=0.1, comparison="c")
-        assert (result.p < 0.05) == (result.extra["ci_high"] < 0.1)
+        assert (result.p < 0.05) == (result.ci.high < 0.1)
 
 
 def test_non_inferiority_when_higher_is_better_tests_the_other_side() -> None:
@@ -190,8 +194,8 @@ def test_equivalence_is_two_one_sided_t_tests() -> None:
     low = sps.ttest_1samp(d, -0.1, alternative="greater")
     high = sps.ttest_1samp(d, 0.1, alternative="less")
     assert result.p == pytest.approx(max(low.pvalue, high.pvalue), rel=1e-10)
-    assert result.extra["p_lower"] == pytest.approx(low.pvalue, rel=1e-10)
-    assert result.extra["p_upper"] == pytest.approx(high.pvalue, rel=1e-10)
+    assert result.details.p_lower == pytest.approx(low.pvalue, rel=1e-10)
+    assert result.details.p_upper == pytest.approx(high.pvalue, rel=1e-10)
     worst = low if low.pvalue >= high.pvalue else high
     assert result.statistic == pytest.approx(worst.statistic, rel=1e-10)
 
@@ -248,7 +252,7 @@ def test_rm_anova_matches_the_hand_computed_sums_of_squares() -> None:
     assert result.effect == "eta_p2"
     assert result.effect_size == pytest.approx(ss_cond / (ss_cond + ss_err), rel=1e-10)
     assert result.n == 8
-    assert result.extra["mean[c2]"] == pytest.approx(RM[:, 2].mean())
+    assert result.details.means["c2"] == pytest.approx(RM[:, 2].mean())
 
 
 def test_rm_anova_greenhouse_geisser_matches_the_contrast_covariance() -> None:
@@ -258,12 +262,12 @@ def test_rm_anova_greenhouse_geisser_matches_the_contrast_covariance() -> None:
     result = rm_anova(
         long_table(RM), "y", "condition", "subject", comparison="c", correction="always"
     )
-    assert result.extra["epsilon_gg"] == pytest.approx(eps, rel=1e-8)
-    assert result.extra["mauchly_W"] == pytest.approx(mauchly, rel=1e-8)
+    assert result.details.epsilon_gg == pytest.approx(eps, rel=1e-8)
+    assert result.details.mauchly_w == pytest.approx(mauchly, rel=1e-8)
     assert result.df == pytest.approx((df1 * eps, df2 * eps), rel=1e-8)
     assert result.p == pytest.approx(sps.f.sf(f_value, df1 * eps, df2 * eps), rel=1e-8)
-    assert result.extra["gg_applied"] is True
-    assert "Greenhouse-Geisser" in str(result.extra["correction"])
+    assert result.details.gg_applied is True
+    assert "Greenhouse-Geisser" in str(result.details.correction)
 
 
 def test_rm_anova_corrects_automatically_only_when_mauchly_rejects_sphericity() -> None:
@@ -273,9 +277,9 @@ def test_rm_anova_corrects_automatically_only_when_mauchly_rejects_sphericity() 
     skewed = np.hstack([base, base + 0.01 * rng.normal(size=(12, 1)), rng.normal(0, 3, (12, 1))])
     auto_ok = rm_anova(long_table(spherical), "y", "condition", "subject", comparison="c")
     auto_bad = rm_anova(long_table(skewed), "y", "condition", "subject", comparison="c")
-    assert auto_ok.extra["mauchly_p"] >= 0.05 and auto_ok.extra["gg_applied"] is False
+    assert auto_ok.details.mauchly_p >= 0.05 and auto_ok.details.gg_applied is False
     assert auto_ok.df == (2.0, 22.0)
-    assert auto_bad.extra["mauchly_p"] < 0.05 and auto_bad.extra["gg_applied"] is True
+    assert auto_bad.details.mauchly_p < 0.05 and auto_bad.details.gg_applied is True
     assert auto_bad.df is not None and auto_bad.df[0] < 2.0
 
 
@@ -284,7 +288,7 @@ def test_rm_anova_drops_participants_with_a_missing_condition() -> None:
     table = table[~((table["subject"] == "S03") & (table["condition"] == "c1"))]
     result = rm_anova(table, "y", "condition", "subject", comparison="c")
     assert result.n == 7
-    assert "S03" in str(result.extra["dropped"])
+    assert "S03" in str(result.extra()["dropped"])
     assert result.statistic == pytest.approx(
         rm_anova(
             long_table(np.delete(RM, 3, axis=0)), "y", "condition", "subject", comparison="c"
@@ -319,8 +323,8 @@ def test_repeated_measures_picks_friedman_for_non_normal_residuals() -> None:
     table = long_table(wide)
     result = repeated_measures(table, "y", "condition", "subject", comparison="c")
     assert result.test == "Friedman"
-    assert result.extra["normality_p"] < 0.05
-    assert result.extra["other_test"] == "repeated-measures ANOVA"
+    assert result.choice.normality_p < 0.05
+    assert result.choice.other.test == "repeated-measures ANOVA"
     normal = repeated_measures(long_table(RM), "y", "condition", "subject", comparison="c")
     assert normal.test == "repeated-measures ANOVA"
 
@@ -357,7 +361,7 @@ def _result(p: float, alpha: float = 0.05) -> TestResult:
         n=10,
         verdict="x has a lower value than y (p = ...)",
         report="t(9) = 1.00",
-        extra={"alpha": alpha},
+        alpha=alpha,
     )
 
 
@@ -410,10 +414,10 @@ def test_mixed_model_slope_and_z_match_the_within_participant_regression() -> No
     assert result.test == "linear mixed model"
     assert result.effect == "slope"
     assert result.effect_size == pytest.approx(slope, rel=1e-4)
-    assert result.extra["se"] == pytest.approx(se, rel=1e-3)
+    assert result.details.se == pytest.approx(se, rel=1e-3)
     assert result.statistic == pytest.approx(slope / se, rel=1e-3)
     assert result.p == pytest.approx(sps.norm.cdf(slope / se), rel=1e-2)
-    assert result.extra["ci_low"] < slope < result.extra["ci_high"]
+    assert result.ci.low < slope < result.ci.high
     assert result.n == n
     assert result.df is None
     assert result.verdict.startswith("effort falls over repetition")
@@ -426,8 +430,8 @@ def test_mixed_model_drops_missing_rows_and_needs_a_time_that_varies() -> None:
     frame.loc[0, "y"] = np.nan
     frame["y"] += np.tile([0.0, 0.3, -0.2], 4)
     result = mixed_model_trend(frame, "y", "t", "s", comparison="c")
-    assert result.extra["n_rows_dropped"] == 1
-    assert result.extra["n_obs"] == 11
+    assert result.details.n_rows_dropped == 1
+    assert result.details.n_obs == 11
     with pytest.raises(InsufficientDataError, match="single value"):
         mixed_model_trend(frame.assign(t=1), "y", "t", "s", comparison="c")
 
@@ -506,12 +510,21 @@ def test_results_carry_their_apa_report() -> None:
 
 def test_to_dict_is_json_safe() -> None:
     result = _result(0.01)
-    nan_result = TestResult(
-        **{**result.__dict__, "effect_size": math.nan, "extra": {"x": math.inf}}
-    )
+    details = OneSampleDetails(mu=4.0, median=math.inf, mean=5.0, dz=math.nan)
+    nan_result = replace(result, effect_size=math.nan, details=details)
     data = nan_result.to_dict()
     assert data["effect_size"] is None
-    assert data["extra"] == {"x": None}
+    assert data["extra"]["median"] is None and data["extra"]["dz"] is None
     assert data["df"] == [9.0]
     json.dumps(data, allow_nan=False)
     json.dumps(paired_comparison(A, B, comparison="c").to_dict(), allow_nan=False)
+
+
+def test_the_extra_of_stats_json_keeps_its_keys_and_order() -> None:
+    result = paired_comparison(A, B, comparison="c", alternative="less")
+    keys = list(result.to_dict()["extra"])
+    assert keys[:4] == ["alternative", "alpha", "normality_test", "normality_p"]
+    assert keys[-4:] == ["chosen", "wilcoxon_W", "wilcoxon_p", "r_rb"]
+    ni = non_inferiority(A, B, margin=0.5, comparison="c").to_dict()["extra"]
+    assert list(ni)[:3] == ["alternative", "alpha", "margin"]
+    assert ni["ci_level"] == pytest.approx(0.9)

@@ -1,5 +1,8 @@
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -9,9 +12,7 @@ import pytest
 from matplotlib.figure import Figure
 from smoke_run import smoke_run_folder, write_study_run, write_tiny_run
 
-from analysis.load import Run, load
-from analysis.stats import TestResult
-from analysis.study_figures import (
+from analysis.figures import (
     COLOURS,
     FigureError,
     beta_figure,
@@ -24,6 +25,9 @@ from analysis.study_figures import (
     study_figures,
     trajectory_figure,
 )
+from analysis.hypotheses import evaluate
+from analysis.load import Run, load
+from analysis.stats import TestResult
 
 
 @pytest.fixture(scope="module")
@@ -63,10 +67,16 @@ def _visible_axes(fig: Figure) -> list[plt.Axes]:
 # ---------------------------------------------------------------- significance
 
 
-def _result(comparison: str, p_corrected: float | None, p: float = 0.5) -> TestResult:
+def _result(
+    conditions: tuple[str, str] | None,
+    p_corrected: float | None,
+    p: float = 0.5,
+    phase: str | None = None,
+    reference_phase: str | None = None,
+) -> TestResult:
     return TestResult(
         test="paired t-test",
-        comparison=comparison,
+        comparison="made up: the brackets never read the wording",
         statistic=1.0,
         df=(5.0,),
         p=p,
@@ -76,40 +86,68 @@ def _result(comparison: str, p_corrected: float | None, p: float = 0.5) -> TestR
         n=6,
         verdict="",
         report="",
+        phase=phase,
+        conditions=conditions,
+        reference_phase=reference_phase,
     )
 
 
 @pytest.mark.parametrize(
-    ("comparison", "mark"),
+    ("fields", "mark"),
     [
-        ("effort: sari vs bayes (known), margin 0.1", ("known", "sari", "bayes", 0.01)),
-        (
-            "effort: sari_all (revisit) vs noassist (revisit)",
-            ("revisit", "sari_all", "noassist", 0.01),
-        ),
-        ("sari vs bayes", ("", "sari", "bayes", 0.01)),
+        ({"phase": "known", "reference_phase": "known"}, ("known", "sari", "bayes", 0.01)),
+        ({"phase": "revisit"}, ("revisit", "sari", "bayes", 0.01)),
+        ({}, ("", "sari", "bayes", 0.01)),
     ],
 )
-def test_a_test_result_names_its_phase_and_conditions(comparison: str, mark: tuple) -> None:
-    assert significance_marks([_result(comparison, 0.01)], COLOURS) == [mark]
+def test_a_test_result_names_its_phase_and_conditions(fields: dict, mark: tuple) -> None:
+    assert significance_marks([_result(("sari", "bayes"), 0.01, **fields)], COLOURS) == [mark]
 
 
 @pytest.mark.parametrize(
-    "comparison",
+    ("conditions", "fields"),
     [
-        "effort: sari (known) vs noassist (known_demos)",  # across phases: no single panel
-        "effort: sari round 3 vs sari round 1 (learn)",
-        "Likert recognize vs neutral 4",
-        "effort of sari over rounds 1-3 (learn)",
+        (("sari", "noassist"), {"phase": "known", "reference_phase": "known_demos"}),
+        (None, {"phase": "learn"}),  # an omnibus test or a trend compares no two conditions
+        (("sari", "elsewhere"), {}),  # a condition the run does not have
     ],
 )
-def test_comparisons_that_fit_no_panel_are_left_out(comparison: str) -> None:
-    assert significance_marks([_result(comparison, 0.01)], COLOURS) == []
+def test_comparisons_that_fit_no_panel_are_left_out(
+    conditions: tuple[str, str] | None, fields: dict
+) -> None:
+    assert significance_marks([_result(conditions, 0.01, **fields)], COLOURS) == []
 
 
 def test_the_raw_p_stands_in_until_holm_ran_and_tuples_pass_through() -> None:
-    marks = significance_marks([_result("sari vs bayes", None, p=0.2), ("learn", "a", "b", 0.3)])
+    marks = significance_marks([_result(("sari", "bayes"), None, p=0.2), ("learn", "a", "b", 0.3)])
     assert marks == [("", "sari", "bayes", 0.2), ("learn", "a", "b", 0.3)]
+
+
+def test_the_hypotheses_mark_their_same_phase_comparisons(study: Run) -> None:
+    results = evaluate(study.trials, study.survey)
+    h1, h2, h3 = (significance_marks(r.tests, study.conditions) for r in results[:3])
+    assert [m[:3] for m in h1] == [("known", "sari", "bayes")]
+    assert h2 == []
+    assert [m[:3] for m in h3] == [
+        ("revisit", "sari_all", "sari_task"),
+        ("revisit", "sari_all", "noassist"),
+        ("revisit", "sari_task", "noassist"),
+    ]
+
+
+def test_importing_the_figures_leaves_the_backend_and_pyplot_alone() -> None:
+    code = (  # (pingouin, under analysis.report, imports pyplot, but picks no backend)
+        "import sys, matplotlib; import analysis.figures;"
+        "assert 'matplotlib.pyplot' not in sys.modules, 'pyplot imported';"
+        "import analysis.report; fig = analysis.figures.study_figures;"
+        "print(matplotlib.rcParams._get_backend_or_none())"
+    )
+    env = {**os.environ, "MPLBACKEND": ""}
+    env.pop("MPLBACKEND")
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env
+    )
+    assert out.stdout.strip() == "None"
 
 
 def test_mean_ci_is_the_student_t_interval() -> None:

@@ -81,7 +81,7 @@ def likert(survey: pd.DataFrame | None, spec: HypothesisSpec) -> HypothesisResul
     tests = holm(tests)
     supported = bool(tests) and not untested
     supported = supported and all(
-        significant(t, spec.alpha) and float(t.extra["median"]) > spec.neutral for t in tests
+        significant(t, spec.alpha) and _details(t).median > spec.neutral for t in tests
     )
     parts = [
         f"{t.comparison.split(' vs ')[0].removeprefix('Likert ')}: median "

@@ -82,7 +82,9 @@ def participant_metrics(rows: pd.DataFrame, path: Path) -> pd.DataFrame:
             steps of a trial the trials table does not list, or bad steps.
     """
     steps = to_pandas(read_parquet(path, _STEP_READ))
-    codes = pd.Index(rows["trial_id"].astype(str)).get_indexer(steps["trial_id"].astype(str))
+    codes = pd.Index(rows["trial_id"].astype(str)).get_indexer(
+        pd.Index(steps["trial_id"].astype(str))
+    )
     if (codes < 0).any():
         unknown = sorted(set(steps["trial_id"].astype(str)[codes < 0]))
         raise CorruptFileError(path, f"holds steps of trials not in the trials table: {unknown}")

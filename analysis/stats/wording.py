@@ -6,7 +6,7 @@ Nothing here computes a statistic; every function words numbers it is given.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 
 # How each effect size is printed in a report, and whether it is bounded by 1 (no leading zero).
 EFFECT_SYMBOLS: dict[str, tuple[str, bool]] = {
@@ -116,7 +116,7 @@ def omnibus_verdict(what: str, levels: str, p: float, alpha: float) -> str:
     return f"no significant difference in {what} across {levels} ({p_clause(p)})"
 
 
-def levels_text(within: str, levels: Sequence[object]) -> str:
+def levels_text(within: str, levels: Iterable[object]) -> str:
     """``"round (1, 2, 3)"``: a factor and its levels."""
     return f"{within} ({', '.join(str(c) for c in levels)})"
 
