@@ -1,10 +1,12 @@
-"""Shared fixtures: one physics client per test module keeps the suite fast."""
+"""Shared fixtures: one physics client per test module, one smoke run per test session."""
 
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
+from support.smoke_run import smoke_run_folder
 
 from robot.panda import Panda
 from robot.scene import Scene
@@ -26,3 +28,9 @@ def fresh_scene(scene: Scene) -> Scene:
 def panda() -> Iterator[Panda]:
     with Panda() as p:
         yield p
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The session's smoke run (recorded once, shared by xdist workers); copy before writing."""
+    return smoke_run_folder(tmp_path_factory)

@@ -115,6 +115,9 @@ def test_validate_summarizes_a_protocol(capsys: pytest.CaptureFixture[str]) -> N
 def test_validate_refuses_a_malformed_protocol_in_one_line(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
-    assert main(["validate", str(ROOT / "tests" / "protocols_bad" / "bad_scene_key.yaml")]) == 2
+    assert (
+        main(["validate", str(ROOT / "tests" / "support" / "protocols_bad" / "bad_scene_key.yaml")])
+        == 2
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "bad_scene_key.yaml: scene: unknown scene keys ['cupp']" in err[0]

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from xvfb import start_xvfb, stop_xvfb
+from support.xvfb import start_xvfb, stop_xvfb
 
 from robot import gui
 from robot.gui import connect

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
-from assist_data import GOALS, HOME, dataset, reach
+from support.assist_data import GOALS, HOME, dataset, reach
 
 from assist.dagger import DAgger, DaggerConfig
 from assist.dropout import DropoutDAgger

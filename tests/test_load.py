@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from smoke_run import TINY_EFFORT, copy_run, smoke_run_folder, write_tiny_run
+from support.smoke_run import TINY_EFFORT, copy_run, write_tiny_run
 
 from analysis.errors import AnalysisError
 from analysis.load import (
@@ -20,11 +20,6 @@ from analysis.load import (
     load_experiment,
 )
 from analysis.metrics import METRIC_COLUMNS, METRIC_STEP_COLUMNS, trial_metrics
-
-
-@pytest.fixture(scope="session")
-def smoke_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return smoke_run_folder(tmp_path_factory)
 
 
 @pytest.fixture()

@@ -1,18 +1,19 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import nbformat
 import pytest
 from nbclient import NotebookClient
-from smoke_run import ROOT, smoke_run_folder
+from support.smoke_run import ROOT
 
 NOTEBOOK = ROOT / "analysis" / "examples" / "study.ipynb"
 
 
 @pytest.fixture(scope="module")
-def executed(tmp_path_factory: pytest.TempPathFactory) -> nbformat.NotebookNode:
-    run = smoke_run_folder(tmp_path_factory)
+def executed(smoke_run: Path) -> nbformat.NotebookNode:
+    run = smoke_run
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     # Which Python runs the kernel: it must be this one (the venv's ipykernel).
     notebook.cells.append(nbformat.v4.new_code_cell("import sys; print('kernel:', sys.executable)"))

@@ -35,7 +35,7 @@ PAPER, SMOKE, PAPER_REAL = (
     ROOT / "protocols" / name for name in ("paper.yaml", "smoke.yaml", "paper_real.yaml")
 )
 SHIPPED = sorted((ROOT / "protocols").glob("*.yaml"))
-BAD = Path(__file__).resolve().parent / "protocols_bad"
+BAD = Path(__file__).resolve().parent / "support" / "protocols_bad"
 
 
 def _raw(path: Path) -> dict[str, Any]:

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from PIL import Image
-from smoke_run import copy_run, smoke_run_folder, write_study_run, write_tiny_run
+from support.smoke_run import copy_run, write_study_run, write_tiny_run
 
 from analysis.hypotheses import effort_table
 from analysis.load import MissingFileError, load
@@ -35,9 +35,9 @@ IMG = re.compile(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"')
 
 
 @pytest.fixture(scope="module")
-def smoke_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def smoke_report(smoke_run: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The report of a copy of the smoke run (the shared run stays untouched)."""
-    run = copy_run(smoke_run_folder(tmp_path_factory), tmp_path_factory.mktemp("smoke") / "run")
+    run = copy_run(smoke_run, tmp_path_factory.mktemp("smoke") / "run")
     return write_report(run)
 
 
@@ -172,8 +172,8 @@ def test_a_report_of_a_missing_run_names_the_file(tmp_path: Path) -> None:
 
 
 @pytest.fixture()
-def smoke_run_copy(tmp_path_factory: pytest.TempPathFactory, tmp_path: Path) -> Path:
-    return copy_run(smoke_run_folder(tmp_path_factory), tmp_path / "run")
+def smoke_run_copy(smoke_run: Path, tmp_path: Path) -> Path:
+    return copy_run(smoke_run, tmp_path / "run")
 
 
 # ---------------------------------------------------------------- in a browser

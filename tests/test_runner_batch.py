@@ -16,6 +16,7 @@ from typing import Any
 
 import pandas as pd
 import pytest
+from support.runner_writer import TRAIN, tiny_protocol  # noqa: E402
 
 from study.errors import UsageError
 from study.protocol import Protocol
@@ -31,10 +32,7 @@ from study.run import (
 )
 from study.store import RunStore
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from runner_writer import TRAIN, tiny_protocol  # noqa: E402
-
-WRITER = Path(__file__).resolve().parent / "runner_writer.py"
+WRITER = Path(__file__).resolve().parent / "support" / "runner_writer.py"
 IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
@@ -180,7 +178,7 @@ def test_a_run_killed_twice_once_during_its_resume_ends_as_the_uninterrupted_run
 UNGUARDED = """
 import sys
 sys.path.insert(0, {tests!r})
-from runner_writer import TRAIN, tiny_protocol
+from support.runner_writer import TRAIN, tiny_protocol
 from study.run import run
 
 run(tiny_protocol(), {out!r}, workers=2, train=TRAIN, progress=False)
@@ -192,7 +190,7 @@ def test_a_script_without_a_main_guard_gets_one_line_that_says_what_to_do(
 ) -> None:
     script = tmp_path / "study_script.py"
     out = tmp_path / "run"
-    script.write_text(UNGUARDED.format(tests=str(WRITER.parent), out=str(out)))
+    script.write_text(UNGUARDED.format(tests=str(WRITER.parents[1]), out=str(out)))
     done = subprocess.run(
         [sys.executable, str(script)], capture_output=True, text=True, timeout=300
     )

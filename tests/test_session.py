@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
-from xvfb import start_xvfb, stop_xvfb
+from support.xvfb import start_xvfb, stop_xvfb
 
 from assist.base import NoAssist
 from robot.safety import SafetyFilter

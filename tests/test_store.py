@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import store_writer
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import store_writer
 
 from study.errors import StudyError
 from study.store import (
@@ -31,7 +31,7 @@ SHA = hashlib.sha256(b"protocol v1").hexdigest()
 OTHER_SHA = hashlib.sha256(b"protocol v2").hexdigest()
 META = {"protocol": {"study": "unit", "phases": ["calibration", "training"]}, "seed": 11}
 WRITER = Path(store_writer.__file__)
-ROOT = WRITER.parents[1]
+ROOT = WRITER.parents[2]
 
 
 def make_steps(seed: int, n: int = 20) -> pd.DataFrame:

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
-from smoke_run import smoke_run_folder, write_study_run, write_tiny_run
+from support.smoke_run import write_study_run, write_tiny_run
 
 from analysis.figures import (
     COLOURS,
@@ -31,8 +31,8 @@ from analysis.stats import TestResult
 
 
 @pytest.fixture(scope="module")
-def smoke(tmp_path_factory: pytest.TempPathFactory) -> Run:
-    return load(smoke_run_folder(tmp_path_factory))
+def smoke(smoke_run: Path) -> Run:
+    return load(smoke_run)
 
 
 @pytest.fixture(scope="module")

@@ -118,6 +118,9 @@ class _Progress:
         self.trials = tqdm(total=per * count, desc="trials", unit="trial", disable=disable)
         self.people = tqdm(total=count, desc="participants", unit="p", disable=disable)
 
+    def count_trial(self) -> None:
+        self.trials.update(1)
+
     def close(self) -> None:
         self.trials.close()
         self.people.close()
@@ -150,7 +153,7 @@ def _run_all(
         bars.trials.update(len(recorded[i].rows))
     try:
         if backend == "process" and workers == 1:
-            sink = StoreSink(store, on_trial=lambda: bars.trials.update(1))
+            sink = StoreSink(store, on_trial=bars.count_trial)
             for index in range(count):
                 try:
                     ParticipantSession(

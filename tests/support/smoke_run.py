@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SMOKE_PROTOCOL = ROOT / "protocols" / "smoke.yaml"
 SMOKE_TRAIN = {"sari": {"steps": 300, "disc_steps": 150}, "dagger": {}}
 SMOKE_NAME = "sari-smoke-run"

@@ -1,6 +1,6 @@
 """Record a fixed plan of synthetic trials, checkpoints and surveys into a run folder.
 
-Used by the kill test in test_store.py: ``python tests/store_writer.py RUN`` creates
+Used by the kill test in test_store.py: ``python tests/support/store_writer.py RUN`` creates
 the run, or opens it and records only what is missing (as ``sari resume`` would),
 then finalizes. It prints ``ready`` once the store is open. Every record is built
 from its own seed, so an interrupted and resumed run must end up equal to one
@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from study.store import RunStore  # noqa: E402
 
