@@ -160,6 +160,24 @@ def build_parser() -> argparse.ArgumentParser:
     _batch_options(p)
     p.set_defaults(func="study:resume")
 
+    p = sub.add_parser("export", help="a run folder as a dataset (LeRobot v3.0 layout)")
+    p.add_argument("run", help="the run folder")
+    p.add_argument("--format", default="lerobot", help="dataset format (lerobot)")
+    p.add_argument("--out", required=True, help="dataset folder to create")
+    p.add_argument("--force", action="store_true", help="replace an existing dataset folder")
+    p.add_argument("--video", action="store_true", help="also a rendered video per episode")
+    p.set_defaults(func="export:export")
+
+    p = sub.add_parser("replay", help="show a recorded trial again (GIF or window)")
+    p.add_argument("run", help="the run folder")
+    p.add_argument("--trial", required=True, help="trial id, e.g. learn-004")
+    p.add_argument("--participant", default=None, help="pseudonym (when several have the id)")
+    p.add_argument("--gif", default=None, help="write an annotated GIF here (headless)")
+    p.add_argument("--gui", action="store_true", help="play it in the PyBullet window")
+    p.add_argument("--fps", type=float, default=10.0, help="GIF pictures per second of trial")
+    p.add_argument("--speed", type=float, default=1.0, help="--gui: times real time")
+    p.set_defaults(func="export:replay")
+
     p = sub.add_parser(
         "session", help="a real participant's session; the experimenter drives it from here"
     )

@@ -89,7 +89,7 @@ class ExportSummary:
         folder: The dataset folder.
         episodes: Number of episodes (trials that ran).
         frames: Number of frames (control steps).
-        fps: Frames per second [1/s].
+        fps: Frames per second [1/s] (an int when ``1/dt`` is whole, as LeRobot expects).
         tasks: The task sentences, by task index.
         left_out: ``participant/trial_id: reason`` of each trial not exported.
     """
@@ -97,12 +97,12 @@ class ExportSummary:
     folder: Path
     episodes: int
     frames: int
-    fps: float
+    fps: int | float
     tasks: tuple[str, ...]
     left_out: tuple[str, ...]
 
 
-def _fps(trials: pd.DataFrame) -> tuple[float, float]:
+def _fps(trials: pd.DataFrame) -> tuple[float, int | float]:
     dts = pd.to_numeric(trials["dt"]).to_numpy(dtype=float)
     if not len(dts) or not np.all(np.isfinite(dts)) or np.any(dts <= 0):
         raise ExportError(f"trials need a positive control period dt, got {sorted(set(dts))}")
@@ -110,7 +110,7 @@ def _fps(trials: pd.DataFrame) -> tuple[float, float]:
         raise ExportError(f"trials have different control periods dt: {sorted(set(dts))} s")
     dt = float(dts[0])
     fps = 1.0 / dt
-    return dt, float(round(fps)) if abs(fps - round(fps)) < 1e-9 else fps
+    return dt, round(fps) if abs(fps - round(fps)) < 1e-9 else fps
 
 
 def _episode_arrays(
@@ -242,10 +242,13 @@ def export_lerobot(
         arrays["episode_index"] = np.full((n, 1), ep, dtype=np.int64)
         arrays["task_index"] = np.full((n, 1), task_index, dtype=np.int64)
         per_episode.append(arrays)
-        rows.append({**row, "episode_index": ep, "length": n, "sentence": task_sentence(row["task"])})
+        rows.append(
+            {**row, "episode_index": ep, "length": n, "sentence": task_sentence(row["task"])}
+        )
 
     names = [*(f.name for f in FEATURES), DONE, *INDEX_FEATURES]
-    bytes_per_frame = sum(per_episode[0][k].shape[1] * per_episode[0][k].itemsize for k in names)
+    first = per_episode[0]
+    bytes_per_frame = 8 + sum(first[k].shape[1] * first[k].itemsize for k in names if k in first)
     budget = max(1, (DATA_FILE_MB * 2**20) // bytes_per_frame)
     files: list[list[int]] = [[]]
     start = 0

@@ -121,7 +121,11 @@ def _check_column(name: str, spec: dict[str, Any], column: pa.ChunkedArray, wher
         width = found.pop() if found else shape[0]
     if [width] != shape:
         raise ExportError(f"{where}: column {name!r} has width {width}, its feature says {shape}")
-    if str(kind) != spec["dtype"] and not (spec["dtype"] == "string" and pa.types.is_string(kind)):
+    if pa.types.is_string(kind) or pa.types.is_large_string(kind):
+        found_dtype = "string"
+    else:
+        found_dtype = np.dtype(kind.to_pandas_dtype()).name
+    if found_dtype != spec["dtype"]:
         raise ExportError(f"{where}: column {name!r} is {kind}, its feature says {spec['dtype']}")
 
 

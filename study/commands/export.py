@@ -1,0 +1,52 @@
+"""``sari export`` (a run as a LeRobot dataset) and ``sari replay`` (a recorded trial shown)."""
+
+from __future__ import annotations
+
+import argparse
+
+from study.errors import UsageError
+
+
+def export(args: argparse.Namespace) -> int:
+    """Write a run folder as a LeRobot v3.0 dataset, read it back, print the counts."""
+    from analysis.export import export_lerobot, read_lerobot
+    from study.store.provenance import code_revision
+    from study.store.meta import versions
+
+    if args.format != "lerobot":
+        raise UsageError(f"unknown export format {args.format!r} (known: lerobot)")
+    if args.video:
+        raise UsageError(
+            "--video needs a video encoder (PyAV or imageio-ffmpeg), which this install lacks"
+        )
+    summary = export_lerobot(
+        args.run,
+        args.out,
+        overwrite=args.force,
+        exported_by={"code_revision": code_revision(), "versions": versions()},
+    )
+    back = read_lerobot(summary.folder)
+    print(f"wrote {summary.folder} (LeRobot {back.info['codebase_version']}, {summary.fps} fps)")
+    print(f"  episodes: {len(back.episodes)} (trials that ran)")
+    print(f"  frames:   {len(back.frames)} (control steps)")
+    print(f"  tasks:    {', '.join(summary.tasks)}")
+    for line in summary.left_out:
+        print(f"  left out: {line}")
+    return 0
+
+
+def replay(args: argparse.Namespace) -> int:
+    """Show a recorded trial: an annotated GIF (headless) or the PyBullet window."""
+    from study.replay import load_trial, replay_gif, replay_gui
+
+    if bool(args.gif) == bool(args.gui):
+        raise UsageError("choose one of --gif OUT.gif and --gui")
+    trial = load_trial(args.run, args.trial, args.participant)
+    who = f"{trial.row['participant']}/{trial.row['trial_id']}"
+    if args.gui:
+        replay_gui(trial, speed=args.speed)
+        print(f"replayed {who} ({len(trial.steps)} steps)")
+        return 0
+    path, frames = replay_gif(trial, args.gif, fps=args.fps)
+    print(f"wrote {path}: {who}, {frames} pictures of {len(trial.steps)} steps")
+    return 0
