@@ -236,7 +236,8 @@ def export_lerobot(
     per_episode: list[dict[str, np.ndarray]] = []
     rows: list[dict[str, Any]] = []
     for ep, (_, row) in enumerate(trials.iterrows()):
-        arrays = _episode_arrays(steps[f"{row['participant']}/{row['trial_id']}"], row, dt)
+        record = {str(k): v for k, v in row.items()}
+        arrays = _episode_arrays(steps[f"{row['participant']}/{row['trial_id']}"], record, dt)
         task_index = sentences.setdefault(task_sentence(row["task"]), len(sentences))
         n = len(arrays["frame_index"])
         arrays["episode_index"] = np.full((n, 1), ep, dtype=np.int64)

@@ -10,8 +10,8 @@ from study.errors import UsageError
 def export(args: argparse.Namespace) -> int:
     """Write a run folder as a LeRobot v3.0 dataset, read it back, print the counts."""
     from analysis.export import export_lerobot, read_lerobot
-    from study.store.provenance import code_revision
     from study.store.meta import versions
+    from study.store.provenance import code_revision
 
     if args.format != "lerobot":
         raise UsageError(f"unknown export format {args.format!r} (known: lerobot)")

@@ -1,6 +1,9 @@
-"""Recorded trials shown again: ``recorded`` (:func:`load_trial` reads one trial of a run
-folder) and ``player`` (:class:`Replayer` poses the scene step by step; :func:`replay_gif`
-writes the annotated pictures as a GIF, :func:`replay_gui` plays them in the window).
+"""Recorded trials shown again, in the scene, from their recorded joint positions.
+
+Inside: ``recorded`` (:func:`load_trial` reads one trial of a run folder) and
+``player`` (:class:`Replayer` poses the scene step by step; :func:`replay_gif`
+writes the annotated pictures as a GIF, :func:`replay_gui` plays them in the
+window).
 """
 
 from __future__ import annotations

@@ -39,7 +39,8 @@ def caption(trial: RecordedTrial, k: int) -> tuple[str, str]:
     row = trial.row
     beta = float(trial.column("beta")[k])
     t = float(trial.column("t")[k])
-    first = f"{task_sentence(row['task'])} | {row['condition']} | {row['participant']} {row['trial_id']}"
+    who = f"{row['participant']} {row['trial_id']}"
+    first = f"{task_sentence(row['task'])} | {row['condition']} | {who}"
     second = f"t = {t:5.2f} s   beta = {beta:.2f}   step {k + 1}/{len(trial.steps)}"
     return first, second
 

@@ -74,7 +74,7 @@ def load_trial(run: str | Path, trial_id: str, participant: str | None = None) -
     if len(rows) > 1:
         who = ", ".join(sorted(rows["participant"].astype(str)))
         raise UsageError(f"trial {trial_id!r} is recorded for {who}: choose with --participant")
-    row = rows.iloc[0].to_dict()
+    row = {str(k): v for k, v in rows.iloc[0].items()}
     steps = recorded.steps_of(str(row["participant"]))
     steps = steps[steps["trial_id"].astype(str) == trial_id].reset_index(drop=True)
     if steps.empty:
