@@ -191,7 +191,6 @@ def test_lerobots_own_dataset_class_opens_the_export(run_folder, tmp_path):
     assert ds.num_episodes == summary.episodes and ds.num_frames == summary.frames
     steps = _steps(run_folder)
     last = ds[len(ds) - 1]
-    np.testing.assert_allclose(
-        np.asarray(last["q"]), steps[list(vector_columns("q", 7))].to_numpy()[-1], rtol=0, atol=0
-    )
+    want = steps[list(vector_columns("q", 7))].to_numpy()[-1]
+    np.testing.assert_allclose(np.asarray(last["q"]), want, rtol=0, atol=1e-6)  # torch float32
     assert last["task"] == task_sentence(SCHEMA_TRIALS[-1][2])
