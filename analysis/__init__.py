@@ -9,8 +9,8 @@
 - :mod:`analysis.figures`: experiment and study figures.
 - :mod:`analysis.report`: ``sari report``'s ``stats.json`` and ``index.html``.
 
-No robot, no torch: a notebook opens a run quickly. The statistics (pingouin,
-statsmodels) load on first use of their names, so ``import analysis`` stays fast.
+No robot, no torch: a notebook opens a run quickly. Every name loads on first
+use, so ``import analysis.schema`` (which any package may do) stays light.
 """
 
 from __future__ import annotations
@@ -19,17 +19,34 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from analysis.errors import AnalysisError
-from analysis.load import Run, RunFolderError, load, load_experiment
-from analysis.metrics import METRIC_COLUMNS, MetricsError, effort, reference_times, trial_metrics
-from analysis.schema import STEP_COLUMNS, vector_columns
 
 if TYPE_CHECKING:
     from analysis.hypotheses import HypothesisResult, HypothesisSpec, effort_table, evaluate
+    from analysis.load import Run, RunFolderError, load, load_experiment
+    from analysis.metrics import (
+        METRIC_COLUMNS,
+        MetricsError,
+        effort,
+        reference_times,
+        trial_metrics,
+    )
     from analysis.power import power_analysis
     from analysis.report import power_table, write_report
+    from analysis.schema import STEP_COLUMNS, vector_columns
     from analysis.stats import TestResult
 
 _LAZY = {
+    "METRIC_COLUMNS": "analysis.metrics",
+    "MetricsError": "analysis.metrics",
+    "Run": "analysis.load",
+    "RunFolderError": "analysis.load",
+    "STEP_COLUMNS": "analysis.schema",
+    "effort": "analysis.metrics",
+    "load": "analysis.load",
+    "load_experiment": "analysis.load",
+    "reference_times": "analysis.metrics",
+    "trial_metrics": "analysis.metrics",
+    "vector_columns": "analysis.schema",
     "HypothesisResult": "analysis.hypotheses",
     "HypothesisSpec": "analysis.hypotheses",
     "TestResult": "analysis.stats",
@@ -51,14 +68,14 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
+    "METRIC_COLUMNS",
+    "STEP_COLUMNS",
     "AnalysisError",
     "HypothesisResult",
     "HypothesisSpec",
-    "METRIC_COLUMNS",
     "MetricsError",
     "Run",
     "RunFolderError",
-    "STEP_COLUMNS",
     "TestResult",
     "effort",
     "effort_table",

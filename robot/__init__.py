@@ -7,42 +7,88 @@ client), ``layout`` (object placements and their checks), ``scene`` (the table s
 ``safety/`` (the filter: config, QP rows, persistent solver, the filter itself), ``render``
 (offscreen pictures), ``gui`` (public PyBullet helpers for the GUI and the trial loop: keyboard,
 status text, pacing) and ``errors`` (:class:`RobotError` and its subclasses).
+
+Every name loads on first use, so importing one module of the package stays light.
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 from robot.errors import AssetError, RobotError, SceneConfigError, ShapeError, SimulationError
-from robot.gui import DebugText, Pacer
-from robot.limits import N_JOINTS, JointLimits
-from robot.model import CONTROL_DT, HOME_Q, PHYSICS_SUBSTEPS
-from robot.panda import Panda
-from robot.render import Camera, render, save_png
-from robot.safety import (
-    BOX_KINDS,
-    FilterConfig,
-    FilterResult,
-    FilterStatus,
-    SafetyFilter,
-    build_problem,
-    violation,
-)
-from robot.scene import GOALS, OBJECTS, Placement, Scene, SceneConfig
-from robot.state import FilterState
+
+if TYPE_CHECKING:
+    from robot.gui import DebugText, Pacer
+    from robot.limits import N_JOINTS, JointLimits
+    from robot.model import CONTROL_DT, HOME_Q, PHYSICS_SUBSTEPS
+    from robot.panda import Panda
+    from robot.render import Camera, render, save_png
+    from robot.safety import (
+        BOX_KINDS,
+        FilterConfig,
+        FilterResult,
+        FilterStatus,
+        SafetyFilter,
+        build_problem,
+        violation,
+    )
+    from robot.scene import GOALS, OBJECTS, Placement, Scene, SceneConfig
+    from robot.state import FilterState
+
+_LAZY = {
+    "BOX_KINDS": "robot.safety",
+    "CONTROL_DT": "robot.model",
+    "Camera": "robot.render",
+    "DebugText": "robot.gui",
+    "FilterConfig": "robot.safety",
+    "FilterResult": "robot.safety",
+    "FilterState": "robot.state",
+    "FilterStatus": "robot.safety",
+    "GOALS": "robot.scene",
+    "HOME_Q": "robot.model",
+    "JointLimits": "robot.limits",
+    "N_JOINTS": "robot.limits",
+    "OBJECTS": "robot.scene",
+    "PHYSICS_SUBSTEPS": "robot.model",
+    "Pacer": "robot.gui",
+    "Panda": "robot.panda",
+    "Placement": "robot.scene",
+    "SafetyFilter": "robot.safety",
+    "Scene": "robot.scene",
+    "SceneConfig": "robot.scene",
+    "build_problem": "robot.safety",
+    "render": "robot.render",
+    "save_png": "robot.render",
+    "violation": "robot.safety",
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'robot' has no attribute {name!r}")
+
 
 __all__ = [
-    "AssetError",
     "BOX_KINDS",
     "CONTROL_DT",
+    "GOALS",
+    "HOME_Q",
+    "N_JOINTS",
+    "OBJECTS",
+    "PHYSICS_SUBSTEPS",
+    "AssetError",
     "Camera",
     "DebugText",
     "FilterConfig",
     "FilterResult",
     "FilterState",
     "FilterStatus",
-    "GOALS",
-    "HOME_Q",
     "JointLimits",
-    "N_JOINTS",
-    "OBJECTS",
-    "PHYSICS_SUBSTEPS",
     "Pacer",
     "Panda",
     "Placement",

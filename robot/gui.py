@@ -139,7 +139,6 @@ class Pacer:
 
 
 __all__ = [
-    "DebugText",
     "GUI_METHOD",
     "KEY_DOWN_ARROW",
     "KEY_ESCAPE",
@@ -155,6 +154,7 @@ __all__ = [
     "KEY_UP_ARROW",
     "KEY_WAS_RELEASED",
     "KEY_WAS_TRIGGERED",
+    "DebugText",
     "Pacer",
     "connect",
     "connection_method",

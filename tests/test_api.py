@@ -168,12 +168,18 @@ def test_every_exception_class_derives_from_its_packages_root(module: str) -> No
     assert not strays, f"{module}: {strays} do not derive from {package}.{ROOTS[package]}"
 
 
+def _isort_key(name: str) -> tuple[int, str]:
+    """isort's order (ruff's RUF022): CONSTANTS, then Classes, then functions, each sorted."""
+    kind = 0 if name.isupper() else 1 if name[:1].isupper() else 2
+    return kind, name
+
+
 @pytest.mark.parametrize("module", [m for m in modules() if _source(m).name == "__init__.py"])
 def test_a_package_init_says_what_is_inside_and_its_all_is_sorted_and_real(module: str) -> None:
     mod = importlib.import_module(module)
     assert (mod.__doc__ or "").strip(), f"{module} has no docstring"
     names = list(getattr(mod, "__all__", []))
-    assert names == sorted(names), f"{module}.__all__ is not sorted"
+    assert names == sorted(names, key=_isort_key), f"{module}.__all__ is not sorted"
     for name in names:
         assert getattr(mod, name, None) is not None, f"{module}.__all__ lists {name!r}"
 

@@ -15,7 +15,7 @@ class HypothesisError(AnalysisError, ValueError):
     """A trials or survey table lacks the columns the hypotheses need, or a bad spec."""
 
 
-class MissingData(Exception):
+class MissingData(AnalysisError):
     """The run lacks the data of one hypothesis (reported, never raised to the caller)."""
 
 

@@ -21,7 +21,7 @@ class ProtocolError(StudyError):
         self.source, self.path, self.reason = source, path, reason
 
 
-class Problem(ValueError):
+class Problem(StudyError, ValueError):
     """A validation failure at ``path`` below the value being validated.
 
     A validator raises it inside pydantic; the loader turns it into a

@@ -7,7 +7,7 @@ from dataclasses import asdict, fields
 from typing import Any
 
 from robot.errors import SceneConfigError
-from robot.scene import OBJECTS, Placement, SceneConfig
+from robot.layout import OBJECTS, Placement, SceneConfig
 from study.protocol.errors import Problem
 
 _PLACEMENT_KEYS = tuple(f.name for f in fields(Placement))

@@ -55,7 +55,7 @@ from pydantic import (
 )
 
 from analysis.schema import MODEL_CONDITIONS
-from robot.scene import SceneConfig
+from robot.layout import SceneConfig
 from study.errors import UsageError
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem

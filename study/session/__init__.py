@@ -34,8 +34,8 @@ from study.session.loop import SessionResult, run_session
 from study.session.run_folder import HASHED_INDICES, participant_index
 
 __all__ = [
-    "ExperimenterHooks",
     "HASHED_INDICES",
+    "ExperimenterHooks",
     "ParticipantFactory",
     "SessionResult",
     "participant_index",

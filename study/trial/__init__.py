@@ -65,17 +65,17 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
-    "DeviceParticipant",
     "IDLE",
+    "STYLES",
+    "TASKS",
+    "DeviceParticipant",
     "InputDevice",
     "InterfaceConfig",
     "JoystickCommand",
     "Observation",
     "Participant",
-    "STYLES",
     "SimulatedConfig",
     "SimulatedParticipant",
-    "TASKS",
     "Task",
     "TrialResult",
     "get_task",

@@ -14,12 +14,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
-from robot.scene import Scene
 from study.errors import StudyError
+
+if TYPE_CHECKING:
+    from robot.scene import Scene
 
 
 @dataclass(frozen=True)

@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-from robot.panda import Panda
 from study.errors import StudyError
 
 if TYPE_CHECKING:
+    from robot.panda import Panda
     from study.trial.tasks import Task
 
 
