@@ -17,11 +17,11 @@ from analysis.export.reader import LeRobotExport, read_lerobot
 from analysis.export.tasks import replay_command, task_sentence
 
 __all__ = [
-    "AtomicFolder",
     "CODEBASE_VERSION",
+    "FEATURES",
+    "AtomicFolder",
     "ExportError",
     "ExportSummary",
-    "FEATURES",
     "Feature",
     "LeRobotExport",
     "export_lerobot",
