@@ -243,3 +243,16 @@ def test_the_report_opens_in_chromium_with_every_figure_loaded(
     assert colours > 200  # figures, not just text
     if os.environ.get("SARI_KEEP_SCREENSHOT"):
         shutil.copy(shot, os.environ["SARI_KEEP_SCREENSHOT"])
+
+
+def test_every_trial_of_the_report_links_to_the_command_that_replays_it(
+    smoke_report: Path,
+) -> None:
+    from analysis.load import load
+
+    page = smoke_report.read_text(encoding="utf-8")
+    run = load(smoke_report.parent.parent)
+    assert len(run.trials) > 0
+    for row in run.trials.itertuples():
+        command = f"--participant {row.participant} --trial {row.trial_id} --gif"
+        assert command in page, command

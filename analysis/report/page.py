@@ -21,6 +21,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from analysis.errors import AnalysisError
+from analysis.export.tasks import replay_command
 from analysis.figures import (
     SignificanceMark,
     beta_figure,
@@ -157,6 +158,25 @@ def _run_info(run: Run) -> str:
     return f'<table class="info">{body}</table>'
 
 
+_TRIAL_COLUMNS = ("participant", "trial_id", "phase", "task", "condition", "outcome", "effort")
+
+
+def _trials_section(run: Run) -> str:
+    """Every trial that counts, each with the command that replays it (collapsed)."""
+    rows = [
+        {
+            **{c: row.get(c) for c in _TRIAL_COLUMNS},
+            "replay": replay_command(run.folder, str(row["participant"]), str(row["trial_id"])),
+        }
+        for row in run.trials.to_dict("records")
+    ]
+    table = _table(rows, [*_TRIAL_COLUMNS, "replay"], cls="trials")
+    return (
+        f"<details><summary>{len(rows)} trials; each one's <code>sari replay</code> "
+        f"command shows it again</summary>{table}</details>"
+    )
+
+
 _CSS = """
 body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;
 color:#222;line-height:1.45}
@@ -221,5 +241,6 @@ def render_html(run: Run, stats: Statistics) -> str:
         "successful No-Assist completion time of the task, over the whole run.</p>"
         f"{_frame_table(stats.effort)}"
         f"<h2>Power</h2>{_frame_table(stats.power)}"
+        f"<h2>Trials</h2>{_trials_section(run)}"
         "</body></html>\n"
     )
