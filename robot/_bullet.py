@@ -42,9 +42,16 @@ with quiet_fds(1, 2):
     import pybullet as pb
 
 
+WINDOW = (1280, 720)
+"""Size of the GUI window [px] (width, height): a set size, not PyBullet's default."""
+
+
 def connect(gui: bool = False) -> int:
-    """Start a PyBullet physics client: the GUI, or the headless DIRECT client."""
-    return int(pb.connect(pb.GUI if gui else pb.DIRECT))
+    """Start a PyBullet physics client: the GUI (a :data:`WINDOW` sized window), or DIRECT."""
+    if gui:
+        width, height = WINDOW
+        return int(pb.connect(pb.GUI, options=f"--width={width} --height={height}"))
+    return int(pb.connect(pb.DIRECT))
 
 
-__all__ = ["connect", "pb", "quiet_fds"]
+__all__ = ["WINDOW", "connect", "pb", "quiet_fds"]

@@ -2,7 +2,8 @@
 
 Everything outside :mod:`robot` that talks to a PyBullet client goes through here: starting and
 checking a client, reading the keyboard of the GUI window (with PyBullet's key codes and state
-flags), drawing a status text above the scene, and pacing a loop to the wall clock. PyBullet
+flags, for more than one reader), drawing text and lines, and pacing a loop to the wall clock
+(and measuring the rate it achieved). The participant's camera is :mod:`robot.view`. PyBullet
 itself is imported without its start-up banner (see :mod:`robot._bullet`).
 """
 
@@ -50,6 +51,7 @@ def connect(gui: bool = False) -> int:
 
 def disconnect(client: int) -> None:
     """Close a physics client (nothing happens when it is not connected)."""
+    _SEEN.pop(int(client), None)
     if pb.isConnected(client):
         pb.disconnect(client)
 
@@ -64,17 +66,43 @@ def connection_method(client: int) -> int:
     return int(pb.getConnectionInfo(client)["connectionMethod"])
 
 
+_SEEN: dict[int, dict[int, int]] = {}
+"""Per client: the flags of every key any poll saw since :func:`keys_seen` last ran."""
+
+
 def keyboard_events(client: int) -> dict[int, int]:
     """Key code -> state flags for the keys that are down or changed since the last poll.
+
+    PyBullet clears the "triggered" and "released" flags at each poll, so a second
+    reader of the same window (the experimenter's camera key) reads :func:`keys_seen`.
 
     Raises:
         SimulationError: When the client is gone (e.g. its window was closed); the message is
             PyBullet's.
     """
     try:
-        return dict(pb.getKeyboardEvents(physicsClientId=client))
+        events = dict(pb.getKeyboardEvents(physicsClientId=client))
     except pb.error as exc:
         raise SimulationError(str(exc)) from exc
+    seen = _SEEN.setdefault(int(client), {})
+    for key, state in events.items():
+        seen[key] = seen.get(key, 0) | state
+    return events
+
+
+def keys_seen(client: int) -> dict[int, int]:
+    """Every key's flags OR-ed over all polls since the last call (this one polls too).
+
+    Raises:
+        SimulationError: When the client is gone.
+    """
+    keyboard_events(client)
+    return _SEEN.pop(int(client), {})
+
+
+def clear_debug_items(client: int) -> None:
+    """Remove every debug text and line drawn in the GUI of ``client``."""
+    pb.removeAllUserDebugItems(physicsClientId=client)
 
 
 class DebugText:
@@ -101,8 +129,10 @@ class DebugText:
         self.size = float(size)
         self.item = -1
 
-    def show(self, text: str) -> None:
-        """Draw ``text`` in place of the previous one."""
+    def show(self, text: str, position: tuple[float, float, float] | None = None) -> None:
+        """Draw ``text`` in place of the previous one (at ``position`` [m] if given)."""
+        if position is not None:
+            self.position = list(position)
         kwargs = {"replaceItemUniqueId": self.item} if self.item >= 0 else {}
         self.item = pb.addUserDebugText(
             text,
@@ -115,6 +145,42 @@ class DebugText:
 
     def clear(self) -> None:
         """Remove the text (no-op when nothing is shown)."""
+        if self.item >= 0:
+            pb.removeUserDebugItem(self.item, physicsClientId=self.client)
+            self.item = -1
+
+
+class DebugLine:
+    """A line segment drawn in the GUI (e.g. a bar), replaced on each show.
+
+    Args:
+        client: The physics client to draw in.
+        color: RGB in [0, 1].
+        width: PyBullet's line width [px].
+    """
+
+    def __init__(
+        self, client: int, *, color: tuple[float, float, float] = (0.0, 0.0, 0.0), width: float = 4
+    ) -> None:
+        self.client = int(client)
+        self.color = list(color)
+        self.width = float(width)
+        self.item = -1
+
+    def show(self, start: tuple[float, float, float], end: tuple[float, float, float]) -> None:
+        """Draw the segment from ``start`` to ``end`` [m] in place of the previous one."""
+        kwargs = {"replaceItemUniqueId": self.item} if self.item >= 0 else {}
+        self.item = pb.addUserDebugLine(
+            list(start),
+            list(end),
+            lineColorRGB=self.color,
+            lineWidth=self.width,
+            physicsClientId=self.client,
+            **kwargs,
+        )
+
+    def clear(self) -> None:
+        """Remove the line (no-op when nothing is shown)."""
         if self.item >= 0:
             pb.removeUserDebugItem(self.item, physicsClientId=self.client)
             self.item = -1
@@ -137,8 +203,19 @@ class Pacer:
         if delay > 0:
             time.sleep(delay)
 
+    def achieved_hz(self, steps: int) -> float:
+        """Steps per wall-clock second since construction [1/s] (NaN before any time passed)."""
+        elapsed = time.perf_counter() - self.start
+        return steps / elapsed if elapsed > 0 else float("nan")
+
+    @property
+    def target_hz(self) -> float:
+        """The rate asked for, ``1 / dt`` [1/s]."""
+        return 1.0 / self.dt
+
 
 __all__ = [
+    "DebugLine",
     "DebugText",
     "GUI_METHOD",
     "KEY_DOWN_ARROW",
@@ -156,9 +233,11 @@ __all__ = [
     "KEY_WAS_RELEASED",
     "KEY_WAS_TRIGGERED",
     "Pacer",
+    "clear_debug_items",
     "connect",
     "connection_method",
     "disconnect",
     "is_connected",
     "keyboard_events",
+    "keys_seen",
 ]

@@ -39,6 +39,62 @@ class Placement:
 
 
 @dataclass(frozen=True)
+class SeatView:
+    """The participant's camera in the GUI window: from their seat, the table and the arm.
+
+    The default sits behind the robot's base, off to its right and above, looking
+    across the table roughly along +x (the direction the up arrow moves the hand),
+    so that the keys' directions match what the person sees and the arm does not
+    hide the table.
+
+    Attributes:
+        distance: Distance of the camera from ``target`` [m].
+        yaw: Camera yaw [deg] (-90 looks along +x).
+        pitch: Camera pitch [deg] (negative looks down).
+        target: The point looked at [m].
+    """
+
+    distance: float = 1.6
+    yaw: float = -60.0
+    pitch: float = -45.0
+    target: tuple[float, float, float] = (0.42, 0.0, 0.05)
+
+    def __post_init__(self) -> None:
+        """Refuse a camera that cannot frame anything."""
+        if not (math.isfinite(self.distance) and self.distance > 0.0):
+            raise SceneConfigError(f"scene.view.distance: must be > 0 m, got {self.distance}")
+        if not -90.0 < self.pitch < 90.0:
+            raise SceneConfigError(f"scene.view.pitch: must be in (-90, 90) deg, got {self.pitch}")
+        if len(self.target) != 3 or not all(math.isfinite(v) for v in self.target):
+            raise SceneConfigError(f"scene.view.target: expected [x, y, z] [m], got {self.target}")
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> SeatView:
+        """Build a view from plain data, e.g. ``{"distance": 1.6, "target": [0.4, 0, 0]}``.
+
+        Raises:
+            SceneConfigError: On unknown keys or malformed values.
+        """
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise SceneConfigError(
+                f"scene.view: unknown keys {unknown} (known: {', '.join(sorted(known))})"
+            )
+        values: dict[str, Any] = {}
+        for key, value in data.items():
+            try:
+                if key == "target":
+                    x, y, z = value
+                    values[key] = (float(x), float(y), float(z))
+                else:
+                    values[key] = float(value)
+            except (TypeError, ValueError) as exc:
+                raise SceneConfigError(f"scene.view.{key}: {exc}") from None
+        return replace(cls(), **values)
+
+
+@dataclass(frozen=True)
 class Shape:
     """Geometry of a primitive object: a box (half extents) or an upright cylinder."""
 
@@ -97,6 +153,7 @@ class SceneConfig:
         clearance: Smallest allowed gap between two footprints [m].
         path_separation: Smallest distance of a target from the straight path
             between the home pose and any other target [m].
+        view: The participant's camera in the GUI window.
     """
 
     notepad: Placement = Placement(0.42, 0.30)
@@ -110,6 +167,7 @@ class SceneConfig:
     approach_height: float = 0.06
     clearance: float = 0.02
     path_separation: float = 0.08
+    view: SeatView = SeatView()
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any]) -> SceneConfig:
@@ -130,6 +188,10 @@ class SceneConfig:
                 if key in OBJECTS:
                     values[key] = (
                         value if isinstance(value, Placement) else Placement(**dict(value))
+                    )
+                elif key == "view":
+                    values[key] = (
+                        value if isinstance(value, SeatView) else SeatView.from_mapping(dict(value))
                     )
                 elif key in ("table_x", "table_y"):
                     lo, hi = value

@@ -41,6 +41,7 @@ from robot.layout import (
     segment_distance,
 )
 from robot.panda import FINGER_JOINTS, HOME_Q, N_JOINTS, Panda
+from robot.view import apply_seat_view
 
 __all__ = [
     "CABINET_HALF",
@@ -71,7 +72,7 @@ class Scene:
 
     Args:
         config: Object placements (the default layout when omitted).
-        gui: Open the PyBullet GUI.
+        gui: Open the PyBullet GUI, showing the participant's view (``config.view``).
 
     Raises:
         SceneConfigError: When the config places an object off the table, on
@@ -94,6 +95,8 @@ class Scene:
         self._home_ee = self.panda.point("ee")
         self._glass_rest_z = self._glass_bottom()
         self._state = pb.saveState(physicsClientId=self.client)
+        if gui:
+            apply_seat_view(self.client, self.config.view)
 
     # ------------------------------------------------------------------ loading
     def _load(self) -> _Bodies:

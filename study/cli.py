@@ -91,6 +91,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--gui", action="store_true", help="open the PyBullet window, paced to real time"
     )
     p.add_argument(
+        "--countdown",
+        type=float,
+        default=3.0,
+        help="with --gui and a person: countdown in the window before the trial [s]",
+    )
+    p.add_argument(
+        "--hold", type=float, default=2.0, help="with --gui: keep the end message on screen [s]"
+    )
+    p.add_argument(
         "--gif", default=None, help="write an animated GIF of the trial (rendered headless)"
     )
     p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")

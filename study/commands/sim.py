@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 from pathlib import Path
 
 from study.errors import UsageError
@@ -58,6 +59,7 @@ def trial(args: argparse.Namespace) -> int:
     from robot.render import Camera, render, save_gif
     from robot.safety import SafetyFilter
     from robot.scene import Scene
+    from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, DisplaySpec
     from study.trial.loop import run_trial
     from study.trial.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
@@ -120,7 +122,15 @@ def trial(args: argparse.Namespace) -> int:
                 interface=interface,
                 paced=args.gui,
                 observer=grab if args.gif else None,
+                display=DisplaySpec(
+                    trial=1,
+                    total=1,
+                    countdown_s=args.countdown if args.input != "simulated" else 0.0,
+                    keys=JOYSTICK_KEYS if args.input == "joystick" else KEYBOARD_KEYS,
+                ),
             )
+            if args.gui:
+                time.sleep(args.hold)  # the end message, before the window closes
         if args.gif and frames:
             frames.append(render(scene.client, camera))
             save_gif(frames, args.gif, fps=args.fps)
@@ -140,6 +150,9 @@ def trial(args: argparse.Namespace) -> int:
         "reference_time_s": None if np.isnan(ref_time) else round(ref_time, 3),
         "seed": args.seed,
     }
+    if result.achieved_hz is not None:
+        summary["achieved_hz"] = round(result.achieved_hz, 1)
+        summary["control_hz"] = round(1.0 / result.dt, 1)
     if args.json:
         print(json.dumps(summary))
     else:

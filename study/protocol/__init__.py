@@ -1,7 +1,7 @@
 """Study protocols: the YAML files that say who does which trials, in what order.
 
 Inside: ``schema`` (the models :class:`Protocol`, :class:`Phase`,
-:class:`Survey`), ``participants`` (:class:`SimulatedSpec`, :class:`RealSpec`,
+:class:`Survey`, :class:`Display`), ``participants`` (:class:`SimulatedSpec`, :class:`RealSpec`,
 :class:`InterfaceSpec`), ``scene`` (the scene section resolved), ``names``
 (the vocabularies and validated names), ``base`` and ``errors`` (the strict
 model base, :class:`ProtocolError`), ``loader`` (:func:`load_protocol`,
@@ -25,11 +25,13 @@ from study.protocol.names import (
     INPUTS,
     ORDERS,
     PAPER_SCALES,
+    PHASE_KINDS,
     ConditionName,
     GoalName,
     InputName,
     Name,
     OrderName,
+    PhaseKind,
     Pseudonym,
     ScopeName,
     StyleName,
@@ -38,12 +40,13 @@ from study.protocol.names import (
 from study.protocol.overrides import with_overrides
 from study.protocol.participants import InterfaceSpec, Participants, RealSpec, SimulatedSpec
 from study.protocol.schedule import balanced_latin_square, condition_order, trial_schedule
-from study.protocol.schema import Phase, Protocol, Survey
+from study.protocol.schema import Display, Phase, Protocol, Survey
 
 __all__ = [
     "CONDITIONS",
     "ConditionName",
     "DATA_SCOPES",
+    "Display",
     "GOAL_TASKS",
     "GoalName",
     "INPUTS",
@@ -54,8 +57,10 @@ __all__ = [
     "ORDERS",
     "OrderName",
     "PAPER_SCALES",
+    "PHASE_KINDS",
     "Participants",
     "Phase",
+    "PhaseKind",
     "Protocol",
     "ProtocolError",
     "Pseudonym",

@@ -29,6 +29,10 @@ DATA_SCOPES = ("all", "task", "phase")
 INPUTS = ("joystick", "keyboard")
 """Input devices of real participants."""
 
+PHASE_KINDS = ("study", "practice")
+"""Kinds of phase: ``study`` trials are the data; ``practice`` trials are run and recorded
+like any other but marked, left out of the analysis and of the assistant's training data."""
+
 GOAL_TASKS = tuple(name for name, task in TASKS.items() if task.kind == "goal")
 """Tasks that are goals to reach (the others are skills)."""
 
@@ -71,6 +75,7 @@ StyleName = Annotated[str, one_of("style", STYLES)]
 OrderName = Annotated[str, one_of("order", ORDERS)]
 ScopeName = Annotated[str, one_of("data scope", DATA_SCOPES)]
 InputName = Annotated[str, one_of("input", INPUTS)]
+PhaseKind = Annotated[str, one_of("phase kind", PHASE_KINDS)]
 Name = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")]
 Pseudonym = Annotated[str, AfterValidator(_pseudonym)]
 """A participant's pseudonym (:func:`study.ids.is_pseudonym`)."""

@@ -20,7 +20,8 @@ def resolve_scene(data: dict[str, Any]) -> dict[str, Any]:
         data: The protocol's ``scene`` keys.
 
     Returns:
-        Every key of :class:`SceneConfig`, placements as ``{x, y, yaw}`` [m, rad].
+        Every key of :class:`SceneConfig`, placements as ``{x, y, yaw}`` [m, rad], the
+        participant's camera as ``{distance, yaw, pitch, target}`` [m, deg].
 
     Raises:
         Problem: For a malformed key, naming it below ``scene``.
@@ -33,6 +34,8 @@ def resolve_scene(data: dict[str, Any]) -> dict[str, Any]:
                 if axis not in _PLACEMENT_KEYS:
                     known = ", ".join(_PLACEMENT_KEYS)
                     raise Problem(f"unknown key {axis!r} (known: {known})", key)
+        elif key == "view" and not isinstance(value, Mapping):
+            raise Problem(f"expected a mapping of distance, yaw, pitch, target, got {value!r}", key)
         elif key in ("table_x", "table_y") and not (isinstance(value, list) and len(value) == 2):
             raise Problem(f"expected [low, high] [m], got {value!r}", key)
     try:
@@ -50,6 +53,11 @@ def resolve_scene(data: dict[str, Any]) -> dict[str, Any]:
                 if isinstance(number, bool) or not isinstance(number, int | float):
                     raise Problem(f"expected a number, got {number!r}", key, axis)
             out[key] = {axis: float(value[axis]) for axis in _PLACEMENT_KEYS}
+        elif key == "view":
+            out[key] = {
+                name: [float(v) for v in number] if isinstance(number, tuple) else float(number)
+                for name, number in value.items()
+            }
         elif isinstance(value, tuple):
             out[key] = [float(v) for v in value]
         else:

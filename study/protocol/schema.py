@@ -35,6 +35,13 @@ What a phase means for the runner:
   an earlier phase with that task; scope ``phase``: none).
 - ``requires`` names phases that must have run for this participant first;
   each must exist and come earlier in the list.
+- ``kind: practice`` marks a phase of practice trials (getting used to the
+  controls): they run and are recorded like any other, every trial row of a
+  run with a practice phase carries ``practice`` (True for these), the analysis
+  leaves them out by default (:attr:`analysis.load.Run.trials`), and no model
+  learns from them. Another phase may not ``require`` a practice phase.
+- ``display`` (protocol level) is what a real participant's window shows
+  beyond the defaults: ``show_beta`` draws how much the robot helps as a bar.
 - ``bayes`` knows the goal set ``known_goals`` (goal tasks only), which must
   not be empty when it is a condition.
 
@@ -65,6 +72,7 @@ from study.protocol.names import (
     GoalName,
     Name,
     OrderName,
+    PhaseKind,
     ScopeName,
     TaskName,
 )
@@ -91,6 +99,7 @@ class Phase(StrictModel):
         requires: Phases that must have run before (each earlier in the list).
         known_goals: The goal set ``bayes`` knows (goal tasks only).
         counterbalance: Overrides the protocol's ``counterbalance``.
+        kind: ``study`` or ``practice`` (see the module docstring).
     """
 
     name: Name
@@ -103,6 +112,12 @@ class Phase(StrictModel):
     requires: list[str] = []
     known_goals: list[GoalName] = []
     counterbalance: bool | None = None
+    kind: PhaseKind = "study"
+
+    @property
+    def practice(self) -> bool:
+        """Whether this is a practice phase."""
+        return self.kind == "practice"
 
     @model_validator(mode="after")
     def _consistent(self) -> Phase:
@@ -166,6 +181,17 @@ class Survey(StrictModel):
         return sum(self.scales.values())
 
 
+class Display(StrictModel):
+    """What a real participant's window shows beyond the task, the time and the keys.
+
+    Attributes:
+        show_beta: Show how much the robot is helping (beta) as a bar: a
+            study-design choice (the participant may then notice the assistance).
+    """
+
+    show_beta: bool = False
+
+
 class Protocol(StrictModel):
     """A whole study protocol.
 
@@ -181,6 +207,7 @@ class Protocol(StrictModel):
         counterbalance: Counterbalance condition order over participants
             (balanced Latin square), unless a phase says otherwise.
         survey: The survey at the end, if any.
+        display: What a real participant's window shows.
     """
 
     study: Name
@@ -192,6 +219,7 @@ class Protocol(StrictModel):
     phases: list[Phase] = Field(min_length=1)
     counterbalance: bool = True
     survey: Survey | None = None
+    display: Display = Display()
 
     _source: str = PrivateAttr(default="<dict>")
 
@@ -221,6 +249,12 @@ class Protocol(StrictModel):
                     raise Problem(
                         f"unknown phase {required!r} (phases: {', '.join(index)})", *where
                     )
+                if self.phases[index[required]].practice:
+                    raise Problem(
+                        f"phase {required!r} is a practice phase: practice trials are not "
+                        "data, so no phase can require them",
+                        *where,
+                    )
                 if index[required] >= i:
                     raise Problem(
                         f"phase {required!r} does not run before {phase.name!r}: "
@@ -237,7 +271,7 @@ class Protocol(StrictModel):
     def _check_data(self, i: int) -> None:
         """Refuse a model condition that could run before any data in its scope exists."""
         phase = self.phases[i]
-        earlier = self.phases[:i]
+        earlier = [q for q in self.phases[:i] if not q.practice]  # no model learns from those
         if phase.retrain_every > 0:
             return
         for j, condition in enumerate(phase.conditions):
@@ -282,6 +316,11 @@ class Protocol(StrictModel):
     def counterbalanced(self, phase: Phase) -> bool:
         """Whether ``phase``'s condition order is counterbalanced over participants."""
         return self.counterbalance if phase.counterbalance is None else phase.counterbalance
+
+    @property
+    def has_practice(self) -> bool:
+        """Whether any phase is a practice phase (its trial rows then carry ``practice``)."""
+        return any(phase.practice for phase in self.phases)
 
     @property
     def trials_per_participant(self) -> int:

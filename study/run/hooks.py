@@ -25,6 +25,7 @@ from study.protocol import Phase, Protocol, Survey
 
 if TYPE_CHECKING:
     from robot.scene import Scene
+    from study.trial.display import DisplaySpec
     from study.trial.teleop import Participant
 
 
@@ -75,6 +76,10 @@ class SessionHooks:
 
         None: the protocol's simulated participant (or the ``human`` given to the runner).
         """
+        return None
+
+    def display(self, info: TrialInfo, phase: Phase) -> DisplaySpec | None:
+        """What the window shows during a paced trial (None: the default display)."""
         return None
 
     def before(self, info: TrialInfo) -> Decision:

@@ -6,7 +6,8 @@ the interaction is rebuilt from the steps, the participant's trust from the
 outcome and beta) or asks the hooks and runs it; before a trial it (re)trains
 the phase's model when the protocol's cadence says so. Training data are the
 last attempt of every trial that ran, in the order they ran, filtered by the
-condition's data scope (all, the task's, or the phase's).
+condition's data scope (all, the task's, or the phase's); practice trials
+(a ``kind: practice`` phase) are never training data.
 
 Every session runs its linear algebra on one thread (:func:`single_threaded`):
 floating-point results of a product depend on how many threads split it, and
@@ -182,7 +183,8 @@ class ParticipantSession:
             if last is None:
                 continue  # skipped: no data, no count
             self.ran.add(phase.name)
-            self.history.append((phase.name, task_name, last))
+            if not phase.practice:  # practice trials are not training data
+                self.history.append((phase.name, task_name, last))
             state.counts[condition, task_name] = state.counts.get((condition, task_name), 0) + 1
 
     def _model(
@@ -257,7 +259,8 @@ class ParticipantSession:
                     "is recorded and the session can be resumed"
                 )
             if decision == "skip":
-                self.sink.record_trial(info.participant, tid, seed, pd.DataFrame(), _skipped(info))
+                row = {**_skipped(info), **self._practice(phase)}
+                self.sink.record_trial(info.participant, tid, seed, pd.DataFrame(), row)
                 return last
             assistant = assistant_for(model, info.condition, scene, phase, state.bayes, self.train)
             if isinstance(assistant, Bayes):
@@ -272,6 +275,7 @@ class ParticipantSession:
                 rng=rng_of(self.run_seed, self.index, p, first.index, *extra),
                 interface=self.protocol.interface.config(),
                 paced=self.hooks.paced,
+                display=self.hooks.display(info, phase) if self.hooks.paced else None,
             )
             row = {
                 **result.trial_row(first.index),
@@ -281,6 +285,7 @@ class ParticipantSession:
                 "attempt": attempt,
                 "model_round": -1 if model is None or model.round is None else model.round,
                 "wall_duration_s": time.perf_counter() - t0,
+                **self._practice(phase),
             }
             self.sink.record_trial(
                 info.participant, tid, seed, result.step_frame(trial=first.index), row
@@ -289,6 +294,10 @@ class ParticipantSession:
             if not self.hooks.after(info, row):
                 return last
             attempt += 1
+
+    def _practice(self, phase: Phase) -> dict[str, bool]:
+        """The ``practice`` column, in runs whose protocol has a practice phase only."""
+        return {"practice": phase.practice} if self.protocol.has_practice else {}
 
     def _replayed(self, human: Participant, tid: str) -> Interaction | None:
         """A recorded attempt as it ran (None: it was skipped)."""

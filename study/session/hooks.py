@@ -21,10 +21,12 @@ import numpy as np
 import pandas as pd
 
 from robot.scene import Scene
-from study.protocol import Protocol, Survey
+from robot.view import FREE_CAMERA_KEY
+from study.protocol import Phase, Protocol, Survey
 from study.run.hooks import Decision, SessionHooks, SessionStopped, TrialInfo
 from study.session.console import Console
 from study.trial.devices import JoystickDevice, KeyboardDevice
+from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, SLOW_FRACTION, DisplaySpec
 from study.trial.participants import DeviceParticipant
 from study.trial.tasks import Task
 from study.trial.teleop import InputDevice, Participant
@@ -50,10 +52,14 @@ _HELP = {
         "Keyboard, in the PyBullet window (keys reach it only while it has the focus): "
         "arrows move the hand in the table plane, e/q up and down, space is the gripper, "
         "Return stops the trial (not Esc: it closes the window)."
+        f" For the experimenter: {chr(FREE_CAMERA_KEY)!r} in the window switches to a free "
+        "camera (mouse, panels) and back to the participant's seat."
     ),
     "joystick": (
         "Gamepad: left stick moves the hand in the table plane, right stick up and down, "
         "A is the gripper, Start stops the trial."
+        f" For the experimenter: {chr(FREE_CAMERA_KEY)!r} in the window switches to a free "
+        "camera (mouse, panels) and back to the participant's seat."
     ),
 }
 
@@ -153,6 +159,17 @@ class ExperimenterHooks(SessionHooks):
             "again, so the session could not go on. Start it, or stop (q) and resume later."
         )
 
+    def display(self, info: TrialInfo, phase: Phase) -> DisplaySpec:
+        """The participant's window: trial k of n in the session, the countdown, the keys."""
+        return DisplaySpec(
+            trial=self._offsets.get(info.phase, 0) + info.index + 1,
+            total=self.protocol.trials_per_participant,
+            practice=phase.practice,
+            show_beta=self.protocol.display.show_beta,
+            countdown_s=self.countdown,
+            keys=JOYSTICK_KEYS if self.input_kind == "joystick" else KEYBOARD_KEYS,
+        )
+
     def before(self, info: TrialInfo) -> Decision:
         """Show what comes next and ask: start, skip or stop (end of input: stop)."""
         self.console.say(self._describe(info))
@@ -180,9 +197,10 @@ class ExperimenterHooks(SessionHooks):
             return "stop"
 
     def _get_ready(self) -> None:
-        if self.countdown > 0:
-            if self._scene is not None:
-                self._scene.reset()  # the participant sees the start pose while getting ready
+        if self.countdown > 0 and self.paced:
+            # the window counts down on the start pose (study.trial.display)
+            self.console.say(f"  starting in {self.countdown:g} s (countdown in the window)")
+        elif self.countdown > 0:
             self.console.say(f"  starting in {self.countdown:g} s")
             time.sleep(self.countdown)
         self.console.say("  running")
@@ -227,8 +245,15 @@ def _outcome(info: TrialInfo, row: Mapping[str, Any]) -> str:
         value = row.get(key)
         return float(value) if isinstance(value, int | float) else float("nan")
 
-    return (
+    line = (
         f"  {row.get('outcome')} after {number('duration_s'):.2f} s (input "
         f"{number('input_time_s'):.2f} s, mean beta {number('mean_beta'):.2f})   "
         f"[{info.trial_id}]"
     )
+    achieved, dt = number("achieved_hz"), number("dt")
+    if achieved == achieved and dt > 0 and achieved < SLOW_FRACTION / dt:
+        line += (
+            f"\n  warning: this trial ran slower than real time ({achieved:.0f} of "
+            f"{1 / dt:.0f} control steps/s): the participant saw the robot in slow motion"
+        )
+    return line

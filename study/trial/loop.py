@@ -4,7 +4,9 @@
 times out, or the participant stops it, and returns every step as columnar
 arrays in a :class:`TrialResult`. Headless (DIRECT) trials run as fast as the
 machine allows; with ``paced=True`` (the GUI) each step waits for the wall
-clock, and the window shows the task, the time and beta.
+clock, the window shows the participant's display (:mod:`study.trial.display`:
+instruction, time left, trial k of n, countdown, end message) and the trial
+records the control rate it achieved (``achieved_hz``).
 """
 
 from __future__ import annotations
@@ -20,10 +22,11 @@ from analysis.metrics import trial_metrics
 from analysis.schema import STEP_FIELDS, STEP_KEY
 from assist.base import Assistant
 from assist.data import Interaction
-from robot.gui import DebugText, Pacer
+from robot.gui import Pacer
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
+from study.trial.display import DisplaySpec, TrialDisplay
 from study.trial.tasks import Task
 from study.trial.teleop import InterfaceConfig, Observation, Participant, joystick_to_joint
 
@@ -47,6 +50,8 @@ class TrialResult:
         q_start: Joint positions before the first step [rad].
         target: End-effector position that completes the task [m].
         final_error_m: Distance of the hand from ``target`` at the end [m].
+        achieved_hz: Control steps per wall-clock second of a paced trial [1/s]
+            (None: not paced, it ran as fast as the machine allows).
     """
 
     task: str
@@ -57,6 +62,7 @@ class TrialResult:
     q_start: np.ndarray
     target: np.ndarray
     final_error_m: float
+    achieved_hz: float | None = None
 
     @property
     def success(self) -> bool:
@@ -116,6 +122,8 @@ class TrialResult:
         # duration (the loop's clock, ``duration_s``, sums k·dt + dt and can differ
         # from it in the last bit).
         row["duration_s"] = self.dt * self.n_steps
+        if self.achieved_hz is not None:  # paced trials only: unpaced rows stay as they were
+            row["achieved_hz"] = self.achieved_hz
         return row
 
     def metrics(self, reference_time_s: float = float("nan")) -> dict[str, float]:
@@ -171,6 +179,7 @@ def run_trial(
     interface: InterfaceConfig | None = None,
     paced: bool = False,
     observer: Observer | None = None,
+    display: DisplaySpec | None = None,
 ) -> TrialResult:
     """Run one trial of ``task`` from the scene's initial state.
 
@@ -182,9 +191,11 @@ def run_trial(
         safety: The safety filter every command passes.
         rng: The participant's randomness for this trial.
         interface: Joystick-to-arm mapping.
-        paced: Wait for the wall clock every step and show a status line
-            (for the GUI and real participants).
+        paced: Wait for the wall clock every step, show the participant's
+            display and record the rate achieved (for the GUI and real participants).
         observer: Called after every step (rendering, live plots).
+        display: What a paced trial's window shows (default: the task, the
+            time left and the keyboard's keys).
 
     Returns:
         The recorded trial.
@@ -194,6 +205,9 @@ def run_trial(
     dt = panda.dt
     scene.reset()
     run = task.begin(scene)
+    screen = TrialDisplay(scene, task, display or DisplaySpec()) if paced else None
+    if screen is not None:
+        screen.countdown()  # the start pose is on screen; keys held now act at the first step
     participant.reset(task, rng)
     assistant.reset()
     q_start = panda.q
@@ -205,7 +219,6 @@ def run_trial(
     ee_velocity = np.zeros(3)
     progress = run.progress()
     outcome: Outcome = "timeout"
-    status_text = _StatusText(scene, task) if paced else None
     pacer = Pacer(dt) if paced else None
     for k in range(capacity):
         t = k * dt
@@ -249,8 +262,8 @@ def run_trial(
         rec.n += 1
         if observer is not None:
             observer(k, scene)
-        if status_text is not None and pacer is not None:
-            status_text.show(t + dt, beta)
+        if screen is not None and pacer is not None:
+            screen.update(t + dt, beta, rec.n, pacer)
             pacer.wait(k + 1)
         if run.succeeded():
             outcome = "success"
@@ -266,28 +279,9 @@ def run_trial(
         q_start=q_start,
         target=run.final_target(),
         final_error_m=run.final_error(),
+        achieved_hz=None if pacer is None else pacer.achieved_hz(rec.n),
     )
     participant.end_trial(result_trial.success, assisted=result_trial.mean_beta > 0.05)
-    if status_text is not None:
-        status_text.clear()
+    if screen is not None:
+        screen.finish(outcome)
     return result_trial
-
-
-class _StatusText:
-    """Task, time and beta drawn in the GUI above the table."""
-
-    def __init__(self, scene: Scene, task: Task) -> None:
-        self.task = task
-        self.text = DebugText(scene.client, (0.2, 0.0, 0.75), color=(0.1, 0.1, 0.1), size=1.4)
-        self.last = -1.0
-
-    def show(self, t: float, beta: float) -> None:
-        if t - self.last < 0.2:
-            return
-        self.last = t
-        self.text.show(
-            f"{self.task.name}   t = {t:4.1f} s / {self.task.timeout:.0f} s   beta = {beta:.2f}"
-        )
-
-    def clear(self) -> None:
-        self.text.clear()
