@@ -17,8 +17,9 @@ No-Assist completion time of the task over all their No-Assist trials
 
 Real sessions may hold skipped trials (``outcome == "skipped"``, no steps) and
 redone ones (``attempt`` 0, 1... of the same ``trial`` of a phase). Only the
-last attempt of each trial that ran *counts*: :attr:`Run.trials` holds those
-rows and :attr:`Run.all_trials` every recorded row with an ``included`` flag.
+last attempt of each trial that ran *counts*, and practice trials (``practice``
+True) do not: :attr:`Run.trials` holds the rows that count and
+:attr:`Run.all_trials` every recorded row with an ``included`` flag.
 The No-Assist reference is computed over the trials that count.
 
 Example::
@@ -160,10 +161,12 @@ def _with_offline_effort(trials: pd.DataFrame, path: Path) -> pd.DataFrame:
 
 
 def _included(trials: pd.DataFrame) -> pd.Series:
-    """True for the rows that count: not skipped, and the last attempt of their trial."""
+    """True for the rows that count: not skipped, not practice, the last attempt of their trial."""
     keep = pd.Series(True, index=trials.index)
     if "outcome" in trials.columns:
         keep &= trials["outcome"].astype(str) != "skipped"
+    if "practice" in trials.columns:
+        keep &= ~trials["practice"].astype("boolean").fillna(False).astype(bool)
     if "attempt" in trials.columns and "trial" in trials.columns:
         attempt = pd.to_numeric(trials["attempt"]).fillna(0)
         last = attempt.groupby([trials["participant"], trials["phase"], trials["trial"]]).transform(
@@ -204,7 +207,7 @@ class Run:
         folder: The run folder.
         meta: ``meta.json``: the resolved protocol under ``"protocol"``, ``"seed"``,
             ``"protocol_sha256"``, ``"versions"``...
-        trials: One row per trial that counts (the last attempt, not skipped),
+        trials: One row per trial that counts (the last attempt, not skipped, not practice),
             ``effort`` recomputed against the whole run's No-Assist reference
             (see the module docstring).
         survey: One row per survey answer (:data:`SURVEY_COLUMNS`); empty when the

@@ -158,14 +158,20 @@ TRIAL_COLUMNS: tuple[str, ...] = (
     "attempt",
     "model_round",
     "wall_duration_s",
+    "practice",
+    "achieved_hz",
 )
 """Columns of ``trials.parquet``, in order: what each trial measured, nothing derived.
 
 ``success`` is NaN for a skipped trial; ``model_round`` is -1 for a trial without
 a learned model; ``wall_duration_s`` is the machine's time (it varies run to run).
+``practice`` is there only in runs whose protocol has a practice phase (True for
+that phase's trials; a run without it has none); ``achieved_hz`` (control steps
+per wall-clock second) only for trials paced to the wall clock (NaN for the others
+of the same table).
 """
 
-WALL_COLUMNS: tuple[str, ...] = ("wall_duration_s",)
+WALL_COLUMNS: tuple[str, ...] = ("wall_duration_s", "achieved_hz")
 """Trial columns that measure the machine, not the study (differ between equal runs)."""
 
 OUTCOMES: tuple[str, ...] = ("success", "timeout", "aborted", "skipped")

@@ -2,8 +2,8 @@
 # as paper.yaml, run one person at a time with `sari session protocols/paper_real.yaml
 # --participant P07 --out runs/study`.
 #
-# Four phases run in this order for every participant; the robot is never told
-# which task a trial is about. Check this file with `sari validate protocols/paper.yaml`.
+# A practice phase, then four phases, run in this order for every participant; the robot is never told
+# which task a trial is about. Check this file with `sari validate protocols/paper_real.yaml`.
 # Values left out take the defaults of study/protocol.py (the resolved protocol,
 # defaults included, is stored with every run and fingerprinted by its sha256).
 
@@ -30,7 +30,24 @@ participants:
 # counterbalancing spreads that evenly over participants.
 counterbalance: true
 
+# What the participant's window shows besides the task, the time left, trial k
+# of n and the keys. Showing how much the robot helps (beta, as a bar) tells the
+# person when the assistance is on: off, as in the paper's study.
+display:
+  show_beta: false
+
 phases:
+  # Practice: getting used to the keys (or the gamepad) and the view, on two
+  # tasks the study does not use, without assistance. Run and recorded like any
+  # other phase, marked practice in trials.parquet (column `practice`); the
+  # analysis leaves these trials out and no model learns from them.
+  - name: practice
+    kind: practice
+    tasks: [soup_can, glass]
+    conditions: [noassist]
+    trials_per_task: 2
+    order: alternating
+
   # Part 1a. The goals the robot knows a priori. The participant first does them
   # alone: these trials are the learned assistant's demonstrations and the No
   # Assist reference time of each task (for the effort metric). They form their

@@ -112,8 +112,31 @@ def test_paper_protocol_follows_the_design() -> None:
 def test_the_real_protocol_is_the_paper_study_for_people() -> None:
     real, paper = load_protocol(PAPER_REAL), load_protocol(PAPER)
     assert real.participants.real is not None and real.participants.count == 10
-    assert real.phases == paper.phases
+    study = [phase for phase in real.phases if not phase.practice]
+    assert study == paper.phases  # a practice phase first, then the paper's study
+    practice = [phase for phase in real.phases if phase.practice]
+    assert [p.name for p in practice] == ["practice"] and real.phases[0].practice
+    assert not set(practice[0].tasks) & {t for p in paper.phases for t in p.tasks}
+    assert not real.display.show_beta
     assert real.survey is not None and not real.survey.synthetic
+
+
+def test_a_practice_phase_cannot_be_required_nor_count_as_data() -> None:
+    base = {
+        "study": "x",
+        "version": "1",
+        "participants": {"real": {"input": "keyboard"}},
+    }
+    practice = {"name": "try", "kind": "practice", "tasks": ["cup"], "conditions": ["noassist"]}
+    practice["trials_per_task"] = 1
+    needs = {"name": "go", "tasks": ["cup"], "conditions": ["noassist"], "trials_per_task": 1}
+    with pytest.raises(ProtocolError, match="practice phase"):
+        parse_protocol({**base, "phases": [practice, {**needs, "requires": ["try"]}]})
+    learned = {**needs, "conditions": ["sari"]}
+    with pytest.raises(ProtocolError, match="needs a learned model"):
+        parse_protocol({**base, "phases": [practice, learned]})
+    with pytest.raises(ProtocolError, match="phase kind"):
+        parse_protocol({**base, "phases": [{**practice, "kind": "warmup"}]})
 
 
 def test_smoke_protocol_is_tiny_and_has_every_phase() -> None:

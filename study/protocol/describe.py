@@ -24,6 +24,8 @@ def describe(protocol: Protocol) -> str:
     ]
     for i, phase in enumerate(protocol.phases, 1):
         notes = [phase.order]
+        if phase.practice:
+            notes.insert(0, "PRACTICE (recorded, left out of the analysis)")
         if len(phase.conditions) > 1:
             notes.append("counterbalanced" if protocol.counterbalanced(phase) else "fixed order")
         if phase.retrain_every:
@@ -36,6 +38,8 @@ def describe(protocol: Protocol) -> str:
             f"  {i}. {phase.name}: {', '.join(phase.tasks)} x{phase.trials_per_task} | "
             f"{', '.join(phase.conditions)} | {'; '.join(notes)} -> {_trials(phase.trials)}"
         )
+    if protocol.display.show_beta:
+        lines.append("  display: the participant sees how much the robot helps (beta bar)")
     if protocol.survey is not None:
         s = protocol.survey
         lines.append(
