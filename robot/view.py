@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot._bullet import pb
+from robot._bullet import WINDOW, pb
 from robot.errors import RobotError, ShapeError
 from robot.layout import SeatView
 
@@ -203,6 +203,7 @@ __all__ = [
     "FREE_CAMERA_KEY",
     "GUI_FOV_DEG",
     "ScreenAnchor",
+    "WINDOW",
     "apply_seat_view",
     "camera_moved",
     "gui_projection",

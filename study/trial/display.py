@@ -18,9 +18,17 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from robot.gui import DebugLine, DebugText, Pacer, clear_debug_items, keys_seen
+from robot.gui import (
+    GUI_METHOD,
+    DebugLine,
+    DebugText,
+    Pacer,
+    clear_debug_items,
+    connection_method,
+    keys_seen,
+)
 from robot.scene import Scene
-from robot.view import CameraToggle, ScreenAnchor, window_size
+from robot.view import WINDOW, CameraToggle, ScreenAnchor, window_size
 from study.trial.tasks import Task
 
 KEYBOARD_KEYS = "arrows: move   e / q: up / down   space: grip   Return: stop"
@@ -85,8 +93,11 @@ class TrialDisplay:
         self.task, self.spec, self.say = task, spec, say
         client = scene.client
         self.client = client
-        clear_debug_items(client)  # the previous trial's end message
-        width, height = window_size(client)
+        self.drawn = connection_method(client) == GUI_METHOD
+        """Whether there is a window to draw in (a DIRECT client only counts down)."""
+        if self.drawn:
+            clear_debug_items(client)  # the previous trial's end message
+        width, height = window_size(client) if self.drawn else WINDOW
         self.anchor = ScreenAnchor(scene.config.view, width, height)
         self.camera = CameraToggle(client, scene.config.view)
         ink, red = (0.05, 0.05, 0.1), (0.8, 0.05, 0.05)
@@ -101,7 +112,8 @@ class TrialDisplay:
         self.bar = DebugLine(client, color=(0.0, 0.45, 0.75), width=12)
         self.last = -1.0
         self.slow = False
-        self._draw_static()
+        if self.drawn:
+            self._draw_static()
 
     def _at(self, x: float, y: float) -> tuple[float, float, float]:
         return self.anchor.point(x, y)
@@ -124,10 +136,11 @@ class TrialDisplay:
         seconds = self.spec.countdown_s
         end = time.perf_counter() + seconds
         while seconds > 0 and (left := end - time.perf_counter()) > 0:
-            self.centre.show(f"{int(left) + 1}", self._at(-0.05, 0.1))
-            self._poll_camera()
+            if self.drawn:
+                self.centre.show(f"{int(left) + 1}", self._at(-0.05, 0.1))
+                self._poll_camera()
             time.sleep(min(0.1, left))
-        if seconds > 0:
+        if seconds > 0 and self.drawn:
             self.centre.show("Go!", self._at(-0.12, 0.1))
 
     def update(self, t: float, beta: float, steps: int, pacer: Pacer) -> None:
@@ -139,6 +152,8 @@ class TrialDisplay:
             steps: Steps run so far.
             pacer: The trial's pacer.
         """
+        if not self.drawn:
+            return
         self._poll_camera()
         if t - self.last < _REFRESH_S:
             return
@@ -172,6 +187,8 @@ class TrialDisplay:
 
     def finish(self, outcome: str) -> None:
         """The message at the end; it stays until the next trial's display."""
+        if not self.drawn:
+            return
         message = {
             "success": "Done, well done!",
             "timeout": "Time is up",
