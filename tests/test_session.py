@@ -388,7 +388,7 @@ def test_sari_session_in_the_window_records_a_trial_aborted_with_return(
         ).stdout
 
     try:
-        lines.wait_for("[Enter] start", timeout=20)
+        lines.wait_for("[Enter] start", timeout=60)  # software GL on a busy machine
         window = xdo("search", "--sync", "--name", "Bullet Physics").split()[0]
         xdo("windowfocus", "--sync", window)
         send("\n")
