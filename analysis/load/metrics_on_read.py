@@ -53,10 +53,12 @@ _TRIAL_READ = [*METRIC_TRIAL_COLUMNS, *vector_columns("q_start", 7)]
 
 
 def included(trials: pd.DataFrame) -> pd.Series:
-    """True for the rows that count: not skipped, and the last attempt of their trial."""
+    """True for the rows that count: not skipped, not practice, the last attempt of their trial."""
     keep = pd.Series(True, index=trials.index)
     if "outcome" in trials.columns:
         keep &= trials["outcome"].astype(str) != "skipped"
+    if "practice" in trials.columns:
+        keep &= ~trials["practice"].astype("boolean").fillna(False).astype(bool)
     if "attempt" in trials.columns and "trial" in trials.columns:
         attempt = pd.to_numeric(trials["attempt"]).fillna(0)
         last = attempt.groupby([trials["participant"], trials["phase"], trials["trial"]]).transform(
