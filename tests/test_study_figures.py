@@ -173,7 +173,7 @@ def test_effort_figure_has_a_panel_per_phase_and_the_marks_of_the_tests(study: R
     assert [t.get_text() for t in known.get_xticklabels()] == ["Bayes", "Ours"]
     # One paired line per participant in every panel, under the boxes.
     grey = [ln for ln in known.lines if ln.get_color() == "0.55"]
-    assert len(grey) == len(study.trial.participants)
+    assert len(grey) == len(study.participants)
     top = max(t.get_position()[1] for t in known.texts)
     assert known.get_ylim()[1] > top  # the bracket lies inside the axes
 
