@@ -119,19 +119,38 @@ def _grab(display: str) -> np.ndarray:
 
 
 def _looks(image: np.ndarray) -> dict[str, float]:
-    """Shares of the window: preview-white in the left quarter, scene pixels, text ink."""
+    """What the window shows, as shares of its pixels.
+
+    ``left_white``: preview-panel white in the left quarter; ``table``: the
+    table's beige (PyBullet's default window shows almost none of it, 5 m away);
+    ``sky_top_left``: the scene's background in the instruction's corner (the
+    default window has its preview panels there); ``ink``: dark text pixels there.
+    Calibrated on screenshots of the window before and after the participant view:
+    before 0.74 / 0.00 / 0.23 / 1024, after 0.00 / 0.07 / 0.92 / 1489.
+    """
     h, w, _ = image.shape
     px = image.astype(int)
+    r, g, b = px[..., 0], px[..., 1], px[..., 2]
     white = np.all(px >= 245, axis=2)
-    background = np.all(np.abs(px - px[h // 2, 4]) <= 14, axis=2)  # the sky at the left edge
-    left = white[:, : w // 4].mean()
-    scene = (~background & ~white).mean()
-    ink = np.all(px[: int(0.12 * h), : int(0.35 * w)] < 90, axis=2).sum()
-    return {"left_white": float(left), "scene": float(scene), "ink": float(ink)}
+    table = (r >= 185) & (r <= 225) & (g >= 180) & (g <= 220) & (b >= 160) & (b <= 205)
+    table &= r - b >= 8
+    sky = np.all(np.abs(px - px[h // 2, 4]) <= 14, axis=2)  # the background at the left edge
+    corner = (slice(0, int(0.12 * h)), slice(0, int(0.35 * w)))
+    return {
+        "left_white": float(white[:, : w // 4].mean()),
+        "table": float(table.mean()),
+        "sky_top_left": float(sky[corner].mean()),
+        "ink": float(np.all(px[corner] < 90, axis=2).sum()),
+    }
 
 
 def _good(look: dict[str, float]) -> bool:
-    return look["left_white"] < 0.05 and look["scene"] > 0.10 and look["ink"] > 200
+    return (
+        look["left_white"] < 0.05
+        and look["table"] > 0.04
+        and look["sky_top_left"] > 0.6
+        and look["ink"] > 200
+    )
 
 
 def test_the_window_shows_the_seat_view_and_the_instruction(tmp_path: Path) -> None:
@@ -165,5 +184,6 @@ def test_the_window_shows_the_seat_view_and_the_instruction(tmp_path: Path) -> N
         stop_xvfb(proc, pipe)
     assert look, "the window never showed"
     assert look["left_white"] < 0.05, look  # no preview panels down the left quarter
-    assert look["scene"] > 0.10, look  # the table and the arm fill a good share
-    assert look["ink"] > 200, look  # the instruction is written at the top left
+    assert look["table"] > 0.04, look  # the seat camera frames the table
+    assert look["sky_top_left"] > 0.6, look  # the instruction's corner shows the scene...
+    assert look["ink"] > 200, look  # ...with the instruction written in it
