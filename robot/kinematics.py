@@ -10,15 +10,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robot.errors import ShapeError
+from robot.checks import real_array
 
 
 def as_vector(x: object, n: int, name: str) -> np.ndarray:
-    """Return ``x`` as a float vector of length ``n`` or raise :class:`ShapeError`."""
-    arr = np.asarray(x, dtype=float)
-    if arr.shape != (n,):
-        raise ShapeError(f"{name}: expected shape ({n},), got {arr.shape}")
-    return arr
+    """Return ``x`` as a float vector of length ``n`` or raise :class:`ShapeError`.
+
+    Real numbers only (see :func:`robot.checks.real_array`).
+    """
+    return real_array(x, name, (n,))
 
 
 def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:

@@ -4,6 +4,15 @@ Position limits are Franka's published joint limits (``franka_description``),
 which are narrower than the ones in the ``pybullet_data`` URDF. Velocity and
 acceleration limits are libfranka's. The torque limits are used as the maximum
 motor force in simulation.
+
+Real-arm settings (off by default): libfranka's rate limiter also bounds the jerk
+(7500, 3750, 5000, 6250, 7500, 10000, 10000 rad/s^3) and checks every limit less a
+safety epsilon (``kLimitEps`` = 1e-3 in the limit's own unit), so a command that
+sits exactly on a published limit is already rejected on the robot.
+:meth:`JointLimits.franka` adds both on request. At the simulation's 50 Hz the
+jerk bound cannot bind (``j_max dt`` >= 75 rad/s^2 per step, more than the
+``2 a_max`` the acceleration bound lets change); at 1 kHz it does, and without it
+a velocity command may change its acceleration faster than the arm accepts.
 """
 
 from __future__ import annotations
@@ -21,6 +30,10 @@ _Q_MAX = (2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973)
 _V_MAX = (2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100)
 _A_MAX = (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
 _TAU_MAX = (87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0)
+_J_MAX = (7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0)
+
+LIBFRANKA_EPS = 1e-3
+"""libfranka's ``kLimitEps``: the margin its limit checks keep from every limit."""
 
 
 def _frozen(values: tuple[float, ...]) -> np.ndarray:
@@ -39,6 +52,7 @@ class JointLimits:
         v_max: Velocity limits [rad/s].
         a_max: Acceleration limits [rad/s^2].
         tau_max: Torque limits [Nm].
+        j_max: Jerk limits [rad/s^3], or None for no jerk bound.
     """
 
     q_min: np.ndarray = field(default_factory=lambda: _frozen(_Q_MIN))
@@ -46,10 +60,12 @@ class JointLimits:
     v_max: np.ndarray = field(default_factory=lambda: _frozen(_V_MAX))
     a_max: np.ndarray = field(default_factory=lambda: _frozen(_A_MAX))
     tau_max: np.ndarray = field(default_factory=lambda: _frozen(_TAU_MAX))
+    j_max: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         """Validate shapes and orderings, and freeze the arrays."""
-        for name in ("q_min", "q_max", "v_max", "a_max", "tau_max"):
+        names = ("q_min", "q_max", "v_max", "a_max", "tau_max")
+        for name in (*names, "j_max") if self.j_max is not None else names:
             arr = np.array(getattr(self, name), dtype=float)
             if arr.shape != (N_JOINTS,) or not np.all(np.isfinite(arr)):
                 raise RobotError(f"JointLimits.{name}: expected 7 finite values, got {arr!r}")
@@ -57,17 +73,28 @@ class JointLimits:
             object.__setattr__(self, name, arr)
         if np.any(self.q_min >= self.q_max):
             raise RobotError("JointLimits: every q_min must be below q_max")
-        for name in ("v_max", "a_max", "tau_max"):
-            if np.any(getattr(self, name) <= 0.0):
+        for name in ("v_max", "a_max", "tau_max", "j_max"):
+            value = getattr(self, name)
+            if value is not None and np.any(value <= 0.0):
                 raise RobotError(f"JointLimits.{name}: every value must be positive")
 
     @classmethod
-    def franka(cls, velocity_scale: float = 1.0, acceleration_scale: float = 1.0) -> JointLimits:
+    def franka(
+        cls,
+        velocity_scale: float = 1.0,
+        acceleration_scale: float = 1.0,
+        *,
+        jerk: bool = False,
+        epsilon: float = 0.0,
+    ) -> JointLimits:
         """Franka's limits with velocity and acceleration scaled down.
 
         Args:
             velocity_scale: Factor in (0, 1] applied to the velocity limits.
-            acceleration_scale: Factor in (0, 1] applied to the acceleration limits.
+            acceleration_scale: Factor in (0, 1] applied to the acceleration (and jerk) limits.
+            jerk: Add libfranka's jerk limits.
+            epsilon: Subtracted from every velocity, acceleration and jerk limit after scaling,
+                as libfranka's limit checks do (:data:`LIBFRANKA_EPS` on a real arm).
 
         Returns:
             The scaled limits.
@@ -78,9 +105,27 @@ class JointLimits:
         ):
             if not (0.0 < s <= 1.0):
                 raise RobotError(f"{name} must be in (0, 1], got {s}")
-        return cls(
-            v_max=np.array(_V_MAX) * velocity_scale,
-            a_max=np.array(_A_MAX) * acceleration_scale,
+        if not (0.0 <= epsilon < 0.1):
+            raise RobotError(f"epsilon must be in [0, 0.1), got {epsilon}")
+        v_max = np.array(_V_MAX) * velocity_scale
+        a_max = np.array(_A_MAX) * acceleration_scale
+        j_max = np.array(_J_MAX) * acceleration_scale if jerk else None
+        if epsilon > 0.0:
+            v_max, a_max = v_max - epsilon, a_max - epsilon
+            j_max = None if j_max is None else j_max - epsilon
+        return cls(v_max=v_max, a_max=a_max, j_max=j_max)
+
+    def matches(self, other: JointLimits) -> bool:
+        """Whether ``other`` holds the same limits, value for value."""
+        if other is self:
+            return True
+        if (self.j_max is None) != (other.j_max is None):
+            return False
+        names = ("q_min", "q_max", "v_max", "a_max", "tau_max", "j_max")
+        return all(
+            np.array_equal(getattr(self, n), getattr(other, n))
+            for n in names
+            if getattr(self, n) is not None
         )
 
     def contains(self, q: np.ndarray, margin: float = 0.0) -> bool:

@@ -24,6 +24,8 @@ from typing import Any
 import numpy as np
 
 from robot._bullet import connect, pb
+from robot.checks import real_array
+from robot.command import SafeCommand, check_velocity
 from robot.errors import RobotError, SimulationError
 from robot.grasp import attach_fixed
 from robot.kinematics import as_vector, damped_least_squares, frame_from_com, rotation_error
@@ -174,20 +176,34 @@ class Panda:
         return self._dq.copy()
 
     # ------------------------------------------------------------------ control
-    def apply(self, a: np.ndarray, dt: float | None = None) -> None:
-        """Execute joint velocity ``a`` [rad/s] for one control period through the physics.
+    def apply(self, command: SafeCommand, dt: float | None = None) -> None:
+        """Execute a filtered joint velocity for one control period through the physics.
 
         Args:
-            a: Joint velocity command (7,) [rad/s]; it should come from the safety filter.
+            command: The safety filter's command for this arm (``FilterResult.safe``); a raw
+                array is refused.
             dt: Must equal the control period the client was set up with (the
                 argument documents intent; a different value is an error).
+
+        Raises:
+            RobotError: If ``command`` is not a :class:`SafeCommand`, was filtered for another
+                control period or other limits, or is not finite and within ``v_max``.
         """
         self._check_open()
-        a = as_vector(a, N_JOINTS, "a")
-        if not np.all(np.isfinite(a)):
-            raise RobotError(f"apply: non-finite joint velocity {a}")
+        if not isinstance(command, SafeCommand):
+            raise RobotError(
+                f"apply: expected the SafeCommand of a SafetyFilter result (result.safe), got "
+                f"{type(command).__name__}; filter the command first (tests and calibration: "
+                "SafeCommand.unfiltered)"
+            )
+        if abs(command.dt - self.dt) > 1e-12:
+            raise RobotError(f"apply: command filtered for dt={command.dt} s, arm at {self.dt} s")
+        if not self.limits.matches(command.limits):
+            raise RobotError("apply: the command was filtered against other joint limits")
         if dt is not None and abs(dt - self.dt) > 1e-12:
             raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
+        a = command.velocity
+        check_velocity(a, self.limits)
         pb.setJointMotorControlArray(
             self.body,
             ARM_JOINTS,
@@ -281,11 +297,12 @@ class Panda:
             pb.resetJointState(self.body, j, saved_q[j], saved_dq[j], physicsClientId=self.client)
         return pos
 
-    def filter_state(self, a_prev: np.ndarray) -> FilterState:
+    def filter_state(self, a_prev: np.ndarray | None = None) -> FilterState:
         """The safety filter's view of the current state.
 
         Args:
-            a_prev: The command executed during the previous control period [rad/s].
+            a_prev: The command executed during the previous control period [rad/s]; None lets
+                the filter use its own previous output.
         """
         states = [self._link_state(link) for link in self._guarded_links]
         heights = np.empty(2)
@@ -297,7 +314,10 @@ class Panda:
             )
             jac_z[k] = self.jacobian(name)[2]
         return FilterState(
-            q=self._q.copy(), a_prev=np.asarray(a_prev, dtype=float), heights=heights, jac_z=jac_z
+            q=self._q.copy(),
+            a_prev=None if a_prev is None else real_array(a_prev, "a_prev", (N_JOINTS,)),
+            heights=heights,
+            jac_z=jac_z,
         )
 
     def orientation_error(self, target: Sequence[float] | np.ndarray) -> np.ndarray:

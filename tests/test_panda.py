@@ -1,8 +1,11 @@
 import numpy as np
 import pytest
 
+from robot.command import SafeCommand
 from robot.errors import RobotError, ShapeError
+from robot.limits import JointLimits
 from robot.panda import HOME_Q, Panda
+from robot.safety import FilterConfig, SafetyFilter
 
 # Configurations away from singularities, inside Franka's limits.
 CONFIGS = [
@@ -54,7 +57,7 @@ def test_dls_moves_the_end_effector_in_the_commanded_direction(panda: Panda, q: 
         # ... and executed through the physics for 0.2 s the hand moves that way.
         start = panda.point("ee")
         for _ in range(10):
-            panda.apply(panda.cartesian_to_joint(0.1 * direction))
+            panda.apply(SafeCommand.unfiltered(panda, panda.cartesian_to_joint(0.1 * direction)))
         moved = panda.point("ee") - start
         assert moved @ direction / np.linalg.norm(moved) >= 0.99
         # the first step lags (the motors start from rest), so the mean speed is within 10 %
@@ -74,7 +77,8 @@ def test_orientation_hold_corrects_a_tilted_hand(panda: Panda) -> None:
     panda.reset(HOME_Q + np.array([0, 0, 0, 0, 0.3, -0.2, 0.4]))
     err0 = np.linalg.norm(panda.orientation_error(panda.home_orientation))
     for _ in range(50):
-        panda.apply(panda.cartesian_to_joint(np.zeros(3), orientation=panda.home_orientation))
+        a = panda.cartesian_to_joint(np.zeros(3), orientation=panda.home_orientation)
+        panda.apply(SafeCommand.unfiltered(panda, a))
     assert err0 > 0.3
     # proportional correction at gain 2/s: the error decays like exp(-2 t), 0.135 after 1 s
     assert np.linalg.norm(panda.orientation_error(panda.home_orientation)) < 0.2 * err0
@@ -91,18 +95,34 @@ def test_apply_advances_q_by_dt_times_the_command(panda: Panda) -> None:
     for k in range(300):
         a = 0.3 * 2.0 * np.cos(2.0 * k * panda.dt + phase)
         q0 = panda.q
-        panda.apply(a)
+        panda.apply(SafeCommand.unfiltered(panda, a))
         worst = max(worst, float(np.max(np.abs(panda.q - (q0 + panda.dt * a)))))
     assert worst < TRACKING_TOL
 
 
-def test_apply_rejects_wrong_shapes_and_non_finite_commands(panda: Panda) -> None:
-    with pytest.raises(ShapeError, match=r"expected shape \(7,\)"):
-        panda.apply(np.zeros(6))
+def test_apply_refuses_raw_arrays_and_commands_filtered_for_another_arm(panda: Panda) -> None:
+    with pytest.raises(RobotError, match=r"expected the SafeCommand .* got ndarray"):
+        panda.apply(np.zeros(7))  # type: ignore[arg-type]
+    with pytest.raises(ShapeError, match=r"velocity: expected shape \(7,\)"):
+        SafeCommand.unfiltered(panda, np.zeros(6))
     with pytest.raises(RobotError, match="non-finite"):
-        panda.apply(np.array([0, 0, np.nan, 0, 0, 0, 0]))
+        SafeCommand.unfiltered(panda, np.array([0, 0, np.nan, 0, 0, 0, 0]))
+    with pytest.raises(RobotError, match="joint 4 .* exceeds v_max"):
+        SafeCommand.unfiltered(panda, np.array([0, 0, 0, 0, 2.7, 0, 0]))
     with pytest.raises(RobotError, match="control period"):
-        panda.apply(np.zeros(7), dt=0.01)
+        panda.apply(SafeCommand.unfiltered(panda, np.zeros(7)), dt=0.01)
+    other_dt = SafetyFilter(config=FilterConfig(dt=0.01, barrier_gain=0.03))
+    result = other_dt(panda.filter_state(), np.zeros(7))
+    with pytest.raises(RobotError, match="filtered for dt=0.01"):
+        panda.apply(result.safe)
+    slow = SafetyFilter(JointLimits.franka(velocity_scale=0.5))
+    with pytest.raises(RobotError, match="other joint limits"):
+        panda.apply(slow(panda.filter_state(), np.zeros(7)).safe)
+    with pytest.raises(RobotError, match="other joint limits"):
+        slow.check_arm(panda)
+    own = SafetyFilter.for_arm(panda)
+    own.check_arm(panda)
+    panda.apply(own(panda.filter_state(), np.full(7, 0.1)).safe)  # the wiring that works
 
 
 def test_unknown_point_lists_the_known_ones(panda: Panda) -> None:
@@ -114,11 +134,11 @@ def test_gripper_closes_and_opens(panda: Panda) -> None:
     panda.reset(HOME_Q)
     panda.set_gripper(0.0)
     for _ in range(25):
-        panda.apply(np.zeros(7))
+        panda.apply(SafeCommand.unfiltered(panda, np.zeros(7)))
     assert panda.gripper_opening < 0.005
     panda.set_gripper(0.08)
     for _ in range(25):
-        panda.apply(np.zeros(7))
+        panda.apply(SafeCommand.unfiltered(panda, np.zeros(7)))
     assert panda.gripper_opening > 0.075
 
 
@@ -127,7 +147,7 @@ def test_a_closed_client_refuses_work() -> None:
     p.close()
     p.close()  # idempotent
     with pytest.raises(RobotError, match="closed"):
-        p.apply(np.zeros(7))
+        p.apply(SafeCommand.unfiltered(p, np.zeros(7)))
 
 
 def test_gui_helpers_read_a_direct_client_and_fail_cleanly_once_it_is_gone():

@@ -131,6 +131,11 @@ def test_filter_output_meets_every_limit_or_is_the_fail_safe(
     if result.status is FilterStatus.FAULT:
         np.testing.assert_array_equal(result.command, flt.fail_safe(state))
         assert result.fault and flt.faults == 1
+    elif any(name.startswith("recovery[") for name in result.active):
+        # the table rows cannot all be met from this state: the hard rows still hold
+        a = result.command
+        assert np.all(np.abs(a) <= LIMITS.v_max + TOL)
+        assert np.all(np.abs(a - a_prev) <= LIMITS.a_max * CONFIG.dt + TOL)
     else:
         assert violation(LIMITS, CONFIG, state, result.command) <= TOL
         assert result.fault is None
@@ -248,13 +253,18 @@ def test_bounds_match_each_kind_of_the_reference_formulas():
 # --- fail-safe -----------------------------------------------------------------------------------
 
 
-def test_fail_safe_decelerates_by_the_acceleration_limit_without_overshooting_zero():
+def test_fail_safe_brakes_every_joint_by_one_common_factor_at_the_acceleration_limit():
     flt = SafetyFilter(LIMITS, CONFIG)
     a_prev = np.array([2.0, -2.0, 0.1, -0.1, 0.0, 0.4, -0.41])
     step = LIMITS.a_max * CONFIG.dt  # 0.3, 0.15, 0.2, 0.25, 0.3, 0.4, 0.4
-    expected = np.array([2.0 - step[0], -2.0 + step[1], 0.0, 0.0, 0.0, 0.0, -0.41 + step[6]])
+    # joint 2 allows the least relative change: 0.15 / 2.0, so every joint keeps 92.5 %
+    expected = (1.0 - step[1] / 2.0) * a_prev
     state = replace(quiet_state(), a_prev=a_prev)
     np.testing.assert_allclose(flt.fail_safe(state), expected, rtol=0, atol=1e-15)
+    # a previous command far above v_max is read clipped: the answer never exceeds v_max
+    huge = replace(quiet_state(), a_prev=np.full(N_JOINTS, 1e300))
+    out = flt.fail_safe(huge)
+    assert np.all(np.abs(out) <= LIMITS.v_max)
 
 
 def test_fail_safe_zeroes_joints_with_a_non_finite_previous_command():
@@ -347,11 +357,6 @@ nan7 = np.full(N_JOINTS, np.nan)
         ({"a_prev": nan7}, np.zeros(N_JOINTS), "non-finite state: a_prev"),
         ({"heights": np.array([1.0, np.inf])}, np.zeros(N_JOINTS), "non-finite state: heights"),
         ({"jac_z": np.full((2, N_JOINTS), np.nan)}, np.zeros(N_JOINTS), "state: jac_z"),
-        (
-            {"q": near_upper_limit(3, 1e-3), "a_prev": np.array([0, 0, 0, 2.0, 0, 0, 0])},
-            np.zeros(N_JOINTS),
-            "infeasible box: joint 3",
-        ),
     ],
 )
 def test_filter_faults_with_a_reason_and_returns_the_fail_safe(changes, cmd, reason):
@@ -383,30 +388,48 @@ class FakeSolver:
         return SimpleNamespace(x=self.x, info=info)
 
 
-def test_filter_faults_when_the_solver_does_not_deliver(monkeypatch):
+def test_a_persistent_solver_that_does_not_deliver_is_retried_before_any_fault(monkeypatch):
     flt = SafetyFilter(LIMITS, CONFIG)
     state = replace(quiet_state(), heights=np.array([0.031, 1.0]))
     cmd = -2.0 * state.jac_z[0]  # the clip violates workspace[ee], so the solver runs
-    cases = [
-        (
-            FakeSolver(np.zeros(7), osqp.SolverStatus.OSQP_PRIMAL_INFEASIBLE, "primal infeasible"),
-            "solver status: primal infeasible",
-        ),
-        (
-            FakeSolver(np.zeros(7), osqp.SolverStatus.OSQP_SOLVED_INACCURATE, "solved inaccurate"),
-            "solver status: solved inaccurate",
-        ),
-        (FakeSolver(cmd.copy()), "on workspace[ee]"),  # "solved", but x is the raw command
-        (FakeSolver(np.full(7, np.nan)), "residual"),
-        (FakeSolver(error=RuntimeError("boom")), "solver error: RuntimeError: boom"),
+    expected = SafetyFilter(LIMITS, CONFIG)(state, cmd).command
+    fakes = [
+        FakeSolver(np.zeros(7), osqp.SolverStatus.OSQP_PRIMAL_INFEASIBLE, "primal infeasible"),
+        FakeSolver(np.zeros(7), osqp.SolverStatus.OSQP_SOLVED_INACCURATE, "solved inaccurate"),
+        FakeSolver(cmd.copy()),  # "solved", but x is the raw command
+        FakeSolver(np.full(7, np.nan)),
+        FakeSolver(error=RuntimeError("boom")),
     ]
-    for count, (fake, reason) in enumerate(cases, start=1):
+    for count, fake in enumerate(fakes, start=1):
         monkeypatch.setattr(flt._qp, "osqp", fake)
         result = flt(state, cmd)
-        assert result.status is FilterStatus.FAULT and reason in result.fault
-        np.testing.assert_array_equal(result.command, flt.fail_safe(state))
-        assert not np.array_equal(result.command, cmd)
-        assert flt.faults == count
+        assert result.status is FilterStatus.CLAMPED and result.fault is None
+        np.testing.assert_allclose(result.command, expected, rtol=0, atol=1e-9)
+        assert violation(LIMITS, CONFIG, state, result.command) <= TOL
+        assert flt.retries == count and flt.faults == 0
+
+
+def test_filter_faults_to_the_braking_command_when_every_solver_fails(monkeypatch):
+    from robot.safety import filter as filter_module
+    from robot.safety.solver import SolverFault
+
+    def fail(*args, **kwargs):
+        raise SolverFault("solver status: stand-in")
+
+    flt = SafetyFilter(LIMITS, CONFIG)
+    monkeypatch.setattr(flt._qp, "osqp", FakeSolver(error=RuntimeError("boom")))
+    monkeypatch.setattr(flt._qp, "fresh", fail)
+    monkeypatch.setattr(filter_module, "daqp_qp", fail)
+    monkeypatch.setattr(filter_module, "recovery_qp", fail)
+    a_prev = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    state = replace(quiet_state(), heights=np.array([0.031, 1.0]), a_prev=a_prev)
+    cmd = -2.0 * state.jac_z[0]
+    result = flt(state, cmd)
+    assert result.status is FilterStatus.FAULT and "boom" in result.fault
+    assert "stand-in" in result.fault
+    np.testing.assert_array_equal(result.command, flt.fail_safe(state))
+    assert not np.array_equal(result.command, cmd)
+    assert flt.faults == 1
     flt.reset()
     assert flt.faults == 0
 

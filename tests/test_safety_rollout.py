@@ -38,7 +38,7 @@ def _rollout(arm: Scene | Panda, command: Commander, steps: int) -> dict[str, np
         state = panda.filter_state(a_prev)
         heights.append(state.heights)
         result = flt(state, command(panda, k))
-        panda.apply(result.command)
+        panda.apply(result.safe)
         a_prev = result.command
         qs.append(panda.q)
         safe.append(result.command)

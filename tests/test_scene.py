@@ -3,6 +3,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from robot.command import SafeCommand
 from robot.errors import RobotError, SceneConfigError
 from robot.scene import OBJECTS, Placement, Scene, SceneConfig
 
@@ -28,9 +29,8 @@ def _drive_to(scene: Scene, target: np.ndarray, steps: int = 400, tol: float = 0
             return True
         v = 2.0 * err
         v *= min(1.0, 0.2 / max(np.linalg.norm(v), 1e-9))
-        panda.apply(
-            panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
-        )
+        a = panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
+        panda.apply(SafeCommand.unfiltered(panda, a))
     return False
 
 
@@ -91,10 +91,10 @@ def test_reset_restores_the_initial_state_exactly(fresh_scene: Scene) -> None:
     for key, value in initial.items():
         np.testing.assert_array_equal(after[key], value, err_msg=key)
     # and the physics behaves the same after a reset: one identical step
-    scene.panda.apply(np.full(7, 0.1))
+    scene.panda.apply(SafeCommand.unfiltered(scene.panda, np.full(7, 0.1)))
     first = scene.panda.q
     scene.reset()
-    scene.panda.apply(np.full(7, 0.1))
+    scene.panda.apply(SafeCommand.unfiltered(scene.panda, np.full(7, 0.1)))
     np.testing.assert_array_equal(scene.panda.q, first)
 
 

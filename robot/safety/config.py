@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from robot.command import SafeCommand
 from robot.errors import RobotError
 
 
@@ -64,9 +65,12 @@ class FilterResult:
     Attributes:
         command: The safe joint velocity, shape (7,) [rad/s].
         status: Whether the command passed, was clamped, or was replaced by the fail-safe.
-        active: Names of the binding rows, e.g. ``"velocity[3]"`` or ``"workspace[ee]"``.
+        active: Names of the binding rows, e.g. ``"velocity[3]"`` or ``"workspace[ee]"``;
+            ``"recovery[3]"`` or ``"recovery[workspace[ee]]"`` for a row the state is beyond and
+            the command brings it back to.
         solve_us: Wall time of the call [us].
         fault: Reason of the fault when ``status`` is FAULT, else None.
+        safe: The same command as the arm accepts it (:meth:`robot.panda.Panda.apply`).
     """
 
     command: np.ndarray
@@ -74,3 +78,4 @@ class FilterResult:
     active: tuple[str, ...]
     solve_us: float
     fault: str | None
+    safe: SafeCommand

@@ -25,32 +25,54 @@ fail-safe's joint-space braking let the point sink 1.3 cm below the table top.
 With an identity Hessian the box-only optimum is ``clip(a_cmd, lb, ub)``; when that point also
 meets the barrier rows it is the exact optimum of the full QP and OSQP is skipped. Otherwise the
 persistent OSQP problem is updated and solved with polishing, and its answer is clipped into the
-box and verified row by row. Anything unexpected fails closed to :meth:`SafetyFilter.fail_safe`.
+box and verified row by row.
+
+Fail-safe, in this order (issue 14): a solver answer that is not verified (status, NaN, a
+residual above tolerance) is retried on a fresh OSQP problem ("cold"), then with DAQP
+(:mod:`robot.safety.dense`). A joint beyond a margined limit gets the box of
+:meth:`SafetyRows.recover <robot.safety.rows.SafetyRows.recover>`, and table rows that no command
+in the box can meet get :func:`~robot.safety.dense.recovery_qp`: both bring the state back as
+fast as the limits allow and are reported as CLAMPED with ``recovery[...]`` rows. Only a
+non-finite input, or every solver failing, is a FAULT: its command brakes the previous one by a
+common factor (:mod:`robot.safety.fallback`) projected onto every row (table rows included),
+never above ``v_max`` whatever ``a_prev`` says.
+
+The filter owns its previous output: a state with ``a_prev=None`` is filtered against it (a
+recording can still be replayed by passing ``a_prev``). Every solve starts from the same solver
+state, so the same state and command give the same result whatever came before.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import replace
 from itertools import chain
 from time import perf_counter_ns
 
 import numpy as np
 import qpsolvers
 
+from robot.checks import real_array
+from robot.command import ArmSpec, SafeCommand
+from robot.errors import RobotError
 from robot.limits import N_JOINTS, JointLimits
 from robot.safety.config import FilterConfig, FilterResult, FilterStatus
-from robot.safety.rows import BOX_KINDS, SafetyRows, checked
+from robot.safety.dense import daqp_qp, recovery_qp
+from robot.safety.fallback import clipped_previous, common_brake
+from robot.safety.rows import SafetyRows
 from robot.safety.solver import PersistentOsqp, SolverFault
 from robot.state import FilterState
 
 _ACTIVE_TOL = 1e-9  # [rad/s] or [m]: distance under which a row counts as binding
+_OSQP_LONGEST = 1e4  # [rad/s]: longer commands go straight to DAQP (ADMM stalls on them)
 
 
 class SafetyFilter:
     """Projects joint-velocity commands onto the safe set, failing closed.
 
-    OSQP only runs when the box clip violates a barrier row. A filter keeps scratch state: do not
-    share it between threads.
+    OSQP only runs when the box clip violates a barrier row. A filter keeps scratch state and its
+    previous output: do not share it between threads or arms.
 
     Attributes:
         limits: Joint limits of the arm.
@@ -72,40 +94,75 @@ class SafetyFilter:
         self.config = cfg = config if config is not None else FilterConfig()
         self._rows = SafetyRows(self.limits, cfg)
         self._qp = PersistentOsqp(self._rows.m, cfg.dt, cfg.eps)
-        self._faults = 0
+        self._v_max = self.limits.v_max.tolist()
+        self._jerk = self.limits.j_max is not None
+        self._last = np.zeros(N_JOINTS)
+        self._last2 = np.zeros(N_JOINTS)
+        self._faults = self._retries = self._recoveries = 0
+
+    @classmethod
+    def for_arm(cls, arm: ArmSpec, config: FilterConfig | None = None) -> SafetyFilter:
+        """A filter with the arm's own limits and control period (``config.dt`` is replaced)."""
+        return cls(arm.limits, replace(config or FilterConfig(), dt=float(arm.dt)))
+
+    def check_arm(self, arm: ArmSpec) -> None:
+        """Raise :class:`RobotError` unless this filter was built for ``arm``'s dt and limits."""
+        if abs(arm.dt - self.config.dt) > 1e-12:
+            raise RobotError(
+                f"SafetyFilter: built for dt={self.config.dt} s, the arm runs at dt={arm.dt} s"
+            )
+        if not self.limits.matches(arm.limits):
+            raise RobotError("SafetyFilter: built for other joint limits than the arm's")
 
     @property
     def faults(self) -> int:
         """Number of faults since construction or the last :meth:`reset`."""
         return self._faults
 
+    @property
+    def retries(self) -> int:
+        """Calls the persistent OSQP did not answer and a retry (fresh OSQP, DAQP) did."""
+        return self._retries
+
+    @property
+    def recoveries(self) -> int:
+        """Calls that brought a state beyond a margined limit or the table margin back."""
+        return self._recoveries
+
+    @property
+    def previous(self) -> np.ndarray:
+        """The filter's last output [rad/s] (zeros after construction and :meth:`reset`)."""
+        return self._last.copy()
+
     def reset(self) -> None:
-        """Zero the fault counter and the solver's warm start."""
-        self._faults = 0
+        """Zero the counters, the previous output and the solver's warm start."""
+        self._faults = self._retries = self._recoveries = 0
+        self._last, self._last2 = np.zeros(N_JOINTS), np.zeros(N_JOINTS)
         self._qp.cold()
 
     def bounds(self, state: FilterState) -> tuple[np.ndarray, np.ndarray]:
         """Per-kind box bounds on the command.
 
         Returns:
-            ``(lower, upper)``, each of shape (4, 7) [rad/s], rows in :data:`BOX_KINDS` order.
+            ``(lower, upper)``, each of shape (k, 7) [rad/s], rows in :data:`BOX_KINDS` order
+            (then ``jerk`` with a jerk limit).
         """
-        return self._rows.bounds(state)
+        return self._rows.bounds(self._resolved(state))
 
     def build_problem(self, state: FilterState, command: np.ndarray) -> qpsolvers.Problem:
         """The filter's QP in qpsolvers form (see :func:`robot.safety.build_problem`)."""
-        return self._rows.problem(state, command)
+        return self._rows.problem(self._resolved(state), command)
 
     def fail_safe(self, state: FilterState) -> np.ndarray:
-        """Decelerate every joint toward rest at its acceleration limit, never past zero.
+        """The command of a fault: brake the previous command, keeping every row it can.
 
         Returns:
-            ``sign(a_prev) * max(|a_prev| - a_max dt, 0)`` [rad/s]; 0 for joints whose previous
-            command is not finite.
+            The common-factor brake of the previous command (clipped to ``v_max``, non-finite
+            entries replaced by the filter's own previous output) projected onto the rows when
+            the state is finite [rad/s].
         """
-        a_prev = checked(state.a_prev, "FilterState.a_prev", (N_JOINTS,))
-        a = np.where(np.isfinite(a_prev), a_prev, 0.0)
-        return np.sign(a) * np.maximum(np.abs(a) - np.array(self._rows.a_dt), 0.0)
+        q, a_prev, heights, jac_z = self._rows.check_state(state, self._last)
+        return np.array(self._brake(q, a_prev, heights, jac_z, self._prev2(state)))
 
     def filter(self, state: FilterState, command: np.ndarray) -> FilterResult:
         """Return the safe command closest to ``command``.
@@ -118,41 +175,88 @@ class SafetyFilter:
             The filtered command and its status; on a fault, the fail-safe command.
 
         Raises:
-            ShapeError: If an array has the wrong shape (a programming error, not a fault).
+            ShapeError: If an array has the wrong shape or is not real numbers (a programming
+                error, not a fault).
         """
         t0 = perf_counter_ns()
         rows = self._rows
-        q, a_prev, heights, jac_z = rows.check_state(state)
-        cmd = checked(command, "command", (N_JOINTS,))
+        q, a_prev, heights, jac_z = rows.check_state(state, self._last)
+        cmd = real_array(command, "command", (N_JOINTS,))
         cs, qs, ps = cmd.tolist(), q.tolist(), a_prev.tolist()
         hs, js = heights.tolist(), jac_z.tolist()
+        p2s = self._prev2(state)
         if not all(map(math.isfinite, cs)):
             return self._fault(state, "non-finite command", t0)
         if not all(map(math.isfinite, chain(qs, ps, hs, *js))):
             fields = {"q": q, "a_prev": a_prev, "heights": heights, "jac_z": jac_z}
             bad = [name for name, arr in fields.items() if not np.isfinite(arr).all()]
             return self._fault(state, f"non-finite state: {', '.join(bad)}", t0)
-        lb, ub, empty = rows.box(qs, ps)
-        if empty >= 0:
-            return self._fault(state, f"infeasible box: joint {empty}", t0)
+        lb, ub, empty = rows.box(qs, ps, p2s)
+        recovered = rows.recover(qs) if empty >= 0 else []
         # With lb <= ub this clip meets every box row exactly; only the barrier rows can fail.
         xs = [hi if c > hi else lo if c < lo else c for c, lo, hi in zip(cs, lb, ub, strict=True)]
         rhs = rows.barrier_rhs(hs)  # barrier rows: -dt J a <= rhs  [m]
+        sunk: list[int] = []
         if not (self.config.exact_shortcut and rows.barrier(xs, js, rhs) >= 0.0):
             try:
-                xs = self._qp.solve(cmd, jac_z, lb, ub, rhs)
+                xs, sunk = self._solve(cmd, jac_z, js, rhs)
             except SolverFault as err:
                 return self._fault(state, str(err), t0)
-            worst, row = self._worst_row(xs, js, rhs)
-            if not worst >= -self.config.tolerance:
-                return self._fault(state, f"residual {-worst:.1e} on {self._row_name(row)}", t0)
         x = np.array(xs)
-        if xs == cs:
-            return FilterResult(x, FilterStatus.PASS, (), (perf_counter_ns() - t0) * 1e-3, None)
-        active = self._active(xs, cs)
-        return FilterResult(x, FilterStatus.CLAMPED, active, (perf_counter_ns() - t0) * 1e-3, None)
+        if xs == cs and not recovered:
+            return self._answer(x, FilterStatus.PASS, (), t0)
+        active = self._active(xs, cs, recovered, sunk)
+        if recovered or sunk:
+            self._recoveries += 1
+        return self._answer(x, FilterStatus.CLAMPED, active, t0)
 
     __call__ = filter
+
+    # ------------------------------------------------------------------ solving
+    def _solve(
+        self, cmd: np.ndarray, jac_z: np.ndarray, js: list[list[float]], rhs: list[float]
+    ) -> tuple[list[float], list[int]]:
+        """The verified optimum: persistent OSQP, then a fresh OSQP, then DAQP, then recovery.
+
+        Returns:
+            The command and the barrier rows left violated by a recovery (empty otherwise).
+
+        Raises:
+            SolverFault: When no solver delivers a verified answer.
+        """
+        rows, dt = self._rows, self.config.dt
+        lb, ub = rows.lb, rows.ub
+        reasons: list[str] = []
+        attempts: tuple[Callable[..., list[float]] | None, ...] = (
+            self._qp.solve,
+            self._qp.fresh,
+            None,
+        )
+        if max(map(abs, cmd.tolist())) > _OSQP_LONGEST:
+            attempts = (None,)
+        for k, attempt in enumerate(attempts):
+            try:
+                if attempt is None:
+                    xs = daqp_qp(cmd, jac_z, dt, lb, ub, rhs)
+                else:
+                    xs = attempt(cmd, jac_z, lb, ub, rhs)
+            except SolverFault as err:
+                reasons.append(str(err))
+                continue
+            worst, row = self._worst_row(xs, js, rhs)
+            if worst >= -self.config.tolerance:
+                self._retries += k > 0
+                return xs, []
+            reasons.append(f"residual {-worst:.1e} on {self._row_name(row)}")
+        try:
+            xs, excess = recovery_qp(cmd, jac_z, dt, lb, ub, rhs)
+        except SolverFault as err:
+            raise SolverFault("; ".join([*reasons, str(err)])) from err
+        worst, row = self._worst_row(xs, js, [r + e for r, e in zip(rhs, excess, strict=True)])
+        if not worst >= -self.config.tolerance:
+            reasons.append(f"recovery residual {-worst:.1e} on {self._row_name(row)}")
+            raise SolverFault("; ".join(reasons))
+        return xs, [k for k, e in enumerate(excess) if e > self.config.tolerance]
 
     def _worst_row(
         self, xs: list[float], js: list[list[float]], rhs: list[float]
@@ -179,11 +283,15 @@ class SafetyFilter:
     def _row_name(self, row: int) -> str:
         return f"box[{row}]" if row < N_JOINTS else self._rows.names[row - N_JOINTS]
 
-    def _active(self, xs: list[float], cs: list[float]) -> tuple[str, ...]:
+    def _active(
+        self, xs: list[float], cs: list[float], recovered: list[int], sunk: list[int]
+    ) -> tuple[str, ...]:
         """Names of the rows that hold the answer away from the command, box kinds first."""
         tol, rows = _ACTIVE_TOL, self._rows
-        hits: list[list[int]] = [[] for _ in BOX_KINDS]
+        hits: list[list[int]] = [[] for _ in rows.kind_names]
         for i, (x, c, lo, hi) in enumerate(zip(xs, cs, rows.lb, rows.ub, strict=True)):
+            if i in recovered:
+                continue
             if c > x + tol and x >= hi - tol:
                 side, bound = 1, hi
             elif c < x - tol and x <= lo + tol:
@@ -193,13 +301,62 @@ class SafetyFilter:
             for k, value in enumerate(rows.kinds[i][side]):
                 if abs(value - bound) <= tol:
                     hits[k].append(i)
-        names = [f"{kind}[{i}]" for kind, idx in zip(BOX_KINDS, hits, strict=True) for i in idx]
+        names = [
+            f"{kind}[{i}]" for kind, idx in zip(rows.kind_names, hits, strict=True) for i in idx
+        ]
+        names += [f"recovery[{i}]" for i in recovered]
         names += [n for n, s in zip(rows.names, rows.slack, strict=True) if abs(s) <= tol]
+        names += [f"recovery[{rows.names[k]}]" for k in sunk]
         return tuple(names)
+
+    # ------------------------------------------------------------------ answers
+    def _prev2(self, state: FilterState) -> list[float] | None:
+        return self._rows.check_prev2(state, self._last2) if self._jerk else None
+
+    def _resolved(self, state: FilterState) -> FilterState:
+        return state if state.a_prev is not None else replace(state, a_prev=self._last.copy())
+
+    def _answer(
+        self,
+        x: np.ndarray,
+        status: FilterStatus,
+        active: tuple[str, ...],
+        t0: int,
+        fault: str | None = None,
+    ) -> FilterResult:
+        x.setflags(write=False)
+        self._last2, self._last = self._last, x
+        safe = SafeCommand(x, self.config.dt, self.limits)
+        return FilterResult(x, status, active, (perf_counter_ns() - t0) * 1e-3, fault, safe)
+
+    def _brake(
+        self,
+        q: np.ndarray,
+        a_prev: np.ndarray,
+        heights: np.ndarray,
+        jac_z: np.ndarray,
+        p2s: list[float] | None,
+    ) -> list[float]:
+        """The fault command (see :meth:`fail_safe`)."""
+        rows = self._rows
+        base = clipped_previous(a_prev.tolist(), self._last.tolist(), self._v_max)
+        target = common_brake(base, rows.a_dt)
+        qs, hs, js = q.tolist(), heights.tolist(), jac_z.tolist()
+        if not all(map(math.isfinite, chain(qs, hs, *js))):
+            return target
+        lb, ub, empty = rows.box(qs, base, p2s)
+        if empty >= 0:
+            rows.recover(qs)
+        xs = [min(max(t, lo), hi) for t, lo, hi in zip(target, lb, ub, strict=True)]
+        rhs = rows.barrier_rhs(hs)
+        if rows.barrier(xs, js, rhs) >= 0.0:
+            return xs
+        try:
+            return self._solve(np.array(target), jac_z, js, rhs)[0]
+        except SolverFault:
+            return target
 
     def _fault(self, state: FilterState, reason: str, t0: int) -> FilterResult:
         self._faults += 1
         command = self.fail_safe(state)
-        return FilterResult(
-            command, FilterStatus.FAULT, (), (perf_counter_ns() - t0) * 1e-3, reason
-        )
+        return self._answer(command, FilterStatus.FAULT, (), t0, reason)

@@ -8,8 +8,16 @@ The box intersects four kinds per joint (:data:`BOX_KINDS`): velocity ``|a| <= v
 acceleration ``|a - a_prev| <= a_max dt``, position ``q + dt a`` within the margined limits, and
 braking: the stopping position ``q + dt a + a|a| / (2 A)`` within them too, which solved for ``a``
 reads ``a <= A (-dt + sqrt(dt^2 + 2 max(d, 0) / A))`` (``d`` the distance to the upper limit,
-mirrored for the lower). The barrier rows ``-dt J_k a <= gamma (h_k - table_margin)`` keep each
-guarded point ``k`` above the table.
+mirrored for the lower). With a jerk limit (``limits.j_max``) a fifth kind bounds the change of
+acceleration, ``|a - 2 a_prev + a_prev2| <= j_max dt^2``. The barrier rows
+``-dt J_k a <= gamma (h_k - table_margin)`` keep each guarded point ``k`` above the table.
+
+A previous command beyond ``v_max`` cannot have come from the filter: the rows read it clipped
+to ``[-v_max, v_max]``. When the box of a joint is empty (the joint is beyond a margined limit by
+more than its acceleration can make up in one step), :meth:`SafetyRows.recover` replaces it by
+the command that brings the joint back inside as fast as the velocity and acceleration kinds
+allow: those two are the arm's physics and always intersect, the position, braking and jerk
+kinds give way.
 """
 
 from __future__ import annotations
@@ -20,21 +28,17 @@ from operator import mul
 import numpy as np
 import qpsolvers
 
-from robot.errors import RobotError, ShapeError
+from robot.checks import real_array
+from robot.errors import RobotError
 from robot.limits import N_JOINTS, JointLimits
 from robot.safety.config import FilterConfig
 from robot.state import FilterState
 
 BOX_KINDS = ("velocity", "acceleration", "position", "braking")
-"""Order of the box kinds in :meth:`SafetyFilter.bounds`."""
+"""Order of the box kinds in :meth:`SafetyFilter.bounds` (then ``jerk`` with a jerk limit)."""
 
-
-def checked(value: np.ndarray, name: str, shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a float array of ``shape``, or :class:`ShapeError` naming the argument."""
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != shape:
-        raise ShapeError(f"{name}: expected shape {shape}, got {arr.shape}")
-    return arr
+_ZEROS = np.zeros(N_JOINTS)
+_ZEROS.setflags(write=False)
 
 
 class SafetyRows:
@@ -73,26 +77,45 @@ class SafetyRows:
         # Per joint: margined limits [rad], v_max [rad/s], a_max dt [rad/s], 2 a_max [rad/s^2].
         consts = (q_hi, q_lo, lim.v_max, lim.a_max * cfg.dt, 2.0 * lim.a_max)
         self._joints = list(zip(*(c.tolist() for c in consts), strict=True))
+        self.kind_names = BOX_KINDS if lim.j_max is None else (*BOX_KINDS, "jerk")
+        self._j_dt2 = None if lim.j_max is None else (lim.j_max * cfg.dt**2).tolist()
         self.lb, self.ub = [0.0] * n, [0.0] * n
         self.kinds: list[tuple[tuple[float, ...], tuple[float, ...]]] = [((), ())] * n
         self.slack = [0.0] * m
 
     def check_state(
-        self, state: FilterState
+        self, state: FilterState, a_prev: np.ndarray = _ZEROS
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The state's arrays as floats of the right shapes.
+        """The state's arrays as float64 of the right shapes.
+
+        Args:
+            state: The state as given.
+            a_prev: Previous command to use when ``state.a_prev`` is None [rad/s].
 
         Raises:
-            ShapeError: Naming the field whose shape is wrong.
+            ShapeError: Naming the field whose shape or dtype is wrong.
         """
+        if not isinstance(state, FilterState):
+            raise RobotError(f"state: expected a FilterState, got {type(state).__name__}")
+        m = self.m
         return (
-            checked(state.q, "FilterState.q", (N_JOINTS,)),
-            checked(state.a_prev, "FilterState.a_prev", (N_JOINTS,)),
-            checked(state.heights, "FilterState.heights", (self.m,)),
-            checked(state.jac_z, "FilterState.jac_z", (self.m, N_JOINTS)),
+            real_array(state.q, "FilterState.q", (N_JOINTS,)),
+            a_prev
+            if state.a_prev is None
+            else real_array(state.a_prev, "FilterState.a_prev", (N_JOINTS,)),
+            real_array(state.heights, "FilterState.heights", (m,)),
+            real_array(state.jac_z, "FilterState.jac_z", (m, N_JOINTS)),
         )
 
-    def box(self, qs: list[float], ps: list[float]) -> tuple[list[float], list[float], int]:
+    def check_prev2(self, state: FilterState, a_prev2: np.ndarray) -> list[float]:
+        """The command two steps back, as floats (only read with a jerk limit)."""
+        if state.a_prev2 is None:
+            return a_prev2.tolist()
+        return real_array(state.a_prev2, "FilterState.a_prev2", (N_JOINTS,)).tolist()
+
+    def box(
+        self, qs: list[float], ps: list[float], p2s: list[float] | None = None
+    ) -> tuple[list[float], list[float], int]:
         """Bounds of every kind on every joint, kept in ``kinds``.
 
         The braking bound ``A (-dt + sqrt(dt^2 + 2 d / A))`` is evaluated as
@@ -100,24 +123,72 @@ class SafetyRows:
 
         Args:
             qs: Joint positions [rad].
-            ps: Previous command [rad/s].
+            ps: Previous command [rad/s] (read clipped to the velocity limits).
+            p2s: Command two steps back [rad/s], for the jerk kind (zeros when None).
 
         Returns:
             The tightest ``(lb, ub)`` [rad/s] and the first joint with ``lb > ub`` (-1 if none).
         """
         lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
-        sqrt = math.sqrt
+        sqrt, jerk = math.sqrt, self._j_dt2
         for i, (q_hi, q_lo, v, adt, two_a) in enumerate(self._joints):
             up, down, p = q_hi - qs[i], qs[i] - q_lo, ps[i]  # [rad] to the margined limits
+            if p > v:
+                p = v
+            elif p < -v:
+                p = -v
             s_up = two_a * up if up > 0.0 else 0.0
             s_down = two_a * down if down > 0.0 else 0.0
-            upper = (v, p + adt, up * inv_dt, s_up / (adt + sqrt(adt * adt + s_up)))
-            lower = (-v, p - adt, -down * inv_dt, -s_down / (adt + sqrt(adt * adt + s_down)))
+            upper: tuple[float, ...] = (
+                v,
+                p + adt,
+                up * inv_dt,
+                s_up / (adt + sqrt(adt * adt + s_up)),
+            )
+            lower: tuple[float, ...] = (
+                -v,
+                p - adt,
+                -down * inv_dt,
+                -s_down / (adt + sqrt(adt * adt + s_down)),
+            )
+            if jerk is not None:
+                p2 = 0.0 if p2s is None else min(max(p2s[i], -v), v)
+                upper, lower = (*upper, 2.0 * p - p2 + jerk[i]), (*lower, 2.0 * p - p2 - jerk[i])
             kinds[i] = (lower, upper)
             lb[i], ub[i] = max(lower), min(upper)
             if lb[i] > ub[i] and empty < 0:
                 empty = i
         return lb, ub, empty
+
+    def recover(self, qs: list[float]) -> list[int]:
+        """Make every empty joint box non-empty; call after :meth:`box` found one.
+
+        On such a joint the velocity and acceleration kinds (the hard interval) are kept and the
+        other kinds are moved into it: the command goes back towards the limit it is beyond as
+        fast as the hard interval allows (when the position and stopping-position kinds pull
+        apart, the side the joint is beyond wins).
+
+        Args:
+            qs: Joint positions [rad], as given to :meth:`box`.
+
+        Returns:
+            The joints whose box was replaced.
+        """
+        lb, ub, recovered = self.lb, self.ub, []
+        for i, (lower, upper) in enumerate(self.kinds):
+            if lb[i] <= ub[i]:
+                continue
+            hard_lo, hard_hi = max(lower[:2]), min(upper[:2])
+            soft_lo, soft_hi = max(lower[2:]), min(upper[2:])
+            if soft_lo > soft_hi:  # beyond the upper limit: go down; beyond the lower: go up
+                if qs[i] > self._joints[i][0]:
+                    soft_lo = soft_hi
+                else:
+                    soft_hi = soft_lo
+            lb[i] = min(max(soft_lo, hard_lo), hard_hi)
+            ub[i] = max(min(soft_hi, hard_hi), hard_lo)
+            recovered.append(i)
+        return recovered
 
     def barrier_rhs(self, hs: list[float]) -> list[float]:
         """Right-hand sides ``gamma (h_k - table_margin)`` [m] of the barrier rows."""
@@ -138,14 +209,14 @@ class SafetyRows:
             ``(lower, upper)``, each of shape (4, 7) [rad/s], rows in :data:`BOX_KINDS` order.
         """
         q, a_prev, _, _ = self.check_state(state)
-        self.box(q.tolist(), a_prev.tolist())
+        self.box(q.tolist(), a_prev.tolist(), self.check_prev2(state, _ZEROS))
         lower, upper = zip(*self.kinds, strict=True)
         return np.array(lower).T, np.array(upper).T
 
     def problem(self, state: FilterState, command: np.ndarray) -> qpsolvers.Problem:
         """The QP in qpsolvers form; see :func:`build_problem`."""
         _, _, heights, jac_z = self.check_state(state)
-        cmd = checked(command, "command", (N_JOINTS,))
+        cmd = real_array(command, "command", (N_JOINTS,))
         lower, upper = self.bounds(state)
         cfg = self.config
         return qpsolvers.Problem(
@@ -188,8 +259,10 @@ def violation(
 ) -> float:
     """Largest violation of any constraint row by the command ``a``, from the physical forms.
 
-    Box rows are in [rad/s] (velocity, acceleration) or [rad] (position, stopping position);
-    workspace rows in [m]. Non-finite input counts as an infinite violation.
+    Box rows are in [rad/s] (velocity, acceleration, jerk) or [rad] (position, stopping
+    position); workspace rows in [m]. Non-finite input counts as an infinite violation. The
+    previous command is read clipped to the velocity limits, as the filter reads it (zeros when
+    ``state.a_prev`` is None).
 
     Returns:
         0.0 when ``a`` is feasible, else the largest violation.
@@ -197,6 +270,9 @@ def violation(
     a, q = np.asarray(a, dtype=float), np.asarray(state.q, dtype=float)
     if not np.all(np.isfinite(a)):
         return float("inf")
+    v_max = limits.v_max
+    a_prev = _ZEROS if state.a_prev is None else np.asarray(state.a_prev, dtype=float)
+    a_prev = np.clip(a_prev, -v_max, v_max)
     dt, margin = config.dt, config.position_margin
     lo, hi = limits.q_min + margin, limits.q_max - margin
     q_next = q + dt * a
@@ -204,14 +280,18 @@ def violation(
     h = np.asarray(state.heights, dtype=float)
     h_next = h + dt * (np.asarray(state.jac_z, dtype=float) @ a)
     floor = config.table_margin + (1.0 - config.barrier_gain) * (h - config.table_margin)
-    rows = (
-        np.abs(a) - limits.v_max,
-        np.abs(a - state.a_prev) - limits.a_max * dt,
+    rows = [
+        np.abs(a) - v_max,
+        np.abs(a - a_prev) - limits.a_max * dt,
         q_next - hi,
         lo - q_next,
         q_stop - hi,
         lo - q_stop,
         floor - h_next,
-    )
+    ]
+    if limits.j_max is not None:
+        a_prev2 = _ZEROS if state.a_prev2 is None else np.asarray(state.a_prev2, dtype=float)
+        a_prev2 = np.clip(a_prev2, -v_max, v_max)
+        rows.append(np.abs(a - 2.0 * a_prev + a_prev2) - limits.j_max * dt * dt)
     worst = float(np.max(np.concatenate(rows), initial=0.0))
     return worst if np.isfinite(worst) else float("inf")

@@ -4,12 +4,20 @@ The problem is ``min 0.5 ||a||^2 - command . a`` s.t. ``lb <= a <= ub`` and
 ``-dt J a <= rhs``: ``P = I``, ``A = [I; -dt J]`` with a fully dense ``J`` block, so that only the
 vectors and ``A``'s data change from step to step. OSQP defaults do not give hard limits, so the
 problem is solved with polishing and the caller verifies the answer row by row.
+
+Determinism: every solve starts from the same solver state whatever came before: a zero warm
+start and OSQP's initial step size ``rho`` (which its adaptive rule changes during a solve and
+would otherwise carry into the next one). The scaling is the one computed at setup. So the same
+problem gives the same answer, bit for bit, at any point of a run. :meth:`PersistentOsqp.fresh`
+is the retry that shares nothing with the persistent problem: a new OSQP setup (its scaling
+computed from this problem's data) used once.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+from typing import Any
 
 import numpy as np
 import osqp
@@ -23,7 +31,7 @@ _POLISH_NO_ACTIVE_SET = 2  # OSQP_POLISH_NO_ACTIVE_SET_FOUND (C API; not exporte
 
 
 class SolverFault(RobotError):
-    """The QP solver did not deliver a usable answer (the filter then fails closed)."""
+    """The QP solver did not deliver a usable answer (the filter then tries the next one)."""
 
 
 class _Discard(io.TextIOBase):
@@ -47,20 +55,28 @@ class PersistentOsqp:
 
     def __init__(self, m: int, dt: float, eps: float) -> None:
         n = N_JOINTS
-        self.m, self.dt = m, dt
+        self.m, self.dt, self.eps = m, dt, eps
         # Column j of A holds 1 + m entries, and the view _ax_j[j, k] maps J[k, j] to its slot in
         # A's CSC data vector.
         rows = np.column_stack([np.arange(n), np.tile(np.arange(n, n + m), (n, 1))])
-        a_mat = sp.csc_matrix(
+        self._a_mat = sp.csc_matrix(
             (np.ones(rows.size), rows.ravel(), np.arange(0, rows.size + 1, 1 + m)), shape=(n + m, n)
         )
-        self._ax = a_mat.data.copy()
+        self._ax = self._a_mat.data.copy()
         self._ax_j = self._ax.reshape(n, 1 + m)[:, 1:]
         self._l, self._u = np.full(n + m, -_OSQP_INF), np.full(n + m, _OSQP_INF)
         self._qvec = np.zeros(n)
-        self.osqp = osqp.OSQP()
-        self.osqp.setup(
-            sp.identity(n, format="csc"),
+        self.osqp = self._setup(self._a_mat)
+        self._rho = float(self.osqp.settings.rho)
+        self._rho_moved = False
+        self._x0, self._y0 = np.zeros(n), np.zeros(n + m)
+        self._solved = int(osqp.SolverStatus.OSQP_SOLVED)
+        self._quiet = contextlib.redirect_stdout(_Discard())
+
+    def _setup(self, a_mat: sp.csc_matrix) -> Any:
+        solver = osqp.OSQP()
+        solver.setup(
+            sp.identity(N_JOINTS, format="csc"),
             self._qvec,
             a_mat,
             self._l,
@@ -68,15 +84,27 @@ class PersistentOsqp:
             verbose=False,
             polishing=True,
             warm_starting=True,
-            eps_abs=eps,
-            eps_rel=eps,
+            eps_abs=self.eps,
+            eps_rel=self.eps,
         )
-        self._solved = int(osqp.SolverStatus.OSQP_SOLVED)
-        self._quiet = contextlib.redirect_stdout(_Discard())
+        return solver
 
     def cold(self) -> None:
-        """Forget the warm start: the next solve starts from zero."""
-        self.osqp.warm_start(x=np.zeros(N_JOINTS), y=np.zeros(N_JOINTS + self.m))
+        """Put the solver back in its initial state: zero warm start, initial ``rho``."""
+        if self._rho_moved:
+            self.osqp.update_settings(rho=self._rho)
+            self._rho_moved = False
+        self.osqp.warm_start(x=self._x0, y=self._y0)
+
+    def _load(
+        self, cmd: np.ndarray, jac_z: np.ndarray, lb: list[float], ub: list[float], rhs: list[float]
+    ) -> None:
+        n = N_JOINTS
+        np.multiply(jac_z.T, -self.dt, out=self._ax_j)
+        self._l[:n] = lb
+        self._u[:n] = ub
+        self._u[n:] = rhs
+        np.negative(cmd, out=self._qvec)
 
     def solve(
         self,
@@ -86,7 +114,7 @@ class PersistentOsqp:
         ub: list[float],
         rhs: list[float],
     ) -> list[float]:
-        """Solve the full QP; return ``x`` clipped into the box.
+        """Solve the full QP from the solver's initial state; return ``x`` clipped into the box.
 
         Args:
             cmd: Requested joint velocity (7,) [rad/s].
@@ -98,17 +126,46 @@ class PersistentOsqp:
         Raises:
             SolverFault: On a solver error, a status other than solved, or a malformed answer.
         """
-        n = N_JOINTS
-        np.multiply(jac_z.T, -self.dt, out=self._ax_j)
-        self._l[:n] = lb
-        self._u[:n] = ub
-        self._u[n:] = rhs
-        np.negative(cmd, out=self._qvec)
+        self._load(cmd, jac_z, lb, ub, rhs)
         try:
+            self.cold()
             self.osqp.update(q=self._qvec, l=self._l, u=self._u, Ax=self._ax)
+        except Exception as err:  # whatever goes wrong inside the solver must fail closed
+            raise SolverFault(f"solver error: {type(err).__name__}: {err}") from err
+        return self._run(self.osqp, cmd, lb, ub, persistent=True)
+
+    def fresh(
+        self,
+        cmd: np.ndarray,
+        jac_z: np.ndarray,
+        lb: list[float],
+        ub: list[float],
+        rhs: list[float],
+    ) -> list[float]:
+        """Solve the same QP with a new OSQP setup that is used once (the cold retry).
+
+        Raises:
+            SolverFault: As :meth:`solve`.
+        """
+        self._load(cmd, jac_z, lb, ub, rhs)
+        a_mat = self._a_mat.copy()
+        a_mat.data[:] = self._ax
+        try:
+            solver = self._setup(a_mat)
+        except Exception as err:
+            raise SolverFault(f"solver error: {type(err).__name__}: {err}") from err
+        return self._run(solver, cmd, lb, ub, persistent=False)
+
+    def _run(
+        self, solver: Any, cmd: np.ndarray, lb: list[float], ub: list[float], persistent: bool
+    ) -> list[float]:
+        n = N_JOINTS
+        try:
             with self._quiet:  # osqp 1.x prints "Polishing not needed" whatever verbose says
-                res = self.osqp.solve(raise_error=False)
+                res = solver.solve(raise_error=False)
             status, message = int(res.info.status_val), str(res.info.status)
+            if persistent and int(getattr(res.info, "rho_updates", 0)) > 0:
+                self._rho_moved = True
             # With no active row OSQP skips polishing and leaves the eps-accurate ADMM iterate;
             # the reduced KKT system it would solve is then P x = -q, i.e. x = command.
             exact = int(res.info.status_polish) == _POLISH_NO_ACTIVE_SET
@@ -116,7 +173,6 @@ class PersistentOsqp:
         except Exception as err:  # whatever goes wrong inside the solver must fail closed
             raise SolverFault(f"solver error: {type(err).__name__}: {err}") from err
         if status != self._solved:
-            self.cold()
             raise SolverFault(f"solver status: {message}")
         if x.shape != (n,):
             raise SolverFault(f"solver returned shape {x.shape}")
