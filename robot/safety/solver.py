@@ -66,6 +66,7 @@ class PersistentOsqp:
         self._ax_j = self._ax.reshape(n, 1 + m)[:, 1:]
         self._l, self._u = np.full(n + m, -_OSQP_INF), np.full(n + m, _OSQP_INF)
         self._qvec = np.zeros(n)
+        self._px = np.ones(n)  # P = I, reloaded every solve (see solve)
         self.osqp = self._setup(self._a_mat)
         self._rho = float(self.osqp.settings.rho)
         self._rho_moved = False
@@ -128,8 +129,11 @@ class PersistentOsqp:
         """
         self._load(cmd, jac_z, lb, ub, rhs)
         try:
+            # Matrices first: OSQP rescales its data on a matrix update, and vectors loaded
+            # before it would carry a round trip through the previous problem's scaling.
+            self.osqp.update(Px=self._px, Ax=self._ax)
+            self.osqp.update(q=self._qvec, l=self._l, u=self._u)
             self.cold()
-            self.osqp.update(q=self._qvec, l=self._l, u=self._u, Ax=self._ax)
         except Exception as err:  # whatever goes wrong inside the solver must fail closed
             raise SolverFault(f"solver error: {type(err).__name__}: {err}") from err
         return self._run(self.osqp, cmd, lb, ub, persistent=True)
