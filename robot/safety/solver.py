@@ -7,10 +7,12 @@ problem is solved with polishing and the caller verifies the answer row by row.
 
 Determinism: every solve starts from the same solver state whatever came before: a zero warm
 start and OSQP's initial step size ``rho`` (which its adaptive rule changes during a solve and
-would otherwise carry into the next one). The scaling is the one computed at setup. So the same
-problem gives the same answer, bit for bit, at any point of a run. :meth:`PersistentOsqp.fresh`
-is the retry that shares nothing with the persistent problem: a new OSQP setup (its scaling
-computed from this problem's data) used once.
+would otherwise carry into the next one). OSQP's own (Ruiz) scaling is off, because it keeps
+state from one data update to the next (the same problem gave answers up to 2e-14 rad/s apart
+after different histories); each barrier row is scaled to unit norm here instead, a function of
+the current data only. So the same problem gives the same answer, bit for bit, at any point of a
+run. :meth:`PersistentOsqp.fresh` is the retry that shares nothing with the persistent problem:
+a new OSQP setup used once.
 """
 
 from __future__ import annotations
@@ -87,6 +89,7 @@ class PersistentOsqp:
             warm_starting=True,
             eps_abs=self.eps,
             eps_rel=self.eps,
+            scaling=0,
         )
         return solver
 
@@ -101,10 +104,14 @@ class PersistentOsqp:
         self, cmd: np.ndarray, jac_z: np.ndarray, lb: list[float], ub: list[float], rhs: list[float]
     ) -> None:
         n = N_JOINTS
-        np.multiply(jac_z.T, -self.dt, out=self._ax_j)
+        # Each barrier row scaled to unit norm: OSQP's own scaling is off (it keeps state from
+        # one update to the next, which made the answers depend on the previous problem).
+        norms = np.sqrt(np.einsum("ij,ij->i", jac_z, jac_z))
+        scale = np.where(norms > 1e-12, 1.0 / np.where(norms > 1e-12, norms, 1.0), 1.0)
+        np.multiply(jac_z.T, -scale, out=self._ax_j)
         self._l[:n] = lb
         self._u[:n] = ub
-        self._u[n:] = rhs
+        self._u[n:] = np.asarray(rhs) * scale / self.dt
         np.negative(cmd, out=self._qvec)
 
     def solve(
@@ -129,8 +136,6 @@ class PersistentOsqp:
         """
         self._load(cmd, jac_z, lb, ub, rhs)
         try:
-            # Matrices first: OSQP rescales its data on a matrix update, and vectors loaded
-            # before it would carry a round trip through the previous problem's scaling.
             self.osqp.update(Px=self._px, Ax=self._ax)
             self.osqp.update(q=self._qvec, l=self._l, u=self._u)
             self.cold()
