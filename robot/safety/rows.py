@@ -191,9 +191,14 @@ class SafetyRows:
         return recovered
 
     def barrier_rhs(self, hs: list[float]) -> list[float]:
-        """Right-hand sides ``gamma (h_k - table_margin)`` [m] of the barrier rows."""
+        """Right-hand sides of the barrier rows [m].
+
+        ``gamma (h_k - table_margin)`` above the margin; below it ``h_k - table_margin``: a point
+        under the margin is asked back above it within one step (the recovery QP makes it rise
+        as fast as the box allows when that is too much), not only a fraction gamma of the way.
+        """
         gain, margin = self.config.barrier_gain, self.config.table_margin
-        return [gain * (h - margin) for h in hs]
+        return [gain * (h - margin) if h >= margin else h - margin for h in hs]
 
     def barrier(self, xs: list[float], js: list[list[float]], rhs: list[float]) -> float:
         """Fill ``slack`` with ``dt J_k x + rhs_k`` [m] and return the smallest (inf if none)."""
@@ -215,17 +220,20 @@ class SafetyRows:
 
     def problem(self, state: FilterState, command: np.ndarray) -> qpsolvers.Problem:
         """The QP in qpsolvers form; see :func:`build_problem`."""
-        _, _, heights, jac_z = self.check_state(state)
+        q, a_prev, heights, jac_z = self.check_state(state)
         cmd = real_array(command, "command", (N_JOINTS,))
-        lower, upper = self.bounds(state)
+        qs = q.tolist()
+        _, _, empty = self.box(qs, a_prev.tolist(), self.check_prev2(state, _ZEROS))
+        if empty >= 0:
+            self.recover(qs)
         cfg = self.config
         return qpsolvers.Problem(
             P=np.eye(N_JOINTS),
             q=-cmd,
             G=-cfg.dt * jac_z,
-            h=cfg.barrier_gain * (heights - cfg.table_margin),
-            lb=lower.max(axis=0),
-            ub=upper.min(axis=0),
+            h=np.array(self.barrier_rhs(heights.tolist())),
+            lb=np.array(self.lb),
+            ub=np.array(self.ub),
         )
 
 
@@ -238,8 +246,10 @@ def build_problem(
     """The filter's QP in qpsolvers form, for inspection and cross-checks.
 
     The cost is ``0.5 a^T P a + q^T a`` with ``P = I`` and ``q = -command``, which is
-    ``0.5 ||a - command||^2`` up to a constant. ``lb`` and ``ub`` are the tightest box kinds;
-    ``G a <= h`` are the barrier rows, ``G = -dt J`` and ``h = gamma (heights - table_margin)``.
+    ``0.5 ||a - command||^2`` up to a constant. ``lb`` and ``ub`` are the tightest box kinds
+    (the recovery box on a joint whose box is empty, see :meth:`SafetyRows.recover`);
+    ``G a <= h`` are the barrier rows, ``G = -dt J`` and ``h = gamma (heights - table_margin)``
+    (``heights - table_margin`` below the margin, see :meth:`SafetyRows.barrier_rhs`).
 
     Args:
         state: The arm's state.
@@ -279,7 +289,8 @@ def violation(
     q_stop = q_next + a * np.abs(a) / (2.0 * limits.a_max)
     h = np.asarray(state.heights, dtype=float)
     h_next = h + dt * (np.asarray(state.jac_z, dtype=float) @ a)
-    floor = config.table_margin + (1.0 - config.barrier_gain) * (h - config.table_margin)
+    above = np.maximum(h - config.table_margin, 0.0)
+    floor = config.table_margin + (1.0 - config.barrier_gain) * above
     rows = [
         np.abs(a) - v_max,
         np.abs(a - a_prev) - limits.a_max * dt,
