@@ -184,7 +184,7 @@ class SafetyFilter:
         cmd = real_array(command, "command", (N_JOINTS,))
         cs, qs, ps = cmd.tolist(), q.tolist(), a_prev.tolist()
         hs, js = heights.tolist(), jac_z.tolist()
-        p2s = self._prev2(state)
+        p2s = self._prev2(state) if self._jerk else None
         if not all(map(math.isfinite, cs)):
             return self._fault(state, "non-finite command", t0)
         if not all(map(math.isfinite, chain(qs, ps, hs, *js))):
@@ -290,13 +290,13 @@ class SafetyFilter:
         tol, rows = _ACTIVE_TOL, self._rows
         hits: list[list[int]] = [[] for _ in rows.kind_names]
         for i, (x, c, lo, hi) in enumerate(zip(xs, cs, rows.lb, rows.ub, strict=True)):
-            if i in recovered:
-                continue
             if c > x + tol and x >= hi - tol:
                 side, bound = 1, hi
             elif c < x - tol and x <= lo + tol:
                 side, bound = 0, lo
             else:
+                continue
+            if recovered and i in recovered:
                 continue
             for k, value in enumerate(rows.kinds[i][side]):
                 if abs(value - bound) <= tol:
@@ -304,9 +304,11 @@ class SafetyFilter:
         names = [
             f"{kind}[{i}]" for kind, idx in zip(rows.kind_names, hits, strict=True) for i in idx
         ]
-        names += [f"recovery[{i}]" for i in recovered]
+        if recovered:
+            names += [f"recovery[{i}]" for i in recovered]
         names += [n for n, s in zip(rows.names, rows.slack, strict=True) if abs(s) <= tol]
-        names += [f"recovery[{rows.names[k]}]" for k in sunk]
+        if sunk:
+            names += [f"recovery[{rows.names[k]}]" for k in sunk]
         return tuple(names)
 
     # ------------------------------------------------------------------ answers

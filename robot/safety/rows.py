@@ -39,6 +39,8 @@ BOX_KINDS = ("velocity", "acceleration", "position", "braking")
 
 _ZEROS = np.zeros(N_JOINTS)
 _ZEROS.setflags(write=False)
+_F64 = np.dtype(np.float64)
+_SHAPE = (N_JOINTS,)
 
 
 class SafetyRows:
@@ -72,6 +74,7 @@ class SafetyRows:
         if np.any(q_lo > q_hi):
             raise RobotError("FilterConfig.position_margin leaves no room between the limits")
         self.m = m
+        self._h_shape, self._j_shape = (m,), (m, N_JOINTS)
         self.names = tuple(f"workspace[{p}]" for p in cfg.guarded_points)
         self.a_dt = (lim.a_max * cfg.dt).tolist()  # [rad/s] velocity change allowed per step
         # Per joint: margined limits [rad], v_max [rad/s], a_max dt [rad/s], 2 a_max [rad/s^2].
@@ -95,8 +98,24 @@ class SafetyRows:
         Raises:
             ShapeError: Naming the field whose shape or dtype is wrong.
         """
-        if not isinstance(state, FilterState):
+        if type(state) is not FilterState and not isinstance(state, FilterState):
             raise RobotError(f"state: expected a FilterState, got {type(state).__name__}")
+        q, p, h, j = state.q, state.a_prev, state.heights, state.jac_z
+        if (  # the hot path: float64 arrays of the right shapes, as Panda.filter_state makes
+            type(q) is np.ndarray
+            and type(p) is np.ndarray
+            and type(h) is np.ndarray
+            and type(j) is np.ndarray
+            and q.dtype is _F64
+            and p.dtype is _F64
+            and h.dtype is _F64
+            and j.dtype is _F64
+            and q.shape == _SHAPE
+            and p.shape == _SHAPE
+            and h.shape == self._h_shape
+            and j.shape == self._j_shape
+        ):
+            return q, p, h, j
         m = self.m
         return (
             real_array(state.q, "FilterState.q", (N_JOINTS,)),
@@ -129,8 +148,10 @@ class SafetyRows:
         Returns:
             The tightest ``(lb, ub)`` [rad/s] and the first joint with ``lb > ub`` (-1 if none).
         """
+        if self._j_dt2 is not None:
+            return self._box_jerk(qs, ps, p2s)
         lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
-        sqrt, jerk = math.sqrt, self._j_dt2
+        sqrt = math.sqrt
         for i, (q_hi, q_lo, v, adt, two_a) in enumerate(self._joints):
             up, down, p = q_hi - qs[i], qs[i] - q_lo, ps[i]  # [rad] to the margined limits
             if p > v:
@@ -139,21 +160,40 @@ class SafetyRows:
                 p = -v
             s_up = two_a * up if up > 0.0 else 0.0
             s_down = two_a * down if down > 0.0 else 0.0
-            upper: tuple[float, ...] = (
+            upper = (v, p + adt, up * inv_dt, s_up / (adt + sqrt(adt * adt + s_up)))
+            lower = (-v, p - adt, -down * inv_dt, -s_down / (adt + sqrt(adt * adt + s_down)))
+            kinds[i] = (lower, upper)
+            lb[i], ub[i] = max(lower), min(upper)
+            if lb[i] > ub[i] and empty < 0:
+                empty = i
+        return lb, ub, empty
+
+    def _box_jerk(
+        self, qs: list[float], ps: list[float], p2s: list[float] | None
+    ) -> tuple[list[float], list[float], int]:
+        """:meth:`box` with the jerk kind appended to every joint's bounds."""
+        lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
+        sqrt, jerk = math.sqrt, self._j_dt2 or []
+        for i, (q_hi, q_lo, v, adt, two_a) in enumerate(self._joints):
+            up, down = q_hi - qs[i], qs[i] - q_lo
+            p = min(max(ps[i], -v), v)
+            p2 = 0.0 if p2s is None else min(max(p2s[i], -v), v)
+            s_up = two_a * up if up > 0.0 else 0.0
+            s_down = two_a * down if down > 0.0 else 0.0
+            upper = (
                 v,
                 p + adt,
                 up * inv_dt,
                 s_up / (adt + sqrt(adt * adt + s_up)),
+                2.0 * p - p2 + jerk[i],
             )
-            lower: tuple[float, ...] = (
+            lower = (
                 -v,
                 p - adt,
                 -down * inv_dt,
                 -s_down / (adt + sqrt(adt * adt + s_down)),
+                2.0 * p - p2 - jerk[i],
             )
-            if jerk is not None:
-                p2 = 0.0 if p2s is None else min(max(p2s[i], -v), v)
-                upper, lower = (*upper, 2.0 * p - p2 + jerk[i]), (*lower, 2.0 * p - p2 - jerk[i])
             kinds[i] = (lower, upper)
             lb[i], ub[i] = max(lower), min(upper)
             if lb[i] > ub[i] and empty < 0:
