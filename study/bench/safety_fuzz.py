@@ -142,21 +142,22 @@ def _hard_violation(limits: JointLimits, config: FilterConfig, state: FilterStat
 def _least_table_violation(flt: SafetyFilter, state: FilterState) -> float:
     """Smallest sum of squared table-row violations any command in the box leaves (clarabel)."""
     p = flt.build_problem(state, np.zeros(N_JOINTS))
-    n, m = N_JOINTS, p.h.size
+    g, h = np.asarray(p.G, dtype=float), np.asarray(p.h, dtype=float)
+    n, m = N_JOINTS, h.size
     with warnings.catch_warnings(), contextlib.redirect_stdout(io.StringIO()):
         warnings.simplefilter("ignore")
         x = qpsolvers.solve_qp(
             np.diag([1e-6] * n + [1.0] * m),
             np.zeros(n + m),
-            np.hstack([p.G, -np.eye(m)]),
-            p.h,
-            lb=np.concatenate([p.lb, np.zeros(m)]),
-            ub=np.concatenate([p.ub, np.full(m, 1e3)]),
+            np.hstack([g, -np.eye(m)]),
+            h,
+            lb=np.concatenate([np.asarray(p.lb), np.zeros(m)]),
+            ub=np.concatenate([np.asarray(p.ub), np.full(m, 1e3)]),
             solver="clarabel",
         )
     if x is None:
         return float("inf")
-    return float(np.sum(np.maximum(p.G @ x[:n] - p.h, 0.0) ** 2))
+    return float(np.sum(np.maximum(g @ x[:n] - h, 0.0) ** 2))
 
 
 class _Tally:
@@ -206,7 +207,8 @@ def _check(
         ):
             tally.checked += 1
             p = flt.build_problem(state, np.zeros(N_JOINTS))
-            ours = float(np.sum(np.maximum(p.G @ a - p.h, 0.0) ** 2))
+            g, h = np.asarray(p.G, dtype=float), np.asarray(p.h, dtype=float)
+            ours = float(np.sum(np.maximum(g @ a - h, 0.0) ** 2))
             best = _least_table_violation(flt, state)
             if ours > best + 1e-10:
                 tally.bad("failsafe_violations", ours - best)
