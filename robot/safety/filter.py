@@ -7,12 +7,12 @@ Every control step solves the quadratic program
           -dt J_k a <= gamma (h_k - table_margin)  (one barrier row per guarded point k)
 
 built by :mod:`robot.safety.rows` and solved by :mod:`robot.safety.solver`. The braking bound
-keeps the *stopping* position inside the margined limits. It is what makes the fail-safe safe: if
+keeps the *stopping* position inside the margined limits. It is what keeps the box non-empty: if
 the previous command ``a`` met it and was tracked exactly, the arm is at ``q' = q + dt a`` and
 decelerating to ``a' = a - A dt`` gives ``q' + dt a' + a'^2 / (2A) = q + dt a + a^2 / (2A) -
-A dt^2 / 2``, still inside; below ``A dt`` the fail-safe stops (``a' = 0``) at ``q' <= q_max``.
-So along a filtered trajectory the box is never empty and repeated fail-safes come to rest inside
-the limits.
+A dt^2 / 2``, still inside; below ``A dt`` the box holds ``a' = 0`` at ``q' <= q_max``. So along
+a filtered trajectory the box is never empty and repeated braking comes to rest inside the
+limits.
 
 The barrier rows stay feasible by the same kind of argument when ``gamma v_max <= A dt`` on every
 joint: a guarded point that met its row at the previous step and moves as linearized can always
@@ -20,7 +20,7 @@ meet it again by slowing the whole previous command by the fraction ``gamma``, a
 acceleration box allows. For Franka's limits this needs gamma <= 0.069 (joint 2), so the default
 is 0.05 and a larger gain is refused at construction. With gamma = 0.2 a full-speed descent
 towards the table needed more slowing than the box allows, the QP was infeasible, and the
-fail-safe's joint-space braking let the point sink 1.3 cm below the table top.
+old fail-safe's joint-space braking let the point sink 1.3 cm below the table top.
 
 With an identity Hessian the box-only optimum is ``clip(a_cmd, lb, ub)``; when that point also
 meets the barrier rows it is the exact optimum of the full QP and OSQP is skipped. Otherwise the
