@@ -8,8 +8,7 @@ or other limits, and checks again that it is finite and within the velocity limi
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -32,9 +31,8 @@ class ArmSpec(Protocol):
         ...
 
 
-@dataclass(frozen=True, slots=True, eq=False)
-class SafeCommand:
-    """A joint velocity that passed the safety filter.
+class SafeCommand(NamedTuple):
+    """A joint velocity that passed the safety filter (immutable; cheap to make every step).
 
     Made by :meth:`robot.safety.SafetyFilter.filter` (``FilterResult.safe``); use
     :meth:`unfiltered` only in tests and calibration.

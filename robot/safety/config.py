@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -58,9 +59,8 @@ class FilterStatus(enum.IntEnum):
     FAULT = 2  # fail-safe command used
 
 
-@dataclass(frozen=True, slots=True)
-class FilterResult:
-    """Answer of one filter call.
+class FilterResult(NamedTuple):
+    """Answer of one filter call (a NamedTuple: made every control step, it must be cheap).
 
     Attributes:
         command: The safe joint velocity, shape (7,) [rad/s].

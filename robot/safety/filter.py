@@ -66,6 +66,9 @@ from robot.state import FilterState
 
 _ACTIVE_TOL = 1e-9  # [rad/s] or [m]: distance under which a row counts as binding
 _OSQP_LONGEST = 1e4  # [rad/s]: longer commands go straight to DAQP (ADMM stalls on them)
+_PASS, _CLAMPED = FilterStatus.PASS, FilterStatus.CLAMPED
+_F64, _SHAPE = np.dtype(np.float64), (N_JOINTS,)
+_NONE: list[int] = []  # shared and never mutated: "no joint", "no row"
 
 
 class SafetyFilter:
@@ -95,6 +98,7 @@ class SafetyFilter:
         self._rows = SafetyRows(self.limits, cfg)
         self._qp = PersistentOsqp(self._rows.m, cfg.dt, cfg.eps)
         self._v_max = self.limits.v_max.tolist()
+        self._dt = cfg.dt
         self._jerk = self.limits.j_max is not None
         self._last = np.zeros(N_JOINTS)
         self._last2 = np.zeros(N_JOINTS)
@@ -181,7 +185,10 @@ class SafetyFilter:
         t0 = perf_counter_ns()
         rows = self._rows
         q, a_prev, heights, jac_z = rows.check_state(state, self._last)
-        cmd = real_array(command, "command", (N_JOINTS,))
+        if type(command) is np.ndarray and command.dtype is _F64 and command.shape == _SHAPE:
+            cmd = command
+        else:
+            cmd = real_array(command, "command", _SHAPE)
         cs, qs, ps = cmd.tolist(), q.tolist(), a_prev.tolist()
         hs, js = heights.tolist(), jac_z.tolist()
         p2s = self._prev2(state) if self._jerk else None
@@ -192,23 +199,26 @@ class SafetyFilter:
             bad = [name for name, arr in fields.items() if not np.isfinite(arr).all()]
             return self._fault(state, f"non-finite state: {', '.join(bad)}", t0)
         lb, ub, empty = rows.box(qs, ps, p2s)
-        recovered = rows.recover(qs) if empty >= 0 else []
+        recovered = rows.recover(qs) if empty >= 0 else _NONE
         # With lb <= ub this clip meets every box row exactly; only the barrier rows can fail.
         xs = [hi if c > hi else lo if c < lo else c for c, lo, hi in zip(cs, lb, ub, strict=True)]
         rhs = rows.barrier_rhs(hs)  # barrier rows: -dt J a <= rhs  [m]
-        sunk: list[int] = []
+        sunk: list[int] = _NONE
         if not (self.config.exact_shortcut and rows.barrier(xs, js, rhs) >= 0.0):
             try:
                 xs, sunk = self._solve(cmd, jac_z, js, rhs)
             except SolverFault as err:
                 return self._fault(state, str(err), t0)
         x = np.array(xs)
+        x.setflags(write=False)
+        self._last2, self._last = self._last, x
+        safe = SafeCommand(x, self._dt, self.limits)
         if xs == cs and not recovered:
-            return self._answer(x, FilterStatus.PASS, (), t0)
+            return FilterResult(x, _PASS, (), (perf_counter_ns() - t0) * 1e-3, None, safe)
         active = self._active(xs, cs, recovered, sunk)
         if recovered or sunk:
             self._recoveries += 1
-        return self._answer(x, FilterStatus.CLAMPED, active, t0)
+        return FilterResult(x, _CLAMPED, active, (perf_counter_ns() - t0) * 1e-3, None, safe)
 
     __call__ = filter
 
@@ -328,7 +338,7 @@ class SafetyFilter:
     ) -> FilterResult:
         x.setflags(write=False)
         self._last2, self._last = self._last, x
-        safe = SafeCommand(x, self.config.dt, self.limits)
+        safe = SafeCommand(x, self._dt, self.limits)
         return FilterResult(x, status, active, (perf_counter_ns() - t0) * 1e-3, fault, safe)
 
     def _brake(

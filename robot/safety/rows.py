@@ -77,8 +77,8 @@ class SafetyRows:
         self._h_shape, self._j_shape = (m,), (m, N_JOINTS)
         self.names = tuple(f"workspace[{p}]" for p in cfg.guarded_points)
         self.a_dt = (lim.a_max * cfg.dt).tolist()  # [rad/s] velocity change allowed per step
-        # Per joint: margined limits [rad], v_max [rad/s], a_max dt [rad/s], 2 a_max [rad/s^2].
-        consts = (q_hi, q_lo, lim.v_max, lim.a_max * cfg.dt, 2.0 * lim.a_max)
+        # Per joint: margined limits [rad], +-v_max [rad/s], a_max dt [rad/s], 2 a_max [rad/s^2].
+        consts = (q_hi, q_lo, lim.v_max, -lim.v_max, lim.a_max * cfg.dt, 2.0 * lim.a_max)
         self._joints = list(zip(*(c.tolist() for c in consts), strict=True))
         self.kind_names = BOX_KINDS if lim.j_max is None else (*BOX_KINDS, "jerk")
         self._j_dt2 = None if lim.j_max is None else (lim.j_max * cfg.dt**2).tolist()
@@ -152,16 +152,16 @@ class SafetyRows:
             return self._box_jerk(qs, ps, p2s)
         lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
         sqrt = math.sqrt
-        for i, (q_hi, q_lo, v, adt, two_a) in enumerate(self._joints):
+        for i, (q_hi, q_lo, v, nv, adt, two_a) in enumerate(self._joints):
             up, down, p = q_hi - qs[i], qs[i] - q_lo, ps[i]  # [rad] to the margined limits
             if p > v:
                 p = v
-            elif p < -v:
-                p = -v
+            elif p < nv:
+                p = nv
             s_up = two_a * up if up > 0.0 else 0.0
             s_down = two_a * down if down > 0.0 else 0.0
             upper = (v, p + adt, up * inv_dt, s_up / (adt + sqrt(adt * adt + s_up)))
-            lower = (-v, p - adt, -down * inv_dt, -s_down / (adt + sqrt(adt * adt + s_down)))
+            lower = (nv, p - adt, -down * inv_dt, -s_down / (adt + sqrt(adt * adt + s_down)))
             kinds[i] = (lower, upper)
             lb[i], ub[i] = max(lower), min(upper)
             if lb[i] > ub[i] and empty < 0:
@@ -174,7 +174,7 @@ class SafetyRows:
         """:meth:`box` with the jerk kind appended to every joint's bounds."""
         lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
         sqrt, jerk = math.sqrt, self._j_dt2 or []
-        for i, (q_hi, q_lo, v, adt, two_a) in enumerate(self._joints):
+        for i, (q_hi, q_lo, v, _, adt, two_a) in enumerate(self._joints):
             up, down = q_hi - qs[i], qs[i] - q_lo
             p = min(max(ps[i], -v), v)
             p2 = 0.0 if p2s is None else min(max(p2s[i], -v), v)

@@ -68,7 +68,6 @@ class PersistentOsqp:
         self._ax_j = self._ax.reshape(n, 1 + m)[:, 1:]
         self._l, self._u = np.full(n + m, -_OSQP_INF), np.full(n + m, _OSQP_INF)
         self._qvec = np.zeros(n)
-        self._px = np.ones(n)  # P = I, reloaded every solve (see solve)
         self.osqp = self._setup(self._a_mat)
         self._rho = float(self.osqp.settings.rho)
         self._rho_moved = False
@@ -107,11 +106,12 @@ class PersistentOsqp:
         # Each barrier row scaled to unit norm: OSQP's own scaling is off (it keeps state from
         # one update to the next, which made the answers depend on the previous problem).
         norms = np.sqrt(np.einsum("ij,ij->i", jac_z, jac_z))
-        scale = np.where(norms > 1e-12, 1.0 / np.where(norms > 1e-12, norms, 1.0), 1.0)
-        np.multiply(jac_z.T, -scale, out=self._ax_j)
+        norms[norms < 1e-12] = 1.0
+        np.divide(jac_z.T, -norms, out=self._ax_j)
         self._l[:n] = lb
         self._u[:n] = ub
-        self._u[n:] = np.asarray(rhs) * scale / self.dt
+        self._u[n:] = rhs
+        self._u[n:] /= norms * self.dt
         np.negative(cmd, out=self._qvec)
 
     def solve(
@@ -136,8 +136,7 @@ class PersistentOsqp:
         """
         self._load(cmd, jac_z, lb, ub, rhs)
         try:
-            self.osqp.update(Px=self._px, Ax=self._ax)
-            self.osqp.update(q=self._qvec, l=self._l, u=self._u)
+            self.osqp.update(q=self._qvec, l=self._l, u=self._u, Ax=self._ax)
             self.cold()
         except Exception as err:  # whatever goes wrong inside the solver must fail closed
             raise SolverFault(f"solver error: {type(err).__name__}: {err}") from err
