@@ -38,12 +38,13 @@ class SafeCommand(NamedTuple):
     :meth:`unfiltered` only in tests and calibration.
 
     Attributes:
-        velocity: Joint velocity (7,) [rad/s], read-only.
+        velocity: Joint velocity, 7 floats [rad/s] (a tuple: nobody can change it after the
+            filter).
         dt: Control period the command was filtered for [s].
         limits: Limits it was filtered against.
     """
 
-    velocity: np.ndarray
+    velocity: tuple[float, ...]
     dt: float
     limits: JointLimits
 
@@ -57,10 +58,9 @@ class SafeCommand(NamedTuple):
             ShapeError: If ``velocity`` is not 7 real numbers.
             RobotError: If it is not finite or exceeds the arm's velocity limits.
         """
-        v = real_array(velocity, "velocity", (N_JOINTS,)).copy()
+        v = real_array(velocity, "velocity", (N_JOINTS,))
         check_velocity(v, arm.limits)
-        v.setflags(write=False)
-        return cls(v, float(arm.dt), arm.limits)
+        return cls(tuple(v.tolist()), float(arm.dt), arm.limits)
 
 
 def check_velocity(v: np.ndarray, limits: JointLimits) -> None:

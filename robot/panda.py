@@ -202,13 +202,12 @@ class Panda:
             raise RobotError("apply: the command was filtered against other joint limits")
         if dt is not None and abs(dt - self.dt) > 1e-12:
             raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
-        a = command.velocity
-        check_velocity(a, self.limits)
+        check_velocity(np.array(command.velocity, dtype=float), self.limits)
         pb.setJointMotorControlArray(
             self.body,
             ARM_JOINTS,
             pb.VELOCITY_CONTROL,
-            targetVelocities=a.tolist(),
+            targetVelocities=list(command.velocity),
             forces=self._forces,
             physicsClientId=self.client,
         )

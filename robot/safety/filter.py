@@ -98,10 +98,11 @@ class SafetyFilter:
         self._rows = SafetyRows(self.limits, cfg)
         self._qp = PersistentOsqp(self._rows.m, cfg.dt, cfg.eps)
         self._v_max = self.limits.v_max.tolist()
-        self._dt = cfg.dt
+        self._dt, self._shortcut = cfg.dt, cfg.exact_shortcut
+        self._gain, self._margin = cfg.barrier_gain, cfg.table_margin
         self._jerk = self.limits.j_max is not None
-        self._last = np.zeros(N_JOINTS)
-        self._last2 = np.zeros(N_JOINTS)
+        self._last: tuple[float, ...] = (0.0,) * N_JOINTS  # own outputs, immutable
+        self._last2: tuple[float, ...] = (0.0,) * N_JOINTS
         self._faults = self._retries = self._recoveries = 0
 
     @classmethod
@@ -136,12 +137,12 @@ class SafetyFilter:
     @property
     def previous(self) -> np.ndarray:
         """The filter's last output [rad/s] (zeros after construction and :meth:`reset`)."""
-        return self._last.copy()
+        return np.array(self._last)
 
     def reset(self) -> None:
         """Zero the counters, the previous output and the solver's warm start."""
         self._faults = self._retries = self._recoveries = 0
-        self._last, self._last2 = np.zeros(N_JOINTS), np.zeros(N_JOINTS)
+        self._last = self._last2 = (0.0,) * N_JOINTS
         self._qp.cold()
 
     def bounds(self, state: FilterState) -> tuple[np.ndarray, np.ndarray]:
@@ -202,17 +203,18 @@ class SafetyFilter:
         recovered = rows.recover(qs) if empty >= 0 else _NONE
         # With lb <= ub this clip meets every box row exactly; only the barrier rows can fail.
         xs = [hi if c > hi else lo if c < lo else c for c, lo, hi in zip(cs, lb, ub, strict=True)]
-        rhs = rows.barrier_rhs(hs)  # barrier rows: -dt J a <= rhs  [m]
+        gain, margin = self._gain, self._margin  # barrier rows -dt J a <= rhs [m], as barrier_rhs
+        rhs = [gain * (h - margin) if h >= margin else h - margin for h in hs]
         sunk: list[int] = _NONE
-        if not (self.config.exact_shortcut and rows.barrier(xs, js, rhs) >= 0.0):
+        if not (self._shortcut and rows.barrier(xs, js, rhs) >= 0.0):
             try:
                 xs, sunk = self._solve(cmd, jac_z, js, rhs)
             except SolverFault as err:
                 return self._fault(state, str(err), t0)
         x = np.array(xs)
-        x.setflags(write=False)
-        self._last2, self._last = self._last, x
-        safe = SafeCommand(x, self._dt, self.limits)
+        velocity = tuple(xs)
+        self._last2, self._last = self._last, velocity
+        safe = SafeCommand(velocity, self._dt, self.limits)
         if xs == cs and not recovered:
             return FilterResult(x, _PASS, (), (perf_counter_ns() - t0) * 1e-3, None, safe)
         active = self._active(xs, cs, recovered, sunk)
@@ -326,7 +328,7 @@ class SafetyFilter:
         return self._rows.check_prev2(state, self._last2) if self._jerk else None
 
     def _resolved(self, state: FilterState) -> FilterState:
-        return state if state.a_prev is not None else replace(state, a_prev=self._last.copy())
+        return state if state.a_prev is not None else replace(state, a_prev=np.array(self._last))
 
     def _answer(
         self,
@@ -336,9 +338,9 @@ class SafetyFilter:
         t0: int,
         fault: str | None = None,
     ) -> FilterResult:
-        x.setflags(write=False)
-        self._last2, self._last = self._last, x
-        safe = SafeCommand(x, self._dt, self.limits)
+        velocity = tuple(x.tolist())
+        self._last2, self._last = self._last, velocity
+        safe = SafeCommand(velocity, self._dt, self.limits)
         return FilterResult(x, status, active, (perf_counter_ns() - t0) * 1e-3, fault, safe)
 
     def _brake(
@@ -351,7 +353,7 @@ class SafetyFilter:
     ) -> list[float]:
         """The fault command (see :meth:`fail_safe`)."""
         rows = self._rows
-        base = clipped_previous(a_prev.tolist(), self._last.tolist(), self._v_max)
+        base = clipped_previous(a_prev.tolist(), list(self._last), self._v_max)
         target = common_brake(base, rows.a_dt)
         qs, hs, js = q.tolist(), heights.tolist(), jac_z.tolist()
         if not all(map(math.isfinite, chain(qs, hs, *js))):

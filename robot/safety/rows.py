@@ -23,6 +23,7 @@ kinds give way.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from operator import mul
 
 import numpy as np
@@ -39,6 +40,7 @@ BOX_KINDS = ("velocity", "acceleration", "position", "braking")
 
 _ZEROS = np.zeros(N_JOINTS)
 _ZEROS.setflags(write=False)
+_NO_MOTION = (0.0,) * N_JOINTS
 _F64 = np.dtype(np.float64)
 _SHAPE = (N_JOINTS,)
 
@@ -87,7 +89,7 @@ class SafetyRows:
         self.slack = [0.0] * m
 
     def check_state(
-        self, state: FilterState, a_prev: np.ndarray = _ZEROS
+        self, state: FilterState, a_prev: Sequence[float] = _NO_MOTION
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The state's arrays as float64 of the right shapes.
 
@@ -119,17 +121,17 @@ class SafetyRows:
         m = self.m
         return (
             real_array(state.q, "FilterState.q", (N_JOINTS,)),
-            a_prev
+            np.array(a_prev, dtype=float)
             if state.a_prev is None
             else real_array(state.a_prev, "FilterState.a_prev", (N_JOINTS,)),
             real_array(state.heights, "FilterState.heights", (m,)),
             real_array(state.jac_z, "FilterState.jac_z", (m, N_JOINTS)),
         )
 
-    def check_prev2(self, state: FilterState, a_prev2: np.ndarray) -> list[float]:
+    def check_prev2(self, state: FilterState, a_prev2: Sequence[float]) -> list[float]:
         """The command two steps back, as floats (only read with a jerk limit)."""
         if state.a_prev2 is None:
-            return a_prev2.tolist()
+            return [float(v) for v in a_prev2]
         return real_array(state.a_prev2, "FilterState.a_prev2", (N_JOINTS,)).tolist()
 
     def box(
@@ -254,7 +256,7 @@ class SafetyRows:
             ``(lower, upper)``, each of shape (4, 7) [rad/s], rows in :data:`BOX_KINDS` order.
         """
         q, a_prev, _, _ = self.check_state(state)
-        self.box(q.tolist(), a_prev.tolist(), self.check_prev2(state, _ZEROS))
+        self.box(q.tolist(), a_prev.tolist(), self.check_prev2(state, _NO_MOTION))
         lower, upper = zip(*self.kinds, strict=True)
         return np.array(lower).T, np.array(upper).T
 
@@ -263,7 +265,7 @@ class SafetyRows:
         q, a_prev, heights, jac_z = self.check_state(state)
         cmd = real_array(command, "command", (N_JOINTS,))
         qs = q.tolist()
-        _, _, empty = self.box(qs, a_prev.tolist(), self.check_prev2(state, _ZEROS))
+        _, _, empty = self.box(qs, a_prev.tolist(), self.check_prev2(state, _NO_MOTION))
         if empty >= 0:
             self.recover(qs)
         cfg = self.config
