@@ -82,6 +82,7 @@ class SafetyRows:
         # Per joint: margined limits [rad], +-v_max [rad/s], a_max dt [rad/s], 2 a_max [rad/s^2].
         consts = (q_hi, q_lo, lim.v_max, -lim.v_max, lim.a_max * cfg.dt, 2.0 * lim.a_max)
         self._joints = list(zip(*(c.tolist() for c in consts), strict=True))
+        self._v_low = float(np.min(lim.v_max))  # below it no previous command needs clipping
         self.kind_names = BOX_KINDS if lim.j_max is None else (*BOX_KINDS, "jerk")
         self._j_dt2 = None if lim.j_max is None else (lim.j_max * cfg.dt**2).tolist()
         self.lb, self.ub = [0.0] * n, [0.0] * n
@@ -152,14 +153,15 @@ class SafetyRows:
         """
         if self._j_dt2 is not None:
             return self._box_jerk(qs, ps, p2s)
+        if max(ps) > self._v_low or min(ps) < -self._v_low:  # read a_prev within +-v_max
+            ps = [
+                v if p > v else nv if p < nv else p
+                for p, (_, _, v, nv, _, _) in zip(ps, self._joints, strict=True)
+            ]
         lb, ub, kinds, inv_dt, empty = self.lb, self.ub, self.kinds, 1.0 / self.config.dt, -1
         sqrt = math.sqrt
         for i, (q_hi, q_lo, v, nv, adt, two_a) in enumerate(self._joints):
             up, down, p = q_hi - qs[i], qs[i] - q_lo, ps[i]  # [rad] to the margined limits
-            if p > v:
-                p = v
-            elif p < nv:
-                p = nv
             s_up = two_a * up if up > 0.0 else 0.0
             s_down = two_a * down if down > 0.0 else 0.0
             upper = (v, p + adt, up * inv_dt, s_up / (adt + sqrt(adt * adt + s_up)))
