@@ -1,10 +1,13 @@
 """The simulated Franka Panda, its household scene, pictures, and the safety filter (no torch).
 
-Inside: ``limits`` (Franka's joint limits), ``state`` (the arm's state as the filter sees it),
+Inside: ``limits`` (Franka's joint limits, optional jerk bound and libfranka epsilons),
+``state`` (the arm's state as the filter sees it), ``command`` (:class:`SafeCommand`, the only
+command the arm accepts), ``checks`` (strict validation of array arguments),
 ``model`` (timing, home pose, link indices, loading the URDF), ``kinematics`` (frames and damped
 least squares), ``grasp`` (attachment constraints), ``panda`` (the arm in its own PyBullet
 client), ``layout`` (object placements and their checks), ``scene`` (the table scene),
-``safety/`` (the filter: config, QP rows, persistent solver, the filter itself), ``render``
+``safety/`` (the filter: config, QP rows, persistent OSQP, DAQP and the recovery QP, the braking
+fallback, the filter itself), ``render``
 (offscreen pictures), ``gui`` (public PyBullet helpers for the GUI and the trial loop: keyboard,
 status text, pacing) and ``errors`` (:class:`RobotError` and its subclasses).
 
@@ -19,8 +22,9 @@ from typing import TYPE_CHECKING, Any
 from robot.errors import AssetError, RobotError, SceneConfigError, ShapeError, SimulationError
 
 if TYPE_CHECKING:
+    from robot.command import SafeCommand
     from robot.gui import DebugText, Pacer
-    from robot.limits import N_JOINTS, JointLimits
+    from robot.limits import LIBFRANKA_EPS, N_JOINTS, JointLimits
     from robot.model import CONTROL_DT, HOME_Q, PHYSICS_SUBSTEPS
     from robot.panda import Panda
     from robot.render import Camera, render, save_png
@@ -48,12 +52,14 @@ _LAZY = {
     "GOALS": "robot.scene",
     "HOME_Q": "robot.model",
     "JointLimits": "robot.limits",
+    "LIBFRANKA_EPS": "robot.limits",
     "N_JOINTS": "robot.limits",
     "OBJECTS": "robot.scene",
     "PHYSICS_SUBSTEPS": "robot.model",
     "Pacer": "robot.gui",
     "Panda": "robot.panda",
     "Placement": "robot.scene",
+    "SafeCommand": "robot.command",
     "SafetyFilter": "robot.safety",
     "Scene": "robot.scene",
     "SceneConfig": "robot.scene",
@@ -78,6 +84,7 @@ __all__ = [
     "CONTROL_DT",
     "GOALS",
     "HOME_Q",
+    "LIBFRANKA_EPS",
     "N_JOINTS",
     "OBJECTS",
     "PHYSICS_SUBSTEPS",
@@ -93,6 +100,7 @@ __all__ = [
     "Panda",
     "Placement",
     "RobotError",
+    "SafeCommand",
     "SafetyFilter",
     "Scene",
     "SceneConfig",

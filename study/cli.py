@@ -141,6 +141,11 @@ def build_parser() -> argparse.ArgumentParser:
         help="samples (safety), steps (sim), trials (step), interactions (train)",
     )
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--fuzz",
+        action="store_true",
+        help="safety only: adversarial calls per family instead of the latency bench",
+    )
     p.set_defaults(func="bench:bench")
 
     p = sub.add_parser("run", help="run a protocol's simulated participants into a run folder")

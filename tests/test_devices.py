@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from support.xvfb import start_xvfb, stop_xvfb
 
 from robot import gui
+from robot.command import SafeCommand
 from robot.gui import connect
 from robot.scene import Scene
 from study.trial.devices import (
@@ -518,7 +519,7 @@ def _poll(
         cmd = device.read()
         if until(cmd) or time.monotonic() > deadline:
             return cmd
-        scene.panda.apply(np.zeros(7))
+        scene.panda.apply(SafeCommand.unfiltered(scene.panda, np.zeros(7)))
         time.sleep(0.005)
 
 
@@ -528,7 +529,7 @@ def test_keyboard_device_in_the_gui_reads_idle_while_no_key_is_pressed(gui_scene
         cmd = device.read()
         assert isinstance(cmd, JoystickCommand) and cmd.translation.shape == (3,)
         assert not cmd.active and not cmd.button and not cmd.stop
-        gui_scene.panda.apply(np.zeros(7))
+        gui_scene.panda.apply(SafeCommand.unfiltered(gui_scene.panda, np.zeros(7)))
     device.close()
     with pytest.raises(DeviceError, match="closed"):
         device.read()

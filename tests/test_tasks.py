@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from robot.command import SafeCommand
 from robot.scene import Scene
 from study.errors import StudyError
 from study.trial.tasks import TASKS, get_task
@@ -21,9 +22,8 @@ def _drive(scene: Scene, target: np.ndarray, run, steps: int = 300) -> None:  # 
             return
         v = 2.0 * err
         v *= min(1.0, 0.15 / max(np.linalg.norm(v), 1e-9))
-        panda.apply(
-            panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
-        )
+        joint = panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
+        panda.apply(SafeCommand.unfiltered(panda, joint))
         run.step()
 
 

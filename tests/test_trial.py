@@ -115,7 +115,9 @@ class _Broken(Assistant):
         return np.full(7, np.nan), 1.0
 
 
-def test_a_filter_fault_is_recorded_and_the_arm_brakes(scene: Scene) -> None:
+def test_a_non_finite_assistant_is_a_fault_of_each_step_and_the_human_still_drives(
+    scene: Scene,
+) -> None:
     short = dataclasses.replace(get_task("cup"), timeout=1.0)
     result = run_trial(
         scene,
@@ -125,10 +127,12 @@ def test_a_filter_fault_is_recorded_and_the_arm_brakes(scene: Scene) -> None:
         SafetyFilter(),
         rng=np.random.default_rng(0),
     )
-    assert result.faults == result.n_steps  # every blended command was NaN
+    assert result.faults == result.n_steps  # every proposal was NaN
     assert np.all(result.steps["filter_status"] == int(FilterStatus.FAULT))
     assert np.all(np.isfinite(result.steps["a_safe"]))
-    np.testing.assert_allclose(result.steps["q"][-1], result.q_start, atol=1e-3)  # never moved
+    np.testing.assert_array_equal(result.steps["a"], result.steps["a_h"])  # the human alone
+    moved = result.steps["ee"][-1] - result.steps["ee"][0]
+    assert moved[0] > 0.05  # the scripted +x push still moves the hand
 
 
 class _WrongShape(_Broken):

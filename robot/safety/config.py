@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
+from robot.command import SafeCommand
 from robot.errors import RobotError
 
 
@@ -57,16 +59,18 @@ class FilterStatus(enum.IntEnum):
     FAULT = 2  # fail-safe command used
 
 
-@dataclass(frozen=True, slots=True)
-class FilterResult:
-    """Answer of one filter call.
+class FilterResult(NamedTuple):
+    """Answer of one filter call (a NamedTuple: made every control step, it must be cheap).
 
     Attributes:
         command: The safe joint velocity, shape (7,) [rad/s].
         status: Whether the command passed, was clamped, or was replaced by the fail-safe.
-        active: Names of the binding rows, e.g. ``"velocity[3]"`` or ``"workspace[ee]"``.
+        active: Names of the binding rows, e.g. ``"velocity[3]"`` or ``"workspace[ee]"``;
+            ``"recovery[3]"`` or ``"recovery[workspace[ee]]"`` for a row the state is beyond and
+            the command brings it back to.
         solve_us: Wall time of the call [us].
         fault: Reason of the fault when ``status`` is FAULT, else None.
+        safe: The same command as the arm accepts it (:meth:`robot.panda.Panda.apply`).
     """
 
     command: np.ndarray
@@ -74,3 +78,4 @@ class FilterResult:
     active: tuple[str, ...]
     solve_us: float
     fault: str | None
+    safe: SafeCommand

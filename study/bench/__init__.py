@@ -1,6 +1,7 @@
 """Benchmarks behind ``sari bench``, one file each; every one returns a JSON-ready dict.
 
 - :mod:`~study.bench.safety`: the safety filter's latency against a fresh solve and ``np.clip``.
+- :mod:`~study.bench.safety_fuzz`: adversarial calls per family; ``sari bench safety --fuzz``.
 - :mod:`~study.bench.recorded_states`: filter inputs recorded in the scene; ``sari bench safety``.
 - :mod:`~study.bench.sim`: control steps per second of physics and filter; ``sari bench sim``.
 - :mod:`~study.bench.train`: one training round of the learned assistant; ``sari bench train``.

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot.command import SafeCommand
 from robot.safety import FilterState, SafetyFilter
 from robot.scene import Scene
 from study.bench.machine import machine
@@ -38,7 +39,8 @@ def recorded_states(n: int, seed: int = 0) -> list[tuple[FilterState, np.ndarray
                 state = scene.panda.filter_state(a_prev)
                 scale = rng.choice([1.0, 1.0, 2.0, 4.0])
                 out.append((state, cmd * scale + rng.normal(0.0, 0.05, 7)))
-                scene.panda.apply(safe)
+                # a replay of the filtered log: its commands already passed the filter
+                scene.panda.apply(SafeCommand.unfiltered(scene.panda, safe))
                 a_prev = safe
                 if len(out) >= n:
                     break

@@ -37,8 +37,9 @@ def bench_sim(steps: int = 5000, repeats: int = 3) -> dict[str, object]:
                 panda, a_prev = scene.panda, np.zeros(7)
                 t0 = time.perf_counter()
                 for cmd in commands:
-                    a_prev = flt(panda.filter_state(a_prev), cmd).command
-                    panda.apply(a_prev)
+                    result = flt(panda.filter_state(a_prev), cmd)
+                    panda.apply(result.safe)
+                    a_prev = result.command
                 wall += time.perf_counter() - t0
                 done += len(commands)
             open_loop.append(done / wall)

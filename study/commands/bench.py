@@ -14,7 +14,13 @@ def bench(args: argparse.Namespace) -> int:
     if args.n is not None and args.n < 1:
         raise UsageError(f"bench -n must be a positive count, got {args.n}")
     result: dict[str, object]
-    if args.what == "safety":
+    if args.fuzz and args.what != "safety":
+        raise UsageError(f"--fuzz is for `sari bench safety`, not {args.what!r}")
+    if args.what == "safety" and args.fuzz:
+        from study.bench.safety_fuzz import fuzz_safety
+
+        result = fuzz_safety(n=args.n or 100_000, seed=args.seed)
+    elif args.what == "safety":
         from study.bench.recorded_states import bench_safety_recorded
 
         result = bench_safety_recorded(n=args.n or 10_000, seed=args.seed)

@@ -121,7 +121,7 @@ def scripted_reach(
                 v, posture_gain=1.0, orientation=panda.home_orientation
             )
             result = flt(panda.filter_state(a_prev), a_cmd)
-            panda.apply(result.command)
+            panda.apply(result.safe)
             a_prev = result.command
             t += dt
             log.t.append(t)

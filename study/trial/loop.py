@@ -202,6 +202,7 @@ def run_trial(
     """
     iface = interface or InterfaceConfig()
     panda = scene.panda
+    safety.check_arm(panda)  # the filter must be built for this arm's dt and limits
     dt = panda.dt
     scene.reset()
     run = task.begin(scene)
@@ -236,9 +237,12 @@ def run_trial(
                 f"{assistant.name}.act returned a_R of shape {a_r.shape}, expected (7,)"
             )
         beta = float(min(1.0, max(0.0, beta))) if np.isfinite(beta) else 0.0
-        a = beta * a_r + (1.0 - beta) * a_h
+        # A non-finite proposal is a fault of this step: the human's command alone is
+        # filtered and applied (beta * NaN is NaN even at beta = 0).
+        assistant_fault = not bool(np.all(np.isfinite(a_r)))
+        a = a_h.copy() if assistant_fault else beta * a_r + (1.0 - beta) * a_h
         result = safety(panda.filter_state(a_prev), a)
-        panda.apply(result.command)
+        panda.apply(result.safe)
         a_prev = result.command
         run.step()
         ee_new = panda.point("ee")
@@ -254,7 +258,7 @@ def run_trial(
         arr["beta"][i] = beta
         arr["a"][i] = a
         arr["a_safe"][i] = result.command
-        arr["filter_status"][i] = int(result.status)
+        arr["filter_status"][i] = int(FilterStatus.FAULT if assistant_fault else result.status)
         arr["ee"][i] = ee
         progress = run.progress()  # also what the participant sees at the next step
         arr["progress"][i] = progress
