@@ -9,8 +9,13 @@ from study.protocol.schema import Protocol
 
 
 def protocol_sha256(protocol: Protocol) -> str:
-    """SHA-256 of the resolved protocol as canonical JSON (sorted keys, no spaces)."""
-    text = json.dumps(
-        protocol.model_dump(mode="json"), sort_keys=True, separators=(",", ":"), allow_nan=False
-    )
+    """SHA-256 of the resolved protocol as canonical JSON (sorted keys, no spaces).
+
+    A protocol without an ``analysis:`` section hashes as before the section
+    existed, so runs recorded then still resume.
+    """
+    data = protocol.model_dump(mode="json")
+    if data.get("analysis") is None:
+        data.pop("analysis", None)
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=False)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()

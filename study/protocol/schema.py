@@ -57,6 +57,8 @@ from pydantic import (
 from analysis.schema import MODEL_CONDITIONS
 from robot.layout import SceneConfig
 from study.errors import UsageError
+from analysis.plan import AnalysisPlan, default_plan, plan_from_mapping
+from study.protocol.analysis_section import check_against_phases, check_section
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem
 from study.protocol.names import (
@@ -181,6 +183,9 @@ class Protocol(StrictModel):
         counterbalance: Counterbalance condition order over participants
             (balanced Latin square), unless a phase says otherwise.
         survey: The survey at the end, if any.
+        analysis: The registered analysis plan (:mod:`study.protocol.analysis_section`),
+            written out in full; None in a protocol without one (its runs are analysed
+            with :func:`analysis.plan.default_plan`).
     """
 
     study: Name
@@ -192,6 +197,7 @@ class Protocol(StrictModel):
     phases: list[Phase] = Field(min_length=1)
     counterbalance: bool = True
     survey: Survey | None = None
+    analysis: dict[str, Any] | None = None
 
     _source: str = PrivateAttr(default="<dict>")
 
@@ -199,6 +205,11 @@ class Protocol(StrictModel):
     @classmethod
     def _resolve(cls, value: dict[str, Any]) -> dict[str, Any]:
         return resolve_scene(value)
+
+    @field_validator("analysis")
+    @classmethod
+    def _check_analysis(cls, value: dict[str, Any] | None) -> dict[str, Any] | None:
+        return None if value is None else check_section(value)
 
     @model_validator(mode="after")
     def _remember_source(self, info: ValidationInfo) -> Protocol:
@@ -228,6 +239,8 @@ class Protocol(StrictModel):
                         *where,
                     )
             self._check_data(i)
+        if self.analysis is not None:
+            check_against_phases(self.plan, self.phases)
         if self.survey is not None and self.survey.synthetic and self.participants.real is not None:
             raise Problem(
                 "a synthetic responder needs simulated participants", "survey", "synthetic"
@@ -261,6 +274,13 @@ class Protocol(StrictModel):
                     "conditions",
                     j,
                 )
+
+    @property
+    def plan(self) -> AnalysisPlan:
+        """The analysis plan (the default plan when the protocol registers none)."""
+        if self.analysis is None:
+            return default_plan()
+        return plan_from_mapping(self.analysis, source=self.source)
 
     @property
     def source(self) -> str:

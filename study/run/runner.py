@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.plan import plan_sha256
 from study.errors import StudyError, UsageError
 from study.protocol import (
     Protocol,
@@ -263,6 +264,8 @@ def run(
         "participants": protocol.participants.count,
         "train": dict(train or {}),
     }
+    if protocol.analysis is not None:  # the registered plan's identity, read by the report
+        meta["plan_sha256"] = plan_sha256(protocol.plan)
     if backend not in ("process", "ray"):
         raise UsageError(f"unknown backend {backend!r} (choices: process, ray)")
     if phases is not None:

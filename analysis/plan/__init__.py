@@ -1,0 +1,48 @@
+"""The registered analysis plan: the model, its defaults, its mapping and sha256 (DESIGN §7).
+
+Light on purpose (standard library only): :mod:`study.protocol` validates a
+protocol's ``analysis:`` section with it. The plan is evaluated by
+:mod:`analysis.hypotheses`.
+
+- :mod:`~analysis.plan.model`: :class:`AnalysisPlan`, :class:`HypothesisPlan`,
+  :class:`Margin`, :class:`PlanError` and the vocabularies.
+- :mod:`~analysis.plan.mapping`: from and to the protocol's mapping, :func:`plan_sha256`.
+- :mod:`~analysis.plan.defaults`: :func:`default_plan`.
+- :mod:`~analysis.plan.rules`: :func:`decision_rule`, the rule in words.
+"""
+
+from __future__ import annotations
+
+from analysis.plan.defaults import default_plan
+from analysis.plan.mapping import plan_from_mapping, plan_sha256, plan_to_mapping
+from analysis.plan.model import (
+    CORRECTIONS,
+    MARGIN_KINDS,
+    RULES,
+    SIDEDNESS,
+    TESTS,
+    TRENDS,
+    AnalysisPlan,
+    HypothesisPlan,
+    Margin,
+    PlanError,
+)
+from analysis.plan.rules import decision_rule
+
+__all__ = [
+    "CORRECTIONS",
+    "MARGIN_KINDS",
+    "RULES",
+    "SIDEDNESS",
+    "TESTS",
+    "TRENDS",
+    "AnalysisPlan",
+    "HypothesisPlan",
+    "Margin",
+    "PlanError",
+    "decision_rule",
+    "default_plan",
+    "plan_from_mapping",
+    "plan_sha256",
+    "plan_to_mapping",
+]

@@ -1,0 +1,93 @@
+"""The default plan: the one protocols/paper.yaml writes out, and the one a run without a plan gets.
+
+A run recorded before plans were part of the protocol has none in its
+``meta.json``; it is analysed with :func:`default_plan` and the report says so.
+"""
+
+from __future__ import annotations
+
+from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin
+
+_COMPLETE = (
+    "10 participants are planned; at most 2 may be incomplete, and the sensitivity "
+    "Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)"
+)
+
+H1 = HypothesisPlan(
+    name="H1",
+    rule="noninferiority",
+    phase="known",
+    noassist_phase="known_demos",
+    new="sari",
+    reference="bayes",
+    margin=Margin(
+        "share",
+        0.2,
+        "the paper claims Ours performs similarly to Bayes: Ours must keep at least 80 % of "
+        "the effort Bayes saves over No Assist; a share of the reference's benefit scales "
+        "with how much help there is to lose, a fixed number of effort units does not",
+    ),
+    sensitivity=(0.1, 0.3, 0.5),
+    min_reduction_reason="the claim is parity with Bayes; below No Assist is its premise",
+    min_complete=8,
+    min_complete_reason=_COMPLETE,
+)
+
+H2 = HypothesisPlan(
+    name="H2",
+    rule="learning",
+    phase="learn",
+    noassist_phase="learn",
+    new="sari",
+    margin=Margin(
+        "ratio",
+        1.2,
+        "on the first encounter with a new task the robot should return control: round 1 "
+        "may cost at most 20 % more effort than No Assist",
+    ),
+    sensitivity=(1.1, 1.3, 1.5),
+    min_reduction=0.2,
+    min_reduction_reason=(
+        "the paper claims meaningful assistance after retraining: round 3 must need at "
+        "least 20 % less effort than No Assist (estimated ratio of means)"
+    ),
+    min_complete=8,
+    min_complete_reason=_COMPLETE,
+    trend="slopes",
+    round_size=3,
+    n_rounds=3,
+)
+
+H3 = HypothesisPlan(
+    name="H3",
+    rule="noninferiority",
+    phase="revisit",
+    noassist_phase="revisit",
+    new="sari_all",
+    reference="sari_task",
+    margin=Margin(
+        "ratio",
+        1.2,
+        "both assistants leave little effort to the participant, so a share of the benefit "
+        "over No Assist would allow large relative increases: Ours (all) may need at most "
+        "20 % more effort than Ours (task)",
+    ),
+    sensitivity=(1.1, 1.5, 2.0),
+    min_reduction_reason="the claim is parity of the two models; below No Assist is its premise",
+    min_complete=8,
+    min_complete_reason=_COMPLETE,
+)
+
+LIKERT = HypothesisPlan(
+    name="Likert",
+    rule="likert",
+    test="wilcoxon",
+    min_complete=8,
+    min_complete_reason=_COMPLETE,
+    neutral=4.0,
+)
+
+
+def default_plan() -> AnalysisPlan:
+    """The plan of the paper's study (H1, H2, H3, Likert), as protocols/paper.yaml states it."""
+    return AnalysisPlan((H1, H2, H3, LIKERT), source="default")
