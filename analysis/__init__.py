@@ -4,7 +4,8 @@
 - :mod:`analysis.load`: a run folder as tables, metrics computed on read.
 - :mod:`analysis.metrics`: the per-trial metrics (DESIGN §9).
 - :mod:`analysis.stats`: the statistical tests, typed results.
-- :mod:`analysis.hypotheses`: H1-H3 and the Likert survey on one run.
+- :mod:`analysis.plan`: the registered analysis plan (light: no pandas).
+- :mod:`analysis.hypotheses`: the plan's hypotheses (H1-H3, Likert) on one run.
 - :mod:`analysis.power`: the sample sizes the observed effects need.
 - :mod:`analysis.figures`: experiment and study figures.
 - :mod:`analysis.report`: ``sari report``'s ``stats.json`` and ``index.html``.
@@ -21,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 from analysis.errors import AnalysisError
 
 if TYPE_CHECKING:
-    from analysis.hypotheses import HypothesisResult, HypothesisSpec, effort_table, evaluate
+    from analysis.hypotheses import HypothesisResult, effort_table, evaluate
     from analysis.load import Run, RunFolderError, load, load_experiment
     from analysis.metrics import (
         METRIC_COLUMNS,
@@ -30,6 +31,7 @@ if TYPE_CHECKING:
         reference_times,
         trial_metrics,
     )
+    from analysis.plan import AnalysisPlan, default_plan
     from analysis.power import power_analysis
     from analysis.report import power_table, write_report
     from analysis.schema import STEP_COLUMNS, vector_columns
@@ -48,7 +50,8 @@ _LAZY = {
     "trial_metrics": "analysis.metrics",
     "vector_columns": "analysis.schema",
     "HypothesisResult": "analysis.hypotheses",
-    "HypothesisSpec": "analysis.hypotheses",
+    "AnalysisPlan": "analysis.plan",
+    "default_plan": "analysis.plan",
     "TestResult": "analysis.stats",
     "effort_table": "analysis.hypotheses",
     "evaluate": "analysis.hypotheses",
@@ -71,12 +74,13 @@ __all__ = [
     "METRIC_COLUMNS",
     "STEP_COLUMNS",
     "AnalysisError",
+    "AnalysisPlan",
     "HypothesisResult",
-    "HypothesisSpec",
     "MetricsError",
     "Run",
     "RunFolderError",
     "TestResult",
+    "default_plan",
     "effort",
     "effort_table",
     "evaluate",

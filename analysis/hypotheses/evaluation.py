@@ -1,48 +1,50 @@
-"""The entry point: :func:`evaluate` tests H1, H2, H3 and the Likert survey on one run."""
+"""The entry point: :func:`evaluate` tests every hypothesis of the analysis plan on one run."""
 
 from __future__ import annotations
 
 import pandas as pd
 
-from analysis.hypotheses.learning import h2
+from analysis.hypotheses.learning import learning
 from analysis.hypotheses.likert import likert
-from analysis.hypotheses.noninferior import h1, h3
-from analysis.hypotheses.spec import HypothesisResult, HypothesisSpec
+from analysis.hypotheses.noninferior import noninferior
+from analysis.hypotheses.spec import HypothesisResult
 from analysis.hypotheses.tables import check_trials
 from analysis.hypotheses.wording import dropped_note
+from analysis.plan import AnalysisPlan, default_plan
 
 
 def evaluate(
     trials: pd.DataFrame,
     survey: pd.DataFrame | None = None,
     *,
-    spec: HypothesisSpec = HypothesisSpec(),  # noqa: B008 - frozen, so a safe default
+    plan: AnalysisPlan | None = None,
 ) -> list[HypothesisResult]:
-    """Evaluate H1, H2, H3 and the Likert survey on one run.
+    """Evaluate every hypothesis of ``plan`` on one run.
 
     Args:
         trials: One row per trial with at least ``participant, phase, condition,
-            repetition`` and ``spec.dv``.
+            repetition`` and each hypothesis' dependent variable.
         survey: One row per answer (``participant, scale, item, value``, optionally
             ``synthetic``), or None.
-        spec: Phase and condition names and decision parameters.
+        plan: The registered analysis plan; :func:`analysis.plan.default_plan` if None.
 
     Returns:
-        ``[H1, H2, H3, Likert]``; a hypothesis whose data are missing is not supported
-        and its summary says what is missing.
+        One result per hypothesis of the plan, in its order; a hypothesis the data
+        cannot decide is "not evaluable" and its summary says why.
 
     Raises:
         HypothesisError: If a table lacks a required column.
     """
-    data = check_trials(trials, spec.dv)
-    n_nan = data.groupby("phase", sort=False)[spec.dv].apply(lambda s: int(s.isna().sum()))
-
-    def note(*phases: str) -> str:
-        return dropped_note(sum(int(n_nan.get(p, 0)) for p in phases), spec.dv)
-
-    return [
-        h1(data, spec, note(spec.demos_phase, spec.known_phase)),
-        h2(data, spec, note(spec.learn_phase)),
-        h3(data, spec, note(spec.revisit_phase)),
-        likert(survey, spec),
-    ]
+    plan = default_plan() if plan is None else plan
+    everyone = sorted(map(str, pd.unique(trials["participant"]))) if "participant" in trials else []
+    out = []
+    for h in plan.hypotheses:
+        if h.rule == "likert":
+            out.append(likert(survey, h, everyone))
+            continue
+        data = check_trials(trials, h.dv)
+        in_phases = data[data["phase"].isin(h.phases)]
+        note = dropped_note(int(in_phases[h.dv].isna().sum()), h.dv)
+        rule = noninferior if h.rule == "noninferiority" else learning
+        out.append(rule(data, h, note))
+    return out

@@ -1,4 +1,14 @@
-"""H2: the assistant's effort falls over the retraining rounds of the learn phase."""
+"""H2: no harm on the first encounter, improvement over the rounds, and meaningful help at the end.
+
+Decision tests (complete participants: every round and No Assist): round 1 of
+the assistant non-inferior to No Assist at the plan's margin; the improvement
+(per-participant least-squares slopes over repetitions below 0, or the fixed
+slope of a converged random-slope mixed model); the last round below No
+Assist, with the magnitude criterion. A model that does not converge (or
+fails numerically) makes H2 "not evaluable". The other trend method and the
+rm-ANOVA over rounds (Greenhouse-Geisser always applied) are reported as
+sensitivity analyses.
+"""
 
 from __future__ import annotations
 
@@ -6,95 +16,116 @@ from dataclasses import replace
 
 import pandas as pd
 
-from analysis.hypotheses.spec import (
-    HypothesisResult,
-    HypothesisSpec,
-    MissingData,
-    guard,
-    significant,
+from analysis.hypotheses.decision import below_test, decide, magnitude_check, ni_test, verdict_words
+from analysis.hypotheses.spec import HypothesisResult, NotEvaluable, guard
+from analysis.hypotheses.tables import complete_table, means, rows_of
+from analysis.hypotheses.wording import mean_text, verdicts
+from analysis.plan import HypothesisPlan, decision_rule
+from analysis.stats import (
+    ConvergenceError,
+    StatsError,
+    TestResult,
+    contrast_test,
+    mixed_model_trend,
+    participant_slopes,
+    rm_anova,
 )
-from analysis.hypotheses.tables import means, pair, rows_of
-from analysis.hypotheses.wording import decision, mean_text, verdicts
-from analysis.stats import holm, mixed_model_trend, paired_comparison, repeated_measures
 
 
-def h2(trials: pd.DataFrame, spec: HypothesisSpec, note: str) -> HypothesisResult:
-    """H2 on one run: falling effort over the rounds, last round below No Assist."""
-    dv, last = spec.dv, spec.n_rounds
-    claim = (
-        f"On the new tasks ({spec.learn_phase}), the {dv} of {spec.sari} falls over the "
-        f"{spec.n_rounds} retraining rounds (rounds of {spec.round_size} repetitions per task) "
-        f"and its round {last} is below {spec.noassist}; supported iff the mixed-model slope "
-        f"over repetitions is significantly negative or round {last} is significantly below "
-        f"round 1, and round {last} is significantly below {spec.noassist} (one-sided, "
-        f"{spec.alpha:g}, Holm over the family including the omnibus rm-ANOVA/Friedman test)."
-    )
+def _trend(h: HypothesisPlan, rows: pd.DataFrame, method: str) -> TestResult:
+    alternative = "less" if h.sidedness == "one-sided" else "two-sided"
+    comparison = f"{h.dv} of {h.new} over repetitions ({h.phase})"
+    if method == "slopes":
+        slopes = participant_slopes(rows, h.dv, "repetition", "participant")
+        test = contrast_test(
+            slopes.to_numpy(),
+            comparison=f"{comparison}: per-participant slopes",
+            contrast="slope",
+            claim=f"the {h.dv} of {h.new} falls over repetitions",
+            test=h.test,
+            alpha=h.alpha,
+            alternative=alternative,
+        )
+    else:
+        test = mixed_model_trend(
+            rows,
+            h.dv,
+            "repetition",
+            "participant",
+            comparison=f"{comparison}: random-slope mixed model",
+            alpha=h.alpha,
+            alternative=alternative,
+            random_slope=True,
+            require_converged=True,
+        )
+    return replace(test, phase=h.phase)
+
+
+def learning(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> HypothesisResult:
+    """H2 of the plan on one run."""
+    claim = decision_rule(h)
+    last = h.n_rounds
+    na_phase = h.noassist_phase or h.phase
 
     def run() -> HypothesisResult:
-        rows = rows_of(trials, spec.learn_phase, spec.sari, dv).dropna(subset=[dv])
-        rows = rows.assign(round=rows["repetition"].astype(int) // spec.round_size + 1)
-        rows = rows[rows["round"] <= spec.n_rounds]
-        present = sorted(int(r) for r in rows["round"].unique())
-        if present != list(range(1, spec.n_rounds + 1)):
-            reps = spec.n_rounds * spec.round_size
-            raise MissingData(
-                f"{spec.sari} in {spec.learn_phase!r} covers round(s) {present}, "
-                f"expected 1..{spec.n_rounds} (repetitions 0..{reps - 1})"
+        assert h.margin is not None
+        rows = rows_of(trials, h.phase, h.new, h.dv).dropna(subset=[h.dv])
+        rows = rows.assign(round=rows["repetition"].astype(int) // h.round_size + 1)
+        rows = rows[rows["round"] <= h.n_rounds]
+        cells = {
+            f"r{r}": rows[rows["round"] == r].groupby("participant")[h.dv].mean()
+            for r in range(1, last + 1)
+        }
+        cells["na"] = means(trials, na_phase, h.noassist, h.dv)
+        where = {f"r{r}": f"{h.new} round {r} in {h.phase}" for r in range(1, last + 1)}
+        where["na"] = f"{h.noassist} in {na_phase}"
+        everyone = sorted(map(str, pd.unique(trials["participant"])))
+        table = complete_table(cells, everyone, h.min_complete, where)
+        rows = rows[rows["participant"].astype(str).isin(table.index)]
+        first, final, na = (table[c].to_numpy() for c in ("r1", f"r{last}", "na"))
+        try:
+            trend = _trend(h, rows, h.trend)
+        except ConvergenceError as err:
+            raise NotEvaluable(f"the {h.trend} trend model did not converge ({err})") from err
+        label = f"{h.new} round {last}"
+        tests = [
+            ni_test(
+                h, h.margin, first, na, na, (f"{h.new} round 1", h.noassist, h.noassist),
+                (h.phase, na_phase),
+            ),
+            trend,
+            below_test(h, final, na, (label, h.noassist), (h.phase, na_phase)),
+        ]
+        checks = [magnitude_check(h, final, na, label)] if h.min_reduction > 0 else []
+        tests, holds, other = decide(h, tests, checks)
+        verdict, sensitivity_text = verdict_words(h, holds, other)
+        sensitivity, notes = [], []
+        other_trend = "random_slope" if h.trend == "slopes" else "slopes"
+        try:
+            sensitivity.append(_trend(h, rows, other_trend))
+        except StatsError as err:
+            notes.append(f"the {other_trend} trend was not estimable ({err})")
+        long = table.drop(columns="na").reset_index(names="participant")
+        long = long.melt(id_vars="participant", var_name="round", value_name=h.dv)
+        try:
+            omnibus = rm_anova(
+                long, h.dv, "round", "participant",
+                comparison=f"{h.dv} of {h.new} over rounds 1-{last} ({h.phase})",
+                alpha=h.alpha, correction="always",
             )
-        by_round = rows.groupby(["participant", "round"])[dv].mean().reset_index()
-        wide = by_round.pivot(index="participant", columns="round", values=dv)
-        s_na = means(trials, spec.learn_phase, spec.noassist, dv)
-        label = f"{spec.sari} round {last}"
-        omnibus = replace(
-            repeated_measures(
-                by_round,
-                dv,
-                "round",
-                "participant",
-                comparison=f"{dv} of {spec.sari} over rounds 1-{last} ({spec.learn_phase})",
-                alpha=spec.alpha,
-            ),
-            phase=spec.learn_phase,
+            sensitivity.append(replace(omnibus, phase=h.phase))
+        except StatsError as err:
+            notes.append(f"the rm-ANOVA over rounds was not estimable ({err})")
+        round_means = ", ".join(mean_text(f"round {r}", table[f"r{r}"]) for r in range(1, last + 1))
+        magnitude = "".join(
+            f" {c['criterion']}: {c['value']:.0%} (needs {c['required']:.0%})." for c in checks
         )
-        trend = replace(
-            mixed_model_trend(
-                rows,
-                dv,
-                "repetition",
-                "participant",
-                comparison=f"{dv} of {spec.sari} over repetitions ({spec.learn_phase})",
-                alpha=spec.alpha,
-                alternative="less",
-            ),
-            phase=spec.learn_phase,
-        )
-        first_last = paired_comparison(
-            wide[last].to_numpy(),
-            wide[1].to_numpy(),
-            comparison=f"{dv}: {label} vs {spec.sari} round 1 ({spec.learn_phase})",
-            labels=(label, f"{spec.sari} round 1"),
-            alpha=spec.alpha,
-            alternative="less",
-            measure=dv,
-        )
-        final = paired_comparison(
-            *pair(wide[last], s_na),
-            comparison=f"{dv}: {label} vs {spec.noassist} ({spec.learn_phase})",
-            labels=(label, spec.noassist),
-            alpha=spec.alpha,
-            alternative="less",
-            measure=dv,
-        )
-        tests = holm([omnibus, trend, first_last, final])
-        _, trend, first_last, final = tests
-        falls = significant(trend, spec.alpha) or significant(first_last, spec.alpha)
-        supported = falls and significant(final, spec.alpha)
-        round_means = ", ".join(mean_text(f"round {r}", wide[r]) for r in wide.columns)
+        extra = f" Sensitivity: {'; '.join(notes)}." if notes else ""
         summary = (
-            f"H2 {decision(supported)} (n = {final.n} participants). Mean {dv} of {spec.sari} "
-            f"by round: {round_means}; {mean_text(spec.noassist, s_na)}. "
-            f"{verdicts(tests)}.{note}"
+            f"H2 {verdict} (n = {len(table)} complete of {len(everyone)} participants). Mean "
+            f"{h.dv} of {h.new} by round: {round_means}; {mean_text(h.noassist, na)}. "
+            f"{verdicts(tests)}.{magnitude} {sensitivity_text}{extra}{note}"
         )
-        return HypothesisResult("H2", claim, supported, tests, summary)
+        return HypothesisResult(h.name, claim, verdict, tests, summary, sensitivity, checks=checks)
 
-    return guard("H2", claim, run)
+    return guard(h.name, claim, run)

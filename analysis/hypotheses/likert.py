@@ -1,51 +1,34 @@
-"""The Likert survey: every scale above the neutral point."""
+"""The Likert survey: every scale above the neutral point; synthetic answers are not evidence."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import pandas as pd
 
-from analysis.hypotheses.spec import HypothesisError, HypothesisResult, HypothesisSpec, significant
-from analysis.hypotheses.wording import coefficient, decision
+from analysis.hypotheses.decision import decide, verdict_words
+from analysis.hypotheses.spec import HypothesisError, HypothesisResult, guard
+from analysis.hypotheses.wording import coefficient, verdicts
+from analysis.plan import HypothesisPlan, decision_rule
 from analysis.schema import SURVEY_COLUMNS
-from analysis.stats import (
-    Interval,
-    OneSampleDetails,
-    Reliability,
-    StatsError,
-    TestResult,
-    cronbach_alpha,
-    holm,
-    one_sample_wilcoxon,
-)
+from analysis.stats import StatsError, contrast_test, cronbach_alpha
 
 SURVEY_NEEDS: tuple[str, ...] = tuple(c for c in SURVEY_COLUMNS if c != "synthetic")
 """Columns of the survey table the Likert test needs (``synthetic`` optional)."""
 
 
-def _details(test: TestResult) -> OneSampleDetails:
-    assert isinstance(test.details, OneSampleDetails)
-    return test.details
+def likert(survey: pd.DataFrame | None, h: HypothesisPlan, everyone: list[str]) -> HypothesisResult:
+    """The Likert hypothesis of the plan on the survey table.
 
-
-def _reliability(test: TestResult) -> Reliability:
-    reliability = _details(test).reliability
-    assert reliability is not None
-    return reliability
-
-
-def likert(survey: pd.DataFrame | None, spec: HypothesisSpec) -> HypothesisResult:
-    """The Likert hypothesis on the survey table (not supported without a survey)."""
-    claim = (
-        f"Every survey scale (participant mean of its items) lies above the neutral "
-        f"{spec.neutral:g}; supported iff each scale's two-sided one-sample Wilcoxon test is "
-        f"significant at {spec.alpha:g} after Holm correction across scales, in the "
-        "positive direction."
-    )
+    Raises:
+        HypothesisError: If the survey table lacks a column.
+    """
+    claim = decision_rule(h)
     if survey is None or survey.empty:
-        return HypothesisResult("Likert", claim, False, [], "Not tested: no survey in this run.")
+        reason = "no survey in this run"
+        return HypothesisResult(
+            h.name, claim, "not evaluable", [], f"{h.name} not evaluable: {reason}.", reason=reason
+        )
     missing = [c for c in SURVEY_NEEDS if c not in survey.columns]
     if missing:
         raise HypothesisError(f"survey table: missing column(s) {', '.join(missing)}")
@@ -56,44 +39,63 @@ def likert(survey: pd.DataFrame | None, spec: HypothesisSpec) -> HypothesisResul
     synthetic = "synthetic" in data and bool(
         data["synthetic"].astype("boolean").fillna(False).any()
     )
-    tests, untested = [], []
-    for scale, items in data.groupby("scale", sort=False):
-        scores = items.groupby("participant")["value"].mean()
-        try:
-            test = one_sample_wilcoxon(
-                scores.to_numpy(),
-                mu=spec.neutral,
-                comparison=f"Likert {scale} vs neutral {spec.neutral:g}",
-                alpha=spec.alpha,
-                label=f"{scale} ratings",
+
+    def run() -> HypothesisResult:
+        wide = data.groupby(["participant", "scale"], sort=False)["value"].mean().unstack()
+        complete = wide.dropna()
+        n_all = len(set(everyone) | set(wide.index))
+        if len(complete) < h.min_complete:
+            raise_not_evaluable(len(complete), n_all, h.min_complete)
+        tests, parts = [], []
+        for scale in wide.columns:
+            scores = complete[scale].to_numpy()
+            tests.append(
+                contrast_test(
+                    scores - h.neutral,
+                    comparison=f"Likert {scale} vs neutral {h.neutral:g}",
+                    contrast=f"{scale} - {h.neutral:g}",
+                    claim=f"{scale} above neutral",
+                    test=h.test,
+                    alpha=h.alpha,
+                    alternative="greater" if h.sidedness == "one-sided" else "two-sided",
+                )
             )
-        except StatsError as err:
-            untested.append(f"{scale} ({err})")
-            continue
-        wide = items.pivot_table(index="participant", columns="item", values="value")
-        try:
-            alpha, (low, high) = cronbach_alpha(wide)
-        except StatsError:
-            alpha, low, high = math.nan, math.nan, math.nan
-        reliability = Reliability(alpha, Interval(low, high, 0.95), int(wide.shape[1]))
-        details = replace(_details(test), reliability=reliability, synthetic=synthetic)
-        tests.append(replace(test, details=details))
-    tests = holm(tests)
-    supported = bool(tests) and not untested
-    supported = supported and all(
-        significant(t, spec.alpha) and _details(t).median > spec.neutral for t in tests
+            items = data[data["scale"] == scale].pivot_table(
+                index="participant", columns="item", values="value"
+            )
+            try:
+                alpha, _ = cronbach_alpha(items)
+            except StatsError:
+                alpha = math.nan
+            parts.append(
+                f"{scale}: median {float(pd.Series(scores).median()):.2f}, "
+                f"Cronbach's α = {coefficient(alpha)}"
+            )
+        tests, holds, other = decide(h, tests, [])
+        verdict, sensitivity = verdict_words(h, holds, other)
+        reason = ""
+        if synthetic:
+            reason = "synthetic answers (drawn by the simulated participants' responder)"
+            summary_head = f"{h.name} not evidence: {reason}; the rule would read {verdict}."
+            verdict = "not evidence"
+        else:
+            summary_head = f"{h.name} {verdict} ({len(tests)} scale(s), n = {len(complete)})."
+        summary = f"{summary_head} {'; '.join(parts)}. {verdicts(tests)}. {sensitivity}"
+        return HypothesisResult(h.name, claim, verdict, tests, summary, reason=reason)
+
+    result = guard(h.name, claim, run)
+    if synthetic and result.verdict == "not evaluable":
+        reason = f"synthetic answers; and {result.reason}"
+        return HypothesisResult(
+            h.name, claim, "not evidence", [], f"{h.name} not evidence: {reason}.", reason=reason
+        )
+    return result
+
+
+def raise_not_evaluable(n: int, n_all: int, need: int) -> None:
+    """Raise the "too few complete participants" reason of the survey."""
+    from analysis.hypotheses.spec import NotEvaluable
+
+    raise NotEvaluable(
+        f"{n} of {n_all} participants answered every scale, the plan needs {need}"
     )
-    parts = [
-        f"{t.comparison.split(' vs ')[0].removeprefix('Likert ')}: median "
-        f"{_details(t).median:.2f}, {t.report}, "
-        f"Cronbach's α = {coefficient(_reliability(t).alpha)}"
-        for t in tests
-    ]
-    summary = (
-        ("Synthetic answers: not evidence. " if synthetic else "")
-        + f"Likert {decision(supported)} ({len(tests)} scale(s)). "
-        + "; ".join(parts)
-        + "."
-        + (f" Not tested: {'; '.join(untested)}." if untested else "")
-    )
-    return HypothesisResult("Likert", claim, supported, tests, summary)

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from analysis.hypotheses.spec import HypothesisError, MissingData
+from analysis.hypotheses.spec import HypothesisError, MissingData, NotEvaluable
 
 TRIAL_NEEDS: tuple[str, ...] = ("participant", "phase", "condition", "repetition")
 """Columns of the trials table the hypotheses need (besides the dependent variable)."""
@@ -107,3 +107,36 @@ def pair(s1: pd.Series, s2: pd.Series) -> tuple[np.ndarray, np.ndarray]:
         s1.reindex(index).to_numpy(dtype=float),
         s2.reindex(index).to_numpy(dtype=float),
     )
+
+
+def complete_table(
+    cells: dict[str, pd.Series], everyone: list[str], need: int, where: dict[str, str]
+) -> pd.DataFrame:
+    """Participants x cells of participant means, complete participants only.
+
+    Args:
+        cells: Participant means of each cell of the hypothesis, by cell label.
+        everyone: Every participant of the run.
+        need: Fewest complete participants the plan accepts.
+        where: Each cell's description (``"bayes in known"``) for the message.
+
+    Returns:
+        One row per complete participant (sorted), one column per cell.
+
+    Raises:
+        NotEvaluable: With fewer than ``need`` complete participants, naming who lacks what.
+    """
+    index = pd.Index(sorted(set(everyone).union(*(s.index for s in cells.values()))))
+    table = pd.DataFrame({label: s.reindex(index) for label, s in cells.items()}, index=index)
+    complete = table.notna().all(axis=1)
+    if int(complete.sum()) < need:
+        gaps = [
+            f"{who} ({', '.join(where[c] for c in table.columns if pd.isna(table.at[who, c]))})"
+            for who in table.index[~complete]
+        ]
+        missing = f"; missing: {'; '.join(gaps)}" if gaps else ""
+        raise NotEvaluable(
+            f"{int(complete.sum())} of {len(index)} participants complete, the plan needs "
+            f"{need}{missing}"
+        )
+    return table[complete].astype(float)

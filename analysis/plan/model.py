@@ -196,6 +196,13 @@ class HypothesisPlan:
                 raise PlanError(f"a {self.rule} hypothesis needs a margin", "margin")
         if self.rule == "noninferiority" and not self.reference:
             raise PlanError("a noninferiority hypothesis needs a reference", "reference")
+        if self.rule == "learning" and self.margin is not None and self.margin.kind == "share":
+            raise PlanError(
+                "a learning hypothesis compares round 1 with No Assist itself: use a ratio "
+                "or absolute margin, a share of No Assist's benefit over itself is 0",
+                "margin",
+                "kind",
+            )
         if self.margin is not None:
             check_margin(self.margin, ("margin",))
             for i, value in enumerate(self.sensitivity):

@@ -12,16 +12,20 @@ the result.
 - :mod:`~analysis.stats.results`, :mod:`~analysis.stats.details`: the result types.
 - :mod:`~analysis.stats.checks`: input checks, listwise drops, wide and long tables.
 - :mod:`~analysis.stats.paired`: t-test or Wilcoxon of two conditions.
+- :mod:`~analysis.stats.contrast`, :mod:`~analysis.stats.contrast_details`: one-sample
+  tests of a per-participant contrast (every decision test of the plan).
 - :mod:`~analysis.stats.tost`: non-inferiority and equivalence.
 - :mod:`~analysis.stats.omnibus`: repeated-measures ANOVA, Friedman, the choice.
 - :mod:`~analysis.stats.posthoc`: the Holm correction, pairwise post hoc tests.
-- :mod:`~analysis.stats.trend`: the mixed-model trend.
+- :mod:`~analysis.stats.trend`: the mixed-model trend, per-participant slopes.
 - :mod:`~analysis.stats.survey`: one-sample Wilcoxon, Cronbach's α.
 - :mod:`~analysis.stats.wording`: the sentences (APA numbers, verdicts).
 """
 
 from __future__ import annotations
 
+from analysis.stats.contrast import CONTRAST_TESTS, contrast_test
+from analysis.stats.contrast_details import ContrastDetails
 from analysis.stats.details import (
     AnovaDetails,
     Choice,
@@ -40,6 +44,7 @@ from analysis.stats.errors import (
     ALTERNATIVES,
     MIN_PARTICIPANTS,
     Alternative,
+    ConvergenceError,
     Correction,
     DegenerateDataError,
     InsufficientDataError,
@@ -51,15 +56,18 @@ from analysis.stats.posthoc import holm, posthoc_wilcoxon
 from analysis.stats.results import Details, TestResult
 from analysis.stats.survey import cronbach_alpha, one_sample_wilcoxon
 from analysis.stats.tost import equivalence, non_inferiority
-from analysis.stats.trend import mixed_model_trend
+from analysis.stats.trend import mixed_model_trend, participant_slopes
 from analysis.stats.wording import apa_report, format_p
 
 __all__ = [
     "ALTERNATIVES",
+    "CONTRAST_TESTS",
     "MIN_PARTICIPANTS",
     "Alternative",
     "AnovaDetails",
     "Choice",
+    "ContrastDetails",
+    "ConvergenceError",
     "Correction",
     "DegenerateDataError",
     "Details",
@@ -77,6 +85,7 @@ __all__ = [
     "TestResult",
     "TrendDetails",
     "apa_report",
+    "contrast_test",
     "cronbach_alpha",
     "equivalence",
     "format_p",
@@ -86,6 +95,7 @@ __all__ = [
     "non_inferiority",
     "one_sample_wilcoxon",
     "paired_comparison",
+    "participant_slopes",
     "posthoc_wilcoxon",
     "repeated_measures",
     "rm_anova",

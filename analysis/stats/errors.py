@@ -27,3 +27,7 @@ class InsufficientDataError(StatsError):
 
 class DegenerateDataError(StatsError):
     """The data leave the test undefined, e.g. every paired difference is the same."""
+
+
+class ConvergenceError(StatsError):
+    """A model fit did not converge or failed numerically (e.g. a singular matrix)."""

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from analysis.stats.contrast_details import ContrastDetails
 from analysis.stats.details import (
     AnovaDetails,
     Choice,
@@ -33,7 +34,8 @@ from analysis.stats.details import (
 from analysis.stats.errors import Alternative
 
 Details = (
-    PairedDetails
+    ContrastDetails
+    | PairedDetails
     | NonInferiorityDetails
     | EquivalenceDetails
     | AnovaDetails

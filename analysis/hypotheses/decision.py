@@ -1,0 +1,165 @@
+"""The pieces of every decision rule: margin contrasts, tests against No Assist, the rule itself.
+
+Every decision test is a one-sample test of a per-participant contrast
+(:func:`analysis.stats.contrast_test`); the rule holds when every test is
+significant after the plan's correction (and the magnitude criterion holds).
+:func:`holm_adjusted` is the correction on arrays, shared with the power
+simulation (:mod:`analysis.power`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+from scipy import stats as sps
+
+from analysis.plan import HypothesisPlan, Margin
+from analysis.stats import ContrastDetails, TestResult, contrast_test, format_p, holm
+
+
+def holm_adjusted(p: np.ndarray) -> np.ndarray:
+    """Holm-adjusted p-values along the last axis (any leading shape, no NaN)."""
+    p = np.asarray(p, dtype=float)
+    m = p.shape[-1]
+    order = np.argsort(p, axis=-1)
+    sorted_p = np.take_along_axis(p, order, axis=-1)
+    scaled = np.minimum(1.0, sorted_p * (m - np.arange(m)))
+    running = np.maximum.accumulate(scaled, axis=-1)
+    out = np.empty_like(running)
+    np.put_along_axis(out, order, running, axis=-1)
+    return out
+
+
+def margin_contrast(
+    margin: Margin, new: np.ndarray, ref: np.ndarray, na: np.ndarray
+) -> np.ndarray:
+    """Per-participant contrast whose mean is below 0 iff ``new`` is within the margin."""
+    w_new, w_ref, w_na = margin.weights()
+    return w_new * new + w_ref * ref + w_na * na - margin.offset()
+
+
+def margin_formula(margin: Margin, new: str, ref: str, na: str) -> str:
+    """The contrast in words, e.g. ``"sari - 0.8 bayes - 0.2 noassist"``."""
+    w_new, w_ref, w_na = margin.weights()
+    text = new
+    for w, name in ((w_ref, ref), (w_na, na)):
+        if w:
+            text += f" {'-' if w < 0 else '+'} {abs(w):g} {name}"
+    return text + (f" - {margin.offset():g}" if margin.offset() else "")
+
+
+def margin_units(margin: Margin, ref: np.ndarray, na: np.ndarray) -> float:
+    """The margin in units of the dependent variable (mean over participants)."""
+    if margin.kind == "share":
+        return float(np.mean(margin.value * (na - ref)))
+    if margin.kind == "ratio":
+        return float(np.mean((margin.value - 1.0) * ref))
+    return margin.value
+
+
+def _p(h: HypothesisPlan, d: np.ndarray) -> float:
+    if h.test == "t":
+        return float(sps.ttest_1samp(d, 0.0, alternative=h.alternative).pvalue)
+    return float(sps.wilcoxon(d, alternative=h.alternative).pvalue)
+
+
+def sensitivity_line(
+    h: HypothesisPlan, margin: Margin, new: np.ndarray, ref: np.ndarray, na: np.ndarray
+) -> str:
+    """The pre-specified test at every margin of the plan (uncorrected), registered one marked."""
+    values = sorted({margin.value, *h.sensitivity})
+    parts = []
+    for v in values:
+        p = _p(h, margin_contrast(margin.with_value(v), new, ref, na))
+        mark = " (registered)" if v == margin.value else ""
+        parts.append(f"{margin.kind} {v:g}: p {format_p(p)}{mark}")
+    return f"margin sensitivity, {h.test}, uncorrected: " + "; ".join(parts)
+
+
+def ni_test(
+    h: HypothesisPlan,
+    margin: Margin,
+    new: np.ndarray,
+    ref: np.ndarray,
+    na: np.ndarray,
+    names: tuple[str, str, str],
+    phase: tuple[str, str],
+) -> TestResult:
+    """Non-inferiority of ``new`` to ``ref`` at ``margin`` (``names``: new, ref, No Assist)."""
+    n_new, n_ref, n_na = names
+    test = contrast_test(
+        margin_contrast(margin, new, ref, na),
+        comparison=f"{h.dv}: {n_new} non-inferior to {n_ref} ({phase[0]}), {margin.describe()}",
+        contrast=margin_formula(margin, n_new, n_ref, n_na),
+        claim=f"{n_new} non-inferior to {n_ref}",
+        test=h.test,
+        alpha=h.alpha,
+        alternative="less" if h.sidedness == "one-sided" else "two-sided",
+        sensitivity=sensitivity_line(h, margin, new, ref, na),
+        margin_units=margin_units(margin, ref, na),
+    )
+    return replace(test, phase=phase[0], conditions=(n_new, n_ref), reference_phase=phase[1])
+
+
+def below_test(
+    h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, names: tuple[str, str], phases: tuple[str, str]
+) -> TestResult:
+    """``cond`` below No Assist (``names``: condition, No Assist; ``phases`` likewise)."""
+    test = contrast_test(
+        cond - na,
+        comparison=f"{h.dv}: {names[0]} ({phases[0]}) below {names[1]} ({phases[1]})",
+        contrast=f"{names[0]} - {names[1]}",
+        claim=f"{names[0]} needs less {h.dv} than {names[1]}",
+        test=h.test,
+        alpha=h.alpha,
+        alternative="less" if h.sidedness == "one-sided" else "two-sided",
+    )
+    conditions = (names[0].split(" round")[0], names[1])
+    return replace(test, phase=phases[0], conditions=conditions, reference_phase=phases[1])
+
+
+def magnitude_check(h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, label: str) -> dict[str, Any]:
+    """The magnitude criterion: the estimated reduction of ``cond`` against No Assist."""
+    reduction = 1.0 - float(np.mean(cond)) / float(np.mean(na))
+    return {
+        "criterion": f"{label}: reduction of the mean {h.dv} against No Assist",
+        "value": reduction,
+        "required": h.min_reduction,
+        "met": bool(reduction >= h.min_reduction),
+        "reason": h.min_reduction_reason,
+    }
+
+
+def other_p(test: TestResult) -> float:
+    """The sensitivity test's p of a contrast test (the other one than the pre-specified)."""
+    details = test.details
+    if not isinstance(details, ContrastDetails):
+        return test.p
+    return details.wilcoxon_p if details.prespecified == "t" else details.t_p
+
+
+def decide(
+    h: HypothesisPlan, tests: Sequence[TestResult], checks: Sequence[dict[str, Any]]
+) -> tuple[list[TestResult], bool, bool]:
+    """Correct the decision tests; whether the rule holds, and with the other test instead."""
+    corrected = holm(list(tests)) if h.correction == "holm" else list(tests)
+    met = all(c["met"] for c in checks)
+    holds = met and all(
+        (t.p if t.p_corrected is None else t.p_corrected) < h.alpha for t in corrected
+    )
+    ps = np.array([other_p(t) for t in tests])
+    if h.correction == "holm" and ps.size:
+        ps = holm_adjusted(ps)
+    other = met and bool(np.all(ps < h.alpha))
+    return corrected, holds, other
+
+
+def verdict_words(h: HypothesisPlan, holds: bool, other: bool) -> tuple[str, str]:
+    """The verdict and the sentence on the sensitivity test."""
+    verdict = "supported" if holds else "not supported"
+    name = "Wilcoxon signed-rank" if h.other_test == "wilcoxon" else "t"
+    agree = "the same verdict" if holds == other else f"{'supported' if other else 'not supported'}"
+    return verdict, f"With the {name} tests instead (sensitivity): {agree}."
