@@ -1,4 +1,4 @@
-"""Sample sizes the observed effects would need (a priori power from a pilot run).
+"""Sample sizes the observed effect of each single test would need (closed-form power).
 
 :func:`power_analysis` turns every test of a hypothesis evaluation into one row:
 the effect the power computation uses, the participants observed, the
@@ -21,7 +21,13 @@ size. The computations, by test:
   ``(n - 1) W / (1 - W)``), and the Friedman test's efficiency ``0.955 k / (k + 1)``.
 - linear mixed model: the slope's z as a per-participant effect ``z / sqrt(n)``
   in the t-test power (the power of a t-test on per-participant slopes).
+- contrast tests (the plan's decision tests): the t-test power on the contrast's
+  ``dz = mean / sd``, divided by 3/π for a pre-specified Wilcoxon test.
 - TOST equivalence and anything else: no row value (``n_required`` missing).
+
+``n_required`` is never below the fewest participants the test can decide
+with: 3 for any test, and for a Wilcoxon test the ``n`` at which its exact
+p-value can fall below α (``1/2^n``); such a number is flagged ``floor``.
 
 A one-sided test whose observed effect points the wrong way, or an effect of
 about zero, has no finite sample size: ``n_required`` is missing (``pd.NA``).
@@ -42,6 +48,7 @@ from analysis.errors import AnalysisError
 from analysis.hypotheses import HypothesisResult
 from analysis.stats import (
     AnovaDetails,
+    ContrastDetails,
     NonInferiorityDetails,
     OneSampleDetails,
     PairedDetails,
@@ -63,6 +70,8 @@ COLUMNS: tuple[str, ...] = (
     "n_required",
     "achieved_power",
     "basis",
+    "floor",
+    "floor_reason",
 )
 
 _SM_ALTERNATIVE = {"two-sided": "two-sided", "less": "smaller", "greater": "larger"}
@@ -94,7 +103,10 @@ def t_power(d: float, n: float, alpha: float, alternative: str) -> float:
 
 
 def t_sample_size(d: float, power: float, alpha: float, alternative: str) -> float | None:
-    """Participants a one-sample (paired) t-test needs, not rounded.
+    """Participants a one-sample (paired) t-test needs: the smallest integer reaching ``power``.
+
+    A search on the integers (doubling, then bisection), never statsmodels'
+    ``solve_power``, which returns NaN for large effects (|dz| above about 5.5).
 
     Args:
         d: Standardized effect (signed).
@@ -103,25 +115,35 @@ def t_sample_size(d: float, power: float, alpha: float, alternative: str) -> flo
         alternative: ``"two-sided"``, ``"less"`` or ``"greater"``.
 
     Returns:
-        The sample size, or None when the effect is about zero, points against a
-        one-sided alternative, or needs more than :data:`N_MAX` participants.
+        The sample size (at least 2), or None when the effect is about zero, points
+        against a one-sided alternative, or needs more than :data:`N_MAX` participants.
     """
     if not math.isfinite(d) or abs(d) < _TINY:
         return None
     if (alternative == "less" and d > 0) or (alternative == "greater" and d < 0):
         return None
-    if t_power(d, N_MAX, alpha, alternative) < power:
+    if not t_power(d, N_MAX, alpha, alternative) >= power:
         return None
-    if t_power(d, 2, alpha, alternative) >= power:
-        return 2.0
-    n = TTestPower().solve_power(
-        effect_size=d,
-        nobs=None,
-        alpha=alpha,
-        power=power,
-        alternative=_SM_ALTERNATIVE[alternative],
-    )
-    return float(np.asarray(n).item())
+    lo, hi = 1, 2
+    while not t_power(d, hi, alpha, alternative) >= power:
+        lo, hi = hi, hi * 2
+    while hi - lo > 1:  # power grows with n: bisect on the integers
+        mid = (lo + hi) // 2
+        lo, hi = (lo, mid) if t_power(d, mid, alpha, alternative) >= power else (mid, hi)
+    return float(hi)
+
+
+def wilcoxon_min_n(alpha: float, alternative: str) -> int:
+    """Fewest participants at which an exact Wilcoxon signed-rank test can reach ``p < alpha``.
+
+    The smallest exact p-value with ``n`` pairs is ``1/2^n`` one-sided and
+    ``2/2^n`` two-sided (every difference of one sign).
+    """
+    sides = 2.0 if alternative == "two-sided" else 1.0
+    n = 1
+    while sides / 2.0**n >= alpha:
+        n += 1
+    return n
 
 
 def f_power(f2: float, n: float, k: int, n_obs: int, alpha: float, epsilon: float = 1.0) -> float:
@@ -173,8 +195,43 @@ def _ceil(n: float | None) -> int | None:
     return None if n is None else max(N_MIN, math.ceil(n))
 
 
-def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
+def _floor(row: dict[str, Any], alpha: float, alternative: str, rank: bool) -> dict[str, Any]:
+    """Raise ``n_required`` to the fewest participants the test can decide with, and say so."""
+    n = row["n_required"]
+    if n is None:
+        return row
+    least, why = N_MIN, f"floor: {N_MIN} is the fewest participants any test accepts"
+    if rank:
+        k = wilcoxon_min_n(alpha, alternative)
+        if k > least:
+            least = k
+            why = f"floor: an exact Wilcoxon test cannot reach p < {alpha:g} below n = {k}"
+    if n <= least:
+        row.update(n_required=least, floor=True, floor_reason=why)
+    return row
+
+
+def _contrast_row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
+    details = test.details
+    assert isinstance(details, ContrastDetails)
+    alternative = test.alternative or "two-sided"
+    rank = details.prespecified == "wilcoxon"
+    are = WILCOXON_ARE if rank else 1.0
+    d = details.mean / details.sd if details.sd > 0 else math.nan
+    needed = t_sample_size(d, power, alpha, alternative)
+    row = {
+        "effect": "dz",
+        "effect_size": d,
+        "n_required": _ceil(None if needed is None else needed / are),
+        "achieved_power": t_power(d, test.n * are, alpha, alternative),
+        "basis": "t-test power on the contrast's dz" + (", Wilcoxon ARE 3/π" if rank else ""),
+    }
+    return _floor(row, alpha, alternative, rank)
+
+
+def _row(test: TestResult, power: float, alpha_given: float | None) -> dict[str, Any]:
     details, n_obs = test.details, test.n
+    alpha = test.alpha if alpha_given is None else alpha_given
     alternative = test.alternative or "two-sided"
     row: dict[str, Any] = {
         "test": test.test,
@@ -185,8 +242,12 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
         "n_required": None,
         "achieved_power": math.nan,
         "basis": "no power model for this test",
+        "floor": False,
+        "floor_reason": "",
     }
-    if test.test in ("paired t-test", "Wilcoxon signed-rank", "one-sample Wilcoxon"):
+    if isinstance(details, ContrastDetails):
+        row.update(_contrast_row(test, power, alpha))
+    elif test.test in ("paired t-test", "Wilcoxon signed-rank", "one-sample Wilcoxon"):
         if not isinstance(details, PairedDetails | OneSampleDetails):
             return row
         rank = test.test != "paired t-test"
@@ -200,6 +261,7 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
             achieved_power=t_power(d, n_obs * are, alpha, alternative),
             basis="t-test power on dz" + (", Wilcoxon ARE 3/π" if rank else ""),
         )
+        row = _floor(row, alpha, alternative, rank)
     elif test.test == "TOST non-inferiority" and isinstance(details, NonInferiorityDetails):
         d = float(details.dz_shifted)
         needed = t_sample_size(d, power, alpha, alternative)
@@ -241,27 +303,30 @@ def _row(test: TestResult, power: float, alpha: float) -> dict[str, Any]:
 
 
 def power_analysis(
-    results: Sequence[HypothesisResult], *, power: float = 0.8, alpha: float = 0.05
+    results: Sequence[HypothesisResult], *, power: float = 0.8, alpha: float | None = None
 ) -> pd.DataFrame:
     """Participants each test would need for the target power, given the observed effect.
 
     Args:
         results: Hypothesis evaluations (see :func:`analysis.hypotheses.evaluate`).
         power: Target power.
-        alpha: Significance level of each test (uncorrected).
+        alpha: Significance level of each test (uncorrected); by default each test's own.
 
     Returns:
         One row per test: ``hypothesis, comparison, test, effect, effect_size,
         n_observed, n_required`` (nullable integer, at least 3; missing when no
-        finite size reaches the power), ``achieved_power`` (at ``n_observed``) and
-        ``basis`` (how the power was computed).
+        finite size reaches the power), ``achieved_power`` (at ``n_observed``),
+        ``basis`` (how the power was computed), ``floor`` (whether ``n_required``
+        is the fewest the test can decide with, not an estimate) and
+        ``floor_reason``. Single tests only: the power of a hypothesis' whole
+        decision rule is :func:`analysis.power.rule_power`.
 
     Raises:
         PowerError: If ``power`` or ``alpha`` is outside (0, 1).
     """
     if not 0.0 < power < 1.0:
         raise PowerError(f"power_analysis: power must lie in (0, 1), got {power}")
-    if not 0.0 < alpha < 1.0:
+    if alpha is not None and not 0.0 < alpha < 1.0:
         raise PowerError(f"power_analysis: alpha must lie in (0, 1), got {alpha}")
     rows = [
         {"hypothesis": result.hypothesis, **_row(test, power, alpha)}
@@ -274,4 +339,5 @@ def power_analysis(
         dtype="Int64",
     )
     table["achieved_power"] = table["achieved_power"].astype(float)
+    table["floor"] = table["floor"].astype(bool)
     return table

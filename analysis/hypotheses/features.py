@@ -1,0 +1,116 @@
+"""Each hypothesis' decision rule as per-participant numbers, for the power simulation.
+
+:func:`rule_features` reduces a hypothesis of the plan to a matrix with one
+row per complete participant: one column per decision test (the contrast the
+test takes; below 0 supports the claim for ``"less"``) and, when the plan
+sets a magnitude criterion, the two means it compares. Resampling the rows
+resamples participants (:func:`analysis.power.rule_power`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from analysis.hypotheses.decision import margin_contrast
+from analysis.hypotheses.tables import check_trials, complete_table, means, rows_of
+from analysis.plan import HypothesisPlan
+from analysis.stats import participant_slopes
+
+
+@dataclass(frozen=True)
+class RuleFeatures:
+    """The per-participant numbers of one hypothesis' decision rule.
+
+    Attributes:
+        contrasts: Participants x decision tests, the values each test takes.
+        alternative: ``"less"``, ``"greater"`` or ``"two-sided"`` for every test.
+        magnitude: Participants x 2 (the condition's and No Assist's means), or None.
+        names: The decision tests, in words.
+        note: How the rule was reduced (e.g. a model replaced by slopes).
+    """
+
+    contrasts: np.ndarray
+    alternative: str
+    magnitude: np.ndarray | None
+    names: tuple[str, ...]
+    note: str = ""
+
+
+def _alternative(h: HypothesisPlan, claim_below: bool) -> str:
+    if h.sidedness == "two-sided":
+        return "two-sided"
+    return "less" if claim_below else "greater"
+
+
+def rule_features(
+    trials: pd.DataFrame, survey: pd.DataFrame | None, h: HypothesisPlan
+) -> RuleFeatures:
+    """The decision rule of ``h`` on the complete participants of a run.
+
+    Raises:
+        NotEvaluable: If fewer than 3 participants are complete or data are missing.
+    """
+    if h.rule == "likert":
+        if survey is None or survey.empty:
+            from analysis.hypotheses.spec import NotEvaluable
+
+            raise NotEvaluable("no survey in this run")
+        values = pd.to_numeric(survey["value"], errors="coerce")
+        scores = survey.assign(value=values).groupby(["participant", "scale"])["value"].mean()
+        wide = scores.unstack().dropna()
+        if len(wide) < 3:
+            from analysis.hypotheses.spec import NotEvaluable
+
+            raise NotEvaluable(f"{len(wide)} participants answered every scale")
+        return RuleFeatures(
+            wide.to_numpy(dtype=float) - h.neutral,
+            _alternative(h, claim_below=False),
+            None,
+            tuple(f"{s} above neutral" for s in wide.columns),
+        )
+    assert h.margin is not None
+    data = check_trials(trials, h.dv)
+    na_phase = h.noassist_phase or h.phase
+    everyone = sorted(map(str, pd.unique(data["participant"])))
+    na_cell = means(data, na_phase, h.noassist, h.dv)
+    if h.rule == "noninferiority":
+        cells = {
+            "new": means(data, h.phase, h.new, h.dv),
+            "ref": means(data, h.phase, h.reference, h.dv),
+            "na": na_cell,
+        }
+        t = complete_table(cells, everyone, 3, {k: k for k in cells})
+        new, ref, na = (t[c].to_numpy() for c in ("new", "ref", "na"))
+        contrasts = np.column_stack([margin_contrast(h.margin, new, ref, na), new - na, ref - na])
+        names = (f"{h.new} non-inferior to {h.reference}", f"{h.new} < {h.noassist}",
+                 f"{h.reference} < {h.noassist}")
+        return RuleFeatures(
+            contrasts, _alternative(h, True), np.column_stack([new, na]), names
+        )
+    rows = rows_of(data, h.phase, h.new, h.dv).dropna(subset=[h.dv])
+    rows = rows.assign(round=rows["repetition"].astype(int) // h.round_size + 1)
+    rows = rows[rows["round"] <= h.n_rounds]
+    last = h.n_rounds
+    cells = {
+        f"r{r}": rows[rows["round"] == r].groupby("participant")[h.dv].mean()
+        for r in range(1, last + 1)
+    }
+    cells["na"] = na_cell
+    cells["slope"] = participant_slopes(rows, h.dv, "repetition", "participant")
+    t = complete_table(cells, everyone, 3, {k: k for k in cells})
+    first, final, na = (t[c].to_numpy() for c in ("r1", f"r{last}", "na"))
+    contrasts = np.column_stack(
+        [margin_contrast(h.margin, first, na, na), t["slope"].to_numpy(), final - na]
+    )
+    note = (
+        "the random-slope model is replaced by per-participant slopes in the simulation"
+        if h.trend == "random_slope"
+        else ""
+    )
+    names = (f"round 1 non-inferior to {h.noassist}", "slope < 0", f"round {last} < {h.noassist}")
+    return RuleFeatures(
+        contrasts, _alternative(h, True), np.column_stack([final, na]), names, note
+    )
