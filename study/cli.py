@@ -145,13 +145,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("report", help="statistics and figures of a run: RUN/report/index.html")
     p.add_argument("folder", help="the run folder")
+    p.add_argument(
+        "--plan",
+        default=None,
+        help="re-analyse with the analysis plan of this YAML file (a protocol or its "
+        "analysis: section); the report marks it as a deviation from the registered plan",
+    )
     p.set_defaults(func="study:report")
 
     p = sub.add_parser(
-        "power", help="participants needed for 80%% power, from a run's effect sizes"
+        "power",
+        help="participants each hypothesis' decision rule needs for 80%% power, from a run",
     )
     p.add_argument("folder", help="the run folder")
     p.add_argument("--json", action="store_true", help="print JSON records")
+    p.add_argument("--plan", default=None, help="another analysis plan's YAML file (a deviation)")
     p.set_defaults(func="study:power")
 
     p = sub.add_parser("resume", help="continue a stopped run")

@@ -1,6 +1,6 @@
 """The registered analysis plan: the model, its defaults, its mapping and sha256 (DESIGN §7).
 
-Light on purpose (standard library only): :mod:`study.protocol` validates a
+Light on purpose (standard library and PyYAML only): :mod:`study.protocol` validates a
 protocol's ``analysis:`` section with it. The plan is evaluated by
 :mod:`analysis.hypotheses`.
 
@@ -9,11 +9,13 @@ protocol's ``analysis:`` section with it. The plan is evaluated by
 - :mod:`~analysis.plan.mapping`: from and to the protocol's mapping, :func:`plan_sha256`.
 - :mod:`~analysis.plan.defaults`: :func:`default_plan`.
 - :mod:`~analysis.plan.rules`: :func:`decision_rule`, the rule in words.
+- :mod:`~analysis.plan.files`: :func:`load_plan_file` (PyYAML).
 """
 
 from __future__ import annotations
 
 from analysis.plan.defaults import default_plan
+from analysis.plan.files import load_plan_file
 from analysis.plan.mapping import plan_from_mapping, plan_sha256, plan_to_mapping
 from analysis.plan.model import (
     CORRECTIONS,
@@ -42,6 +44,7 @@ __all__ = [
     "PlanError",
     "decision_rule",
     "default_plan",
+    "load_plan_file",
     "plan_from_mapping",
     "plan_sha256",
     "plan_to_mapping",

@@ -6,6 +6,7 @@
 ``stats.json`` (following :data:`SCHEMA_PATH`) and ``index.html``.
 
 - :mod:`~analysis.report.document`: the statistics and ``stats.json``'s content.
+- :mod:`~analysis.report.plan_choice`: the plan used (registered, other, default).
 - :mod:`~analysis.report.page`: the HTML page.
 - :mod:`~analysis.report.writing`: the report folder, atomic writes, the schema.
 """
@@ -16,11 +17,13 @@ from analysis.figures import figure_png
 from analysis.report.document import (
     Statistics,
     jsonable,
+    power_document,
     power_table,
     statistics,
     stats_document,
 )
 from analysis.report.page import HYPOTHESIS_PHASES, render_html
+from analysis.report.plan_choice import PlanChoice, choose_plan, registered_plan
 from analysis.report.writing import (
     REPORT_DIR,
     SCHEMA_PATH,
@@ -33,12 +36,16 @@ __all__ = [
     "HYPOTHESIS_PHASES",
     "REPORT_DIR",
     "SCHEMA_PATH",
+    "PlanChoice",
     "ReportError",
     "Statistics",
+    "choose_plan",
     "figure_png",
     "jsonable",
     "load_schema",
+    "power_document",
     "power_table",
+    "registered_plan",
     "render_html",
     "statistics",
     "stats_document",

@@ -1,7 +1,9 @@
 """What the report says about a run, as data: the statistics and ``stats.json``'s content.
 
-``stats.json`` holds the run, seed, protocol sha256, every hypothesis with its
-tests, the per-condition effort table and the power table; it follows the JSON
+``stats.json`` holds the run, seed, protocol sha256, the analysis plan used
+(its sha256, the registered one's, whether it deviates), every hypothesis with
+its verdict and tests, the per-condition effort table, the power of each single
+test and of each hypothesis' whole decision rule; it follows the JSON
 Schema ``analysis/report_schema.json``. Numbers that are not finite are written
 as ``null``.
 """
@@ -20,7 +22,9 @@ import pandas as pd
 
 from analysis.hypotheses import HypothesisResult, effort_table, evaluate
 from analysis.load import Run, load
-from analysis.power import power_analysis
+from analysis.plan import AnalysisPlan
+from analysis.power import power_analysis, rule_power
+from analysis.report.plan_choice import PlanChoice, choose_plan
 
 
 @dataclass(frozen=True)
@@ -31,28 +35,63 @@ class Statistics:
         results: One result per hypothesis.
         effort: Effort per phase and condition (:func:`analysis.hypotheses.effort_table`).
         power: Power of each comparison (:func:`analysis.power.power_analysis`).
+        plan: The plan used and how it relates to the registered one.
+        rule_power: Power of each hypothesis' decision rule (:func:`analysis.power.rule_power`).
     """
 
     results: list[HypothesisResult]
     effort: pd.DataFrame
     power: pd.DataFrame
+    plan: PlanChoice
+    rule_power: pd.DataFrame
 
 
 # ---------------------------------------------------------------- statistics
 
 
-def statistics(run: Run) -> Statistics:
-    """Test the hypotheses on a loaded run and estimate their power.
+def statistics(
+    run: Run, plan: AnalysisPlan | str | Path | None = None, *, n_sim: int = 1000
+) -> Statistics:
+    """Test the plan's hypotheses on a loaded run and estimate their power.
 
     Args:
         run: The run.
+        plan: Another plan than the registered one (a deviation), or a YAML file of one.
+        n_sim: Resamples per participant number of the rule power.
 
     Returns:
-        The results, the effort table and the power table.
+        The results, the effort table, both power tables and the plan used.
+
+    Raises:
+        analysis.plan.PlanError: If the plan is invalid.
     """
+    choice = choose_plan(run, plan)
     survey = None if run.survey.empty else run.survey
-    results = list(evaluate(run.trials, survey))
-    return Statistics(results, effort_table(run.trials), power_analysis(results))
+    results = list(evaluate(run.trials, survey, plan=choice.plan))
+    rules = rule_power(run.trials, survey, choice.plan, n_sim=n_sim, seed=run.seed or 0)
+    return Statistics(results, effort_table(run.trials), power_analysis(results), choice, rules)
+
+
+def power_document(run_dir: str | Path, plan: str | Path | None = None) -> dict[str, Any]:
+    """``sari power RUN --json``: the plan, each rule's and each test's power.
+
+    Args:
+        run_dir: The run folder.
+        plan: Another plan's YAML file (a deviation), as ``sari report --plan``.
+
+    Returns:
+        A JSON-ready mapping: ``plan``, ``rules`` (one row per hypothesis, the
+        whole decision rule by simulation) and ``tests`` (one row per single test).
+    """
+    stats = statistics(load(run_dir), plan)
+    return jsonable(
+        {
+            "run": str(run_dir),
+            "plan": stats.plan.record(),
+            "rules": _records(stats.rule_power),
+            "tests": _records(stats.power),
+        }
+    )
 
 
 def power_table(run_dir: str | Path) -> pd.DataFrame:
@@ -99,6 +138,7 @@ def _hypothesis_record(result: HypothesisResult) -> dict[str, Any]:
     record.update(
         hypothesis=str(result.hypothesis),
         supported=bool(result.supported),
+        verdict=str(result.verdict),
         claim=str(result.claim),
         summary=str(result.summary),
         tests=[t.to_dict() for t in result.tests],
@@ -123,6 +163,8 @@ def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
             "study": run.protocol.get("study"),
             "seed": run.seed,
             "protocol_sha256": run.meta.get("protocol_sha256"),
+            "plan_sha256": stats.plan.sha256,
+            "plan": stats.plan.record(),
             "participants": list(run.participants),
             "trials": len(run.trials),
             "synthetic_survey": run.synthetic_survey,
@@ -130,5 +172,6 @@ def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
             "hypotheses": [_hypothesis_record(r) for r in stats.results],
             "effort": _records(stats.effort),
             "power": _records(stats.power),
+            "rule_power": _records(stats.rule_power),
         }
     )

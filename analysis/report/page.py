@@ -121,18 +121,48 @@ def _hypothesis_figure(run: Run, result: HypothesisResult) -> str:
 _TEST_COLUMNS = ("test", "comparison", "report", "p_corrected", "effect_size", "n", "verdict")
 
 
+_VERDICT_CLASS = {
+    "supported": "yes",
+    "not supported": "no",
+    "not evaluable": "na",
+    "not evidence": "na",
+}
+
+
 def _hypothesis_section(run: Run, result: HypothesisResult) -> str:
-    supported = bool(result.supported)
-    verdict = "supported" if supported else "not supported"
+    verdict = str(result.verdict)
     rows = [t.to_dict() for t in result.tests]
+    sensitivity = [t.to_dict() for t in result.sensitivity]
+    reason = f" ({html.escape(result.reason)})" if result.reason else ""
+    extra = (
+        f"<p>Sensitivity analyses (do not decide):</p>{_table(sensitivity, _TEST_COLUMNS)}"
+        if sensitivity
+        else ""
+    )
+    margins = "".join(
+        f"<li>{html.escape(str(t.to_dict()['extra'].get('sensitivity')))}</li>"
+        for t in result.tests
+        if t.to_dict()["extra"].get("sensitivity")
+    )
     return (
         f'<section class="hypothesis" id="{html.escape(str(result.hypothesis))}">'
         f"<h2>{html.escape(str(result.hypothesis))}: {verdict}</h2>"
-        f'<p class="claim"><strong>Claim.</strong> {html.escape(str(result.claim))}</p>'
-        f'<p class="verdict {"yes" if supported else "no"}">Verdict: <strong>{verdict}</strong>'
-        f"</p><p>{html.escape(str(result.summary))}</p>"
+        f'<p class="claim"><strong>Claim and decision rule.</strong> '
+        f"{html.escape(str(result.claim))}</p>"
+        f'<p class="verdict {_VERDICT_CLASS.get(verdict, "na")}">Verdict: '
+        f"<strong>{verdict}</strong>{reason}</p><p>{html.escape(str(result.summary))}</p>"
         f"{_table(rows, _TEST_COLUMNS, 'tests')}"
+        f"{f'<ul>{margins}</ul>' if margins else ''}{extra}"
         f"{_hypothesis_figure(run, result)}</section>"
+    )
+
+
+def _plan_info(stats: Statistics) -> str:
+    choice = stats.plan
+    cls = "note" if choice.deviation or choice.registered_sha256 is None else "info-plan"
+    return (
+        f'<p class="{cls}"><strong>Analysis plan</strong> sha256 <code>{choice.sha256}</code>: '
+        f"{html.escape(choice.note)}.</p>"
     )
 
 
@@ -185,6 +215,7 @@ table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
 th,td{border:1px solid #ddd;padding:.25em .6em;text-align:left;vertical-align:top}
 thead th{background:#f2f2f2}table.info th{background:#f7f7f7;width:12em}
 .verdict.yes strong{color:#0072B2}.verdict.no strong{color:#D55E00}
+.verdict.na strong{color:#777}
 .note{background:#fff4e0;border-left:4px solid #E69F00;padding:.6em 1em}
 figure{margin:1em 0}figure img{max-width:100%;height:auto;border:1px solid #eee}
 figcaption{font-size:.85em;color:#555}.missing{color:#999;font-style:italic}
@@ -212,7 +243,7 @@ def render_html(run: Run, stats: Statistics) -> str:
     title = f"sari study report: {run.protocol.get('study', run.name)} ({run.name})"
     summary = "".join(
         f'<li><a href="#{html.escape(str(r.hypothesis))}">{html.escape(str(r.hypothesis))}</a>: '
-        f"{'supported' if r.supported else 'not supported'} – {html.escape(str(r.claim))}</li>"
+        f"{html.escape(str(r.verdict))} – {html.escape(str(r.claim))}</li>"
         for r in stats.results
     )
     note = _SYNTHETIC_NOTE if run.synthetic_survey else ""
@@ -233,14 +264,17 @@ def render_html(run: Run, stats: Statistics) -> str:
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
         f"<h1>{html.escape(title)}</h1><p>Generated {generated} by analysis.report.</p>"
-        f"{note}<h2>Run</h2>{_run_info(run)}"
+        f"{note}{_plan_info(stats)}<h2>Run</h2>{_run_info(run)}"
         f'<h2>Hypotheses</h2><ul class="summary">{summary}</ul>{sections}'
         f"<h2>Further figures</h2>{further}"
         "<h2>Effort per phase and condition</h2>"
         "<p>Human effort: time with joystick input divided by the participant's mean "
         "successful No-Assist completion time of the task, over the whole run.</p>"
         f"{_frame_table(stats.effort)}"
-        f"<h2>Power</h2>{_frame_table(stats.power)}"
+        "<h2>Power</h2><p>Of each hypothesis' whole decision rule (every test, the "
+        "correction, all must pass), by resampling the observed participants:</p>"
+        f"{_frame_table(stats.rule_power)}<p>Of each single test (closed form):</p>"
+        f"{_frame_table(stats.power)}"
         f"<h2>Trials</h2>{_trials_section(run)}"
         "</body></html>\n"
     )

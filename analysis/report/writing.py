@@ -14,6 +14,7 @@ from typing import Any
 
 from analysis.errors import AnalysisError
 from analysis.load import META, STEPS, TRIALS, Run, load
+from analysis.plan import AnalysisPlan
 from analysis.report.document import statistics, stats_document
 from analysis.report.page import render_html
 
@@ -56,13 +57,20 @@ def _report_folder(run: Run, out_dir: str | Path | None) -> Path:
     return out
 
 
-def write_report(run_dir: str | Path, out_dir: str | Path | None = None) -> Path:
+def write_report(
+    run_dir: str | Path,
+    out_dir: str | Path | None = None,
+    *,
+    plan: AnalysisPlan | str | Path | None = None,
+) -> Path:
     """Write ``index.html`` and ``stats.json`` of a run (``sari report RUN_DIR``).
 
     Args:
         run_dir: The run folder.
         out_dir: Folder of the report (default ``RUN_DIR/report``); must not be
             the run folder or one of its recording folders.
+        plan: Another analysis plan than the registered one, or a YAML file of one
+            (``sari report --plan``); the report marks it as a deviation.
 
     Returns:
         The path of ``index.html``.
@@ -70,10 +78,11 @@ def write_report(run_dir: str | Path, out_dir: str | Path | None = None) -> Path
     Raises:
         analysis.load.RunFolderError: If the run folder cannot be read.
         ReportError: If ``out_dir`` is the run folder or inside its recordings.
+        analysis.plan.PlanError: If the plan is invalid.
     """
     run = load(run_dir)
     out = _report_folder(run, out_dir)
-    stats = statistics(run)
+    stats = statistics(run, plan)
     document = stats_document(run, stats)
     page = render_html(run, stats)
     _atomic_write_text(out / "stats.json", json.dumps(document, indent=2, allow_nan=False) + "\n")

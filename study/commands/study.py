@@ -94,34 +94,43 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_report(folder: Path) -> Path:
+def _write_report(folder: Path, plan: str | None = None) -> Path:
     from analysis.report import write_report
 
-    return write_report(folder)
+    return write_report(folder, plan=plan)
 
 
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
     import json as json_module
 
-    path = _write_report(Path(args.folder))
+    path = _write_report(Path(args.folder), getattr(args, "plan", None))
     stats = json_module.loads((path.parent / "stats.json").read_text())
+    plan = stats["plan"]
+    print(f"plan sha256 {plan['sha256']}: {plan['note']}")
     for record in stats["hypotheses"]:
-        verdict = "supported" if record["supported"] else "not supported"
-        print(f"{record['hypothesis']:>7}: {verdict}")
+        reason = f" ({record['reason']})" if record.get("reason") else ""
+        print(f"{record['hypothesis']:>7}: {record['verdict']}{reason}")
     print(f"report: {path}")
     print(f"statistics: {path.parent / 'stats.json'}")
     return 0
 
 
 def power(args: argparse.Namespace) -> int:
-    """Participants each test needs for 80 % power."""
-    from analysis.report import power_table
+    """Participants each hypothesis' decision rule (and each test) needs for 80 % power."""
+    import json as json_module
 
-    table = power_table(args.folder)
+    from analysis.report import power_document
+
+    document = power_document(args.folder, getattr(args, "plan", None))
     if args.json:
-        print(table.to_json(orient="records"))
-    else:
-        with_pandas = table.to_string(index=False)
-        print(with_pandas)
+        print(json_module.dumps(document, indent=2))
+        return 0
+    print(f"plan sha256 {document['plan']['sha256']}: {document['plan']['note']}")
+    for row in document["rules"]:
+        floor = f" ({row['floor_reason']})" if row["floor"] else ""
+        print(
+            f"{row['hypothesis']:>7}: n required {row['n_required'] or 'not reached'}{floor}; "
+            f"power at n = {row['n_observed']}: {row['power_at_observed']}; {row['basis']}"
+        )
     return 0

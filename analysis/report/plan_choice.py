@@ -1,0 +1,112 @@
+"""Which analysis plan a report uses: the registered one, another (a deviation), or the default.
+
+The registered plan is the ``analysis`` section of the protocol stored in the
+run's ``meta.json`` (its sha256 under ``plan_sha256``). ``sari report RUN
+--plan other.yaml`` analyses with another plan: the report marks that as a
+deviation unless the other plan's sha256 equals the registered one. A run
+recorded before plans were part of the protocol has none: it is analysed with
+:func:`analysis.plan.default_plan` and the report says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from analysis.load import Run
+from analysis.plan import (
+    AnalysisPlan,
+    PlanError,
+    default_plan,
+    load_plan_file,
+    plan_from_mapping,
+    plan_sha256,
+)
+
+
+@dataclass(frozen=True)
+class PlanChoice:
+    """The plan a report analyses with, and how it relates to the registered one.
+
+    Attributes:
+        plan: The plan used.
+        sha256: Its sha256.
+        registered_sha256: The registered plan's sha256 (None when the run has none).
+        deviation: Whether the plan used is not the registered one.
+        note: What the report says about the plan, in words.
+    """
+
+    plan: AnalysisPlan
+    sha256: str
+    registered_sha256: str | None
+    deviation: bool
+    note: str
+
+    def record(self) -> dict[str, Any]:
+        """The ``plan`` object of ``stats.json``."""
+        return {
+            "sha256": self.sha256,
+            "registered_sha256": self.registered_sha256,
+            "source": self.plan.source,
+            "deviation": self.deviation,
+            "note": self.note,
+        }
+
+
+def registered_plan(run: Run) -> AnalysisPlan | None:
+    """The plan registered with the run's protocol, or None for a run recorded without one.
+
+    Raises:
+        PlanError: If the stored plan is invalid.
+    """
+    section = (run.meta.get("protocol") or {}).get("analysis")
+    if section is None:
+        return None
+    return plan_from_mapping(section, source="registered with the protocol")
+
+
+def choose_plan(run: Run, other: AnalysisPlan | str | Path | None = None) -> PlanChoice:
+    """The plan to analyse ``run`` with.
+
+    Args:
+        run: The run.
+        other: Another plan (or a YAML file holding one) instead of the registered one.
+
+    Raises:
+        PlanError: If ``other`` or the stored plan is invalid.
+    """
+    registered = registered_plan(run)
+    reg_sha = None if registered is None else plan_sha256(registered)
+    stored = run.meta.get("plan_sha256")
+    if registered is not None and stored is not None and stored != reg_sha:
+        raise PlanError(
+            f"meta.json: plan_sha256 {stored} does not match the stored plan ({reg_sha})"
+        )
+    if other is None:
+        if registered is not None:
+            return PlanChoice(registered, str(reg_sha), reg_sha, False, "the registered plan")
+        plan = default_plan()
+        return PlanChoice(
+            plan,
+            plan_sha256(plan),
+            None,
+            False,
+            "this run was recorded before the analysis plan was part of the protocol: it is "
+            "analysed with the default plan (analysis.plan.default_plan)",
+        )
+    plan = other if isinstance(other, AnalysisPlan) else load_plan_file(other)
+    sha = plan_sha256(plan)
+    if reg_sha is None:
+        note = (
+            f"DEVIATION: analysed with the plan of {plan.source}; the run registered no plan "
+            "(recorded before plans were part of the protocol)"
+        )
+        return PlanChoice(plan, sha, None, True, note)
+    if sha == reg_sha:
+        return PlanChoice(plan, sha, reg_sha, False, f"{plan.source}: the registered plan")
+    note = (
+        f"DEVIATION from the registered plan: analysed with the plan of {plan.source} "
+        f"(sha256 {sha[:12]}, registered {reg_sha[:12]})"
+    )
+    return PlanChoice(plan, sha, reg_sha, True, note)
