@@ -1,377 +1,215 @@
-"""Tests of analysis.hypotheses on synthetic trial tables with a known truth."""
+"""Tests of analysis.hypotheses: the plan's decision rules on tables with a known truth."""
 
 from __future__ import annotations
 
 import json
-from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 import pytest
-from scipy import stats as sps
+from statsmodels.stats.multitest import multipletests
+from support.study_tables import good_truth, make_survey, make_trials
 
-from analysis.hypotheses import (
-    HypothesisError,
-    HypothesisResult,
-    HypothesisSpec,
-    effort_table,
-    evaluate,
-)
-
-# phase -> (tasks, conditions, trials per task), as in protocols/paper.yaml
-PAPER = {
-    "known_demos": (["notepad", "tape"], ["noassist"], 3),
-    "known": (["notepad", "tape"], ["bayes", "sari"], 3),
-    "learn": (["cup", "drawer"], ["sari", "noassist"], 9),
-    "revisit": (["notepad", "tape"], ["noassist", "sari_task", "sari_all"], 3),
-}
-
-Truth = Callable[[str, str, int], float]
-
-
-def good_truth(phase: str, condition: str, repetition: int) -> float:
-    """sari ~ bayes < noassist, learning over the rounds, sari_all ~ sari_task."""
-    if condition == "noassist":
-        return 1.0
-    if phase == "learn":
-        return 0.95 - 0.05 * repetition
-    return 0.6
-
-
-def make_trials(
-    truth: Truth = good_truth,
-    *,
-    seed: int = 0,
-    n: int = 10,
-    phases: dict[str, tuple[list[str], list[str], int]] | None = None,
-    noise: float = 0.05,
-) -> pd.DataFrame:
-    rng = np.random.default_rng(seed)
-    rows = []
-    for i in range(n):
-        offset = rng.normal(0.0, 0.05)
-        for phase, (tasks, conditions, k) in (phases or PAPER).items():
-            trial = 0
-            for condition in conditions:
-                for task in tasks:
-                    for repetition in range(k):
-                        effort = truth(phase, condition, repetition) + offset
-                        rows.append(
-                            {
-                                "participant": f"S{i + 1:02d}",
-                                "phase": phase,
-                                "task": task,
-                                "condition": condition,
-                                "repetition": repetition,
-                                "trial": trial,
-                                "model_round": repetition // 3 if condition != "noassist" else -1,
-                                "success": float(rng.random() < 0.9),
-                                "duration_s": 10.0,
-                                "input_time_s": 5.0,
-                                "effort": effort + rng.normal(0.0, noise),
-                                "mean_beta": 0.5,
-                                "final_error_m": 0.01,
-                            }
-                        )
-                        trial += 1
-    return pd.DataFrame(rows)
-
-
-def make_survey(center: float = 5.5, *, seed: int = 0, synthetic: bool = True) -> pd.DataFrame:
-    rng = np.random.default_rng(seed)
-    rows = []
-    for i in range(10):
-        trait = rng.normal(0.0, 0.8)
-        for scale in ("recognize", "replicate", "prefer"):
-            for item in range(3):
-                value = np.clip(np.round(center + trait + rng.normal(0.0, 0.6)), 1, 7)
-                rows.append(
-                    {
-                        "participant": f"S{i + 1:02d}",
-                        "scale": scale,
-                        "item": item,
-                        "value": float(value),
-                        "synthetic": synthetic,
-                    }
-                )
-    return pd.DataFrame(rows)
+from analysis.hypotheses import VERDICTS, HypothesisError, HypothesisResult, evaluate
+from analysis.hypotheses.decision import holm_adjusted, margin_contrast
+from analysis.plan import AnalysisPlan, Margin, default_plan
+from analysis.stats import ContrastDetails, ConvergenceError, mixed_model_trend
 
 
 def by_name(results: list[HypothesisResult]) -> dict[str, HypothesisResult]:
     return {r.hypothesis: r for r in results}
 
 
-# ---------------------------------------------------------------------------------------------
-# H1
+def with_cells(cells: dict[tuple[str, str], float]):
+    """good_truth with some (phase, condition) cells replaced."""
 
-
-def test_h1_is_supported_when_sari_matches_bayes_and_both_beat_noassist() -> None:
-    h1 = by_name(evaluate(make_trials()))["H1"]
-    assert h1.supported
-    assert [t.test for t in h1.tests][0] == "TOST non-inferiority"
-    assert all(t.p_corrected is not None and t.p_corrected < 0.05 for t in h1.tests)
-    assert all(t.n == 10 for t in h1.tests)
-    assert h1.summary.startswith("H1 supported (n = 10 participants)")
-    assert "margin 0.1" in h1.claim
-
-
-def test_h1_is_not_supported_when_sari_is_much_worse_than_bayes() -> None:
     def truth(phase: str, condition: str, repetition: int) -> float:
-        return {"bayes": 0.5, "sari": 0.9}.get(condition, good_truth(phase, condition, repetition))
-
-    h1 = by_name(evaluate(make_trials(truth)))["H1"]
-    assert not h1.supported
-    ni = h1.tests[0]
-    assert ni.p > 0.5
-    assert "not shown to be no worse" in ni.verdict
-    assert h1.summary.startswith("H1 not supported")
-
-
-def test_h1_tests_participant_means_with_noassist_from_the_demonstrations() -> None:
-    trials = make_trials()
-    h1 = by_name(evaluate(trials))["H1"]
-    means = trials.groupby(["phase", "condition", "participant"])["effort"].mean()
-    sari, noassist = means["known", "sari"], means["known_demos", "noassist"]
-    test = h1.tests[1]
-    assert test.comparison == "effort: sari (known) vs noassist (known_demos)"
-    if test.test == "paired t-test":
-        reference = sps.ttest_rel(sari, noassist, alternative="less")
-    else:
-        reference = sps.wilcoxon(sari, noassist, alternative="less")
-    assert test.statistic == pytest.approx(reference.statistic, rel=1e-10)
-    assert test.p == pytest.approx(reference.pvalue, rel=1e-10)
-
-
-def test_the_margin_is_a_parameter() -> None:
-    def truth(phase: str, condition: str, repetition: int) -> float:
-        return {"bayes": 0.55, "sari": 0.7}.get(condition, good_truth(phase, condition, repetition))
-
-    trials = make_trials(truth)
-    assert not by_name(evaluate(trials))["H1"].supported  # 0.15 worse > margin 0.10
-    wide = by_name(evaluate(trials, spec=HypothesisSpec(margin=0.3)))["H1"]
-    assert wide.supported
-    assert wide.tests[0].details.margin == 0.3
-
-
-# ---------------------------------------------------------------------------------------------
-# H2
-
-
-def test_h2_is_supported_when_effort_falls_over_the_rounds() -> None:
-    h2 = by_name(evaluate(make_trials()))["H2"]
-    assert h2.supported
-    omnibus, trend, first_last, final = h2.tests
-    assert omnibus.test in ("repeated-measures ANOVA", "Friedman")
-    assert trend.test == "linear mixed model" and trend.effect_size < 0
-    assert trend.effect_size == pytest.approx(-0.05, abs=0.01)
-    assert "round 3" in first_last.comparison and "round 1" in first_last.comparison
-    assert final.comparison == "effort: sari round 3 vs noassist (learn)"
-    assert "round 1 0.8" in h2.summary
-
-
-def test_h2_is_not_supported_when_effort_stays_flat() -> None:
-    def flat(phase: str, condition: str, repetition: int) -> float:
-        return 1.0 if condition == "noassist" else 0.7
-
-    h2 = by_name(evaluate(make_trials(flat, seed=1)))["H2"]
-    assert not h2.supported
-    _, trend, first_last, final = h2.tests
-    assert trend.p_corrected is not None and trend.p_corrected >= 0.05
-    assert first_last.p_corrected is not None and first_last.p_corrected >= 0.05
-    assert final.p_corrected is not None and final.p_corrected < 0.05  # still below No Assist
-
-
-def test_h2_is_not_supported_when_the_last_round_is_not_below_noassist() -> None:
-    def slow(phase: str, condition: str, repetition: int) -> float:
-        if phase == "learn" and condition == "sari":
-            return 1.6 - 0.05 * repetition  # falls, but ends at 1.2 > 1.0
+        if (phase, condition) in cells:
+            return cells[(phase, condition)]
         return good_truth(phase, condition, repetition)
 
-    h2 = by_name(evaluate(make_trials(slow)))["H2"]
-    assert not h2.supported
-    assert h2.tests[1].p_corrected is not None and h2.tests[1].p_corrected < 0.05
+    return truth
 
 
-def test_h2_rounds_follow_the_repetitions() -> None:
-    trials = make_trials()
-    h2 = by_name(evaluate(trials))["H2"]
-    sari = trials[(trials["phase"] == "learn") & (trials["condition"] == "sari")]
-    last = sari[sari["repetition"] >= 6].groupby("participant")["effort"].mean()
-    noassist = trials[(trials["phase"] == "learn") & (trials["condition"] == "noassist")]
-    final = h2.tests[3]
-    assert final.details.mean_a == pytest.approx(last.mean())
-    assert final.details.mean_b == pytest.approx(
-        noassist.groupby("participant")["effort"].mean().mean()
+def plan_with(name: str, **changes: object) -> AnalysisPlan:
+    plan = default_plan()
+    return AnalysisPlan(
+        tuple(replace(h, **changes) if h.name == name else h for h in plan.hypotheses)
     )
 
 
-# ---------------------------------------------------------------------------------------------
-# H3
+def test_the_good_truth_supports_every_hypothesis_and_supported_matches_the_verdict() -> None:
+    results = by_name(evaluate(make_trials(), make_survey(synthetic=False)))
+    for name in ("H1", "H2", "H3", "Likert"):
+        assert results[name].verdict == "supported", results[name].summary
+        assert results[name].supported is True
+        assert results[name].to_dict()["verdict"] == "supported"
 
 
-def test_h3_is_supported_when_sari_all_matches_sari_task() -> None:
-    h3 = by_name(evaluate(make_trials()))["H3"]
-    assert h3.supported
-    assert h3.tests[0].comparison.startswith("effort: sari_all vs sari_task (revisit)")
-    assert h3.tests[1].comparison == "effort: sari_all (revisit) vs noassist (revisit)"
+def test_h3_with_fifty_percent_more_effort_is_not_supported_at_the_default_margin() -> None:
+    """Why: Ours (all) 0.255 vs Ours (task) 0.17 read "supported" at the old 0.1 margin."""
+    cells = {("revisit", "sari_task"): 0.17, ("revisit", "sari_all"): 0.255,
+             ("revisit", "noassist"): 0.84}
+    trials = make_trials(with_cells(cells), noise=0.02)
+    h3 = by_name(evaluate(trials))["H3"]
+    assert h3.verdict == "not supported"
+    ni = h3.tests[0]
+    assert isinstance(ni.details, ContrastDetails)
+    assert ni.details.mean > 0  # 0.255 - 1.2 * 0.17 = +0.051: outside the margin
+    assert "registered" in ni.details.sensitivity
+    # the margin decides: a deviating plan allowing twice the effort supports it
+    wide = plan_with("H3", margin=Margin("ratio", 2.0, "a deliberately wide margin"))
+    assert by_name(evaluate(trials, plan=wide))["H3"].verdict == "supported"
 
 
-def test_h3_is_not_supported_when_sari_all_is_worse_than_sari_task() -> None:
+def test_h1_with_ours_keeping_little_of_bayes_benefit_is_not_supported() -> None:
+    """Why: Ours 0.73 vs Bayes 0.65 vs No Assist 0.84 read "supported"."""
+    cells = {("known", "sari"): 0.73, ("known", "bayes"): 0.65, ("known_demos", "noassist"): 0.84}
+    h1 = by_name(evaluate(make_trials(with_cells(cells), noise=0.02)))["H1"]
+    assert h1.verdict == "not supported"
+    assert "non-inferior to bayes: not shown" in h1.summary
+
+
+def test_h2_with_rounds_090_085_080_against_noassist_084_is_not_supported() -> None:
     def truth(phase: str, condition: str, repetition: int) -> float:
-        return 0.9 if condition == "sari_all" else good_truth(phase, condition, repetition)
+        if phase == "learn":
+            return 0.84 if condition == "noassist" else (0.90, 0.85, 0.80)[repetition // 3]
+        return good_truth(phase, condition, repetition)
 
-    h3 = by_name(evaluate(make_trials(truth)))["H3"]
-    assert not h3.supported
-    assert h3.tests[0].p > 0.05
+    h2 = by_name(evaluate(make_trials(truth, noise=0.01)))["H2"]
+    assert h2.verdict == "not supported"
+    (magnitude,) = h2.checks
+    assert magnitude["met"] is False
+    assert magnitude["value"] == pytest.approx(1 - 0.80 / 0.84, abs=0.02)
 
 
-# ---------------------------------------------------------------------------------------------
-# Missing data
+def test_h2_with_a_costly_first_encounter_is_not_supported() -> None:
+    """Why: with the agreement gate off round 1 cost 1.49 against No Assist's 0.87."""
+
+    def truth(phase: str, condition: str, repetition: int) -> float:
+        if phase == "learn":
+            return 0.87 if condition == "noassist" else (1.49, 0.5, 0.3)[repetition // 3]
+        return good_truth(phase, condition, repetition)
+
+    h2 = by_name(evaluate(make_trials(truth)))["H2"]
+    assert h2.verdict == "not supported"
+    assert "round 1 non-inferior to noassist: not shown" in h2.summary
 
 
-def test_a_missing_phase_gives_an_unsupported_hypothesis_with_a_message() -> None:
+def test_h1_on_3_of_10_participants_is_not_evaluable_and_says_who_is_missing() -> None:
     trials = make_trials()
-    results = by_name(evaluate(trials[trials["phase"] != "revisit"]))
-    h3 = results["H3"]
-    assert not h3.supported
-    assert h3.tests == []
-    assert "no phase 'revisit'" in h3.summary
-    assert results["H1"].supported and results["H2"].supported
-
-
-def test_a_missing_condition_is_named_in_the_summary() -> None:
-    trials = make_trials()
-    h1 = by_name(evaluate(trials[trials["condition"] != "bayes"]))["H1"]
-    assert not h1.supported
-    assert "no condition 'bayes' in phase 'known'" in h1.summary
-
-
-def test_too_few_participants_give_an_unsupported_hypothesis() -> None:
-    h1 = by_name(evaluate(make_trials(n=2)))["H1"]
-    assert not h1.supported
-    assert "need at least 3" in h1.summary
-
-
-def test_nan_effort_rows_are_dropped_and_counted() -> None:
-    trials = make_trials()
-    trials.loc[trials.index[:2], "effort"] = np.nan  # two known_demos trials of S01
-    s02_sari = (trials["participant"] == "S02") & (trials["phase"] == "known")
-    s02_sari &= trials["condition"] == "sari"
-    trials.loc[s02_sari, "effort"] = np.nan  # S02 has no sari effort at all
+    lost = trials["participant"].isin([f"S{i:02d}" for i in range(4, 11)])
+    trials = trials[~(lost & (trials["phase"] == "known") & (trials["condition"] == "bayes"))]
     h1 = by_name(evaluate(trials))["H1"]
-    assert h1.tests[1].n == 9  # S02 dropped from sari vs noassist
-    assert h1.tests[1].dropped.n == 1
-    assert h1.tests[2].n == 10  # S01 kept with its remaining demonstrations
-    assert "8 trial(s) without a recorded effort were dropped" in h1.summary
+    assert h1.verdict == "not evaluable"
+    assert h1.supported is False
+    assert "3 of 10 participants complete, the plan needs 8" in h1.reason
+    assert "S04 (bayes in known)" in h1.reason
+
+
+def test_the_demo_with_two_participants_reads_not_evaluable() -> None:
+    results = by_name(evaluate(make_trials(n=2), make_survey(synthetic=False).query(
+        "participant in ['S01', 'S02']")))
+    assert {r.verdict for r in results.values()} == {"not evaluable"}
+
+
+def test_synthetic_likert_answers_are_not_evidence_however_high() -> None:
+    likert = by_name(evaluate(make_trials(), make_survey(6.5, synthetic=True)))["Likert"]
+    assert likert.verdict == "not evidence"
+    assert likert.supported is False
+    assert "synthetic" in likert.reason
+    assert "the rule would read supported" in likert.summary
+
+
+def test_likert_near_neutral_is_not_supported_and_no_survey_is_not_evaluable() -> None:
+    near = by_name(evaluate(make_trials(), make_survey(4.0, synthetic=False)))["Likert"]
+    assert near.verdict == "not supported"
+    assert by_name(evaluate(make_trials()))["Likert"].verdict == "not evaluable"
+
+
+def test_a_random_slope_model_that_fails_makes_h2_not_evaluable(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import analysis.stats.trend as trend
+
+    class Broken:
+        def __init__(self, *args: object, **kwargs: object) -> None:
+            pass
+
+        def fit(self, **kwargs: object) -> None:
+            raise np.linalg.LinAlgError("Singular matrix")
+
+    monkeypatch.setattr(trend.smf, "mixedlm", Broken)
+    plan = plan_with("H2", trend="random_slope")
+    h2 = by_name(evaluate(make_trials(), plan=plan))["H2"]
+    assert h2.verdict == "not evaluable"
+    assert "did not converge" in h2.reason and "LinAlgError" in h2.reason
+    frame = make_trials().query("phase == 'learn' and condition == 'sari'")
+    with pytest.raises(ConvergenceError, match="LinAlgError"):
+        mixed_model_trend(frame, "effort", "repetition", "participant", comparison="c")
+
+
+def test_the_prespecified_test_decides_and_the_other_is_the_sensitivity() -> None:
+    t_plan = evaluate(make_trials())
+    w_plan = evaluate(make_trials(), plan=plan_with("H1", test="wilcoxon"))
+    assert t_plan[0].tests[0].test == "one-sample t-test"
+    assert w_plan[0].tests[0].test == "Wilcoxon signed-rank"
+    assert "With the Wilcoxon signed-rank tests instead (sensitivity)" in t_plan[0].summary
+    assert t_plan[0].tests[0].to_dict()["extra"]["sensitivity_test"] == "Wilcoxon signed-rank"
+
+
+def test_h2_reports_the_rm_anova_with_greenhouse_geisser_always_applied() -> None:
+    h2 = by_name(evaluate(make_trials()))["H2"]
+    anova = [t for t in h2.sensitivity if t.test == "repeated-measures ANOVA"]
+    assert anova and anova[0].to_dict()["extra"]["gg_applied"] is True
+
+
+def test_the_share_margin_contrast_is_the_benefit_kept() -> None:
+    new, ref, na = np.array([0.7]), np.array([0.6]), np.array([1.0])
+    # keeps (1 - 0.7) / (1 - 0.6) = 75 % of the benefit: inside a 30 % share, outside 20 %
+    assert margin_contrast(Margin("share", 0.3, "r"), new, ref, na)[0] < 0
+    assert margin_contrast(Margin("share", 0.2, "r"), new, ref, na)[0] > 0
+    assert margin_contrast(Margin("ratio", 1.2, "r"), new, ref, na)[0] == pytest.approx(-0.02)
+    assert margin_contrast(Margin("absolute", 0.05, "r"), new, ref, na)[0] == pytest.approx(0.05)
+
+
+def test_holm_adjusted_matches_statsmodels() -> None:
+    p = np.random.default_rng(3).uniform(0, 0.2, size=(20, 4))
+    expected = np.array([multipletests(row, method="holm")[1] for row in p])
+    np.testing.assert_allclose(holm_adjusted(p), expected, rtol=1e-12)
+
+
+def test_a_missing_phase_is_not_evaluable_and_named() -> None:
+    trials = make_trials()
+    h3 = by_name(evaluate(trials[trials["phase"] != "revisit"]))["H3"]
+    assert h3.verdict == "not evaluable"
+    assert "no phase 'revisit'" in h3.reason
 
 
 def test_a_trials_table_without_the_required_columns_is_refused() -> None:
-    with pytest.raises(HypothesisError, match="missing column"):
-        evaluate(make_trials().drop(columns=["repetition"]))
+    with pytest.raises(HypothesisError, match="repetition"):
+        evaluate(make_trials().drop(columns="repetition"))
 
 
-def test_a_differently_named_protocol_is_evaluated_through_the_spec() -> None:
-    phases = {
-        "demo": (["a"], ["manual"], 3),
-        "pair": (["a"], ["goal", "ours"], 3),
-        "new": (["b"], ["ours", "manual"], 9),
-        "back": (["a"], ["manual", "ours_t", "ours_a"], 3),
-    }
-    rename = {"manual": "noassist", "goal": "bayes", "ours": "sari"}
-    rename |= {"ours_t": "sari_task", "ours_a": "sari_all"}
-    phase_of = {"demo": "known_demos", "pair": "known", "new": "learn", "back": "revisit"}
-
-    def truth(phase: str, condition: str, repetition: int) -> float:
-        return good_truth(phase_of[phase], rename[condition], repetition)
-
-    spec = HypothesisSpec(
-        demos_phase="demo",
-        known_phase="pair",
-        learn_phase="new",
-        revisit_phase="back",
-        noassist="manual",
-        bayes="goal",
-        sari="ours",
-        sari_task="ours_t",
-        sari_all="ours_a",
-    )
-    results = evaluate(make_trials(truth, phases=phases), spec=spec)
-    assert [r.supported for r in results[:3]] == [True, True, True]
-    assert not evaluate(make_trials(truth, phases=phases))[0].supported
+def test_an_unknown_verdict_is_refused() -> None:
+    with pytest.raises(HypothesisError, match="unknown verdict"):
+        HypothesisResult("H1", "claim", "probably")
+    assert VERDICTS == ("supported", "not supported", "not evaluable", "not evidence")
 
 
-def test_a_bad_spec_is_refused() -> None:
-    with pytest.raises(HypothesisError, match="margin must be positive"):
-        HypothesisSpec(margin=-0.1)
-
-
-# ---------------------------------------------------------------------------------------------
-# Likert
-
-
-def test_likert_scales_above_neutral_are_supported_but_flagged_synthetic() -> None:
-    likert = by_name(evaluate(make_trials(), make_survey(5.5)))["Likert"]
-    assert likert.supported
-    assert [t.comparison for t in likert.tests] == [
-        "Likert recognize vs neutral 4",
-        "Likert replicate vs neutral 4",
-        "Likert prefer vs neutral 4",
-    ]
-    assert likert.summary.startswith("Synthetic answers: not evidence.")
-    assert all(t.details.synthetic is True for t in likert.tests)
-    assert all(t.extra()["note"] == "synthetic answers: not evidence" for t in likert.tests)
-
-
-def test_likert_uses_participant_scale_means_and_cronbach_alpha_per_scale() -> None:
-    survey = make_survey(5.5, synthetic=False)
-    likert = by_name(evaluate(make_trials(), survey))["Likert"]
-    scale = survey[survey["scale"] == "prefer"]
-    scores = scale.groupby("participant")["value"].mean()
-    wide = scale.pivot(index="participant", columns="item", values="value").to_numpy()
-    k = wide.shape[1]
-    alpha = k / (k - 1) * (1 - wide.var(axis=0, ddof=1).sum() / wide.sum(axis=1).var(ddof=1))
-    test = likert.tests[2]
-    assert test.p == pytest.approx(sps.wilcoxon(scores - 4.0).pvalue, rel=1e-10)
-    assert test.details.reliability.alpha == pytest.approx(alpha, rel=1e-10)
-    assert not likert.summary.startswith("Synthetic")
-
-
-def test_likert_near_neutral_is_not_supported_and_no_survey_is_reported() -> None:
-    assert not by_name(evaluate(make_trials(), make_survey(4.0)))["Likert"].supported
-    missing = by_name(evaluate(make_trials()))["Likert"]
-    assert not missing.supported
-    assert "no survey" in missing.summary
-
-
-# ---------------------------------------------------------------------------------------------
-# Tables and serialization
+def test_results_serialize_to_json_with_verdicts() -> None:
+    results = evaluate(make_trials(), make_survey())
+    text = json.dumps([r.to_dict() for r in results], allow_nan=True)
+    loaded = json.loads(text)
+    assert [r["verdict"] for r in loaded] == [r.verdict for r in results]
+    assert all(r["supported"] == (r["verdict"] == "supported") for r in loaded)
 
 
 def test_effort_table_summarizes_participant_means() -> None:
-    trials = pd.DataFrame(
-        {
-            "participant": ["S1", "S1", "S2", "S2", "S3", "S1"],
-            "phase": ["p"] * 5 + ["q"],
-            "condition": ["c"] * 5 + ["d"],
-            "effort": [1.0, 3.0, 4.0, np.nan, 6.0, 0.5],
-            "success": [1.0, 0.0, 1.0, 1.0, 1.0, 1.0],
-        }
-    )
-    table = effort_table(trials)
-    assert table[["phase", "condition"]].values.tolist() == [["p", "c"], ["q", "d"]]
-    row = table.iloc[0]
-    assert row["n"] == 3 and row["n_trials"] == 5 and row["n_missing"] == 1
-    assert row["mean"] == pytest.approx(4.0)  # participant means 2, 4, 6
-    assert row["sd"] == pytest.approx(2.0)
-    assert row["median"] == pytest.approx(4.0)
-    assert row["success_rate"] == pytest.approx(0.8)
-    assert np.isnan(table.iloc[1]["sd"])
+    from analysis.hypotheses import effort_table
 
-
-def test_results_serialize_to_json() -> None:
-    results = evaluate(make_trials(), make_survey())
-    data = [r.to_dict() for r in results]
-    json.dumps(data, allow_nan=False)
-    assert [d["hypothesis"] for d in data] == ["H1", "H2", "H3", "Likert"]
-    assert set(data[0]) == {"hypothesis", "supported", "claim", "summary", "tests"}
-    assert data[0]["tests"][0]["test"] == "TOST non-inferiority"
+    table = effort_table(make_trials())
+    row = table[(table["phase"] == "known") & (table["condition"] == "sari")].iloc[0]
+    assert row["n"] == 10 and row["mean"] == pytest.approx(0.6, abs=0.05)
+    assert isinstance(table, pd.DataFrame)

@@ -65,9 +65,10 @@ def test_the_notebook_shows_the_run_the_effort_and_the_hypotheses(
     assert "phases: known_demos, known, learn, revisit" in text
     for column in ("phase", "condition", "mean", "success_rate"):
         assert column in text  # the effort table
-    for hypothesis in ("H1", "H2", "H3", "Likert"):
-        assert f"{hypothesis}: not supported" in text  # two participants: nothing testable
-    assert "Not tested" in text
+    for hypothesis in ("H1", "H2", "H3"):
+        assert f"{hypothesis}: not evaluable" in text  # two participants: nothing testable
+    assert "Likert: not evidence" in text  # synthetic answers
+    assert "plan sha256" in text and "participants complete, the plan needs" in text
     assert "survey answers are synthetic" in text
 
 

@@ -44,7 +44,7 @@ def _normal_pair(shift: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _analyse(*tests: TestResult) -> pd.DataFrame:
-    return power_analysis([HypothesisResult("H1", "claim", True, list(tests), "summary")])
+    return power_analysis([HypothesisResult("H1", "claim", "supported", list(tests), "summary")])
 
 
 def _t_power(d: float, n: float, alternative: str) -> float:
@@ -193,3 +193,103 @@ def test_power_and_alpha_are_checked() -> None:
         power_analysis([], power=1.2)
     with pytest.raises(PowerError, match="alpha must lie in"):
         power_analysis([], alpha=0.0)
+
+
+# ------------------------------------------------- issue 13: floors, no crash, rule power
+
+
+def test_a_huge_effect_gives_a_sample_size_and_no_crash() -> None:
+    """Why: solve_power returned NaN for |dz| above about 5.5 and int(NaN) crashed."""
+    from analysis.power import t_power, t_sample_size
+
+    for d, alternative in ((9.6, "two-sided"), (-9.6, "less"), (60.0, "greater")):
+        n = t_sample_size(d, 0.8, 0.05, alternative)
+        assert n is not None and 2 <= n <= 3
+        assert t_power(d, n + 5, 0.05, alternative) > 0.99  # finite where statsmodels gives NaN
+    d = np.array([-0.50, -0.52, -0.49, -0.51, -0.50, -0.505])  # dz about -60
+    from analysis.stats import contrast_test
+
+    test = contrast_test(d, comparison="c", contrast="d", claim="below")
+    row = _analyse(test).iloc[0]
+    assert int(row["n_required"]) == 3 and bool(row["floor"])
+
+
+@pytest.mark.parametrize(
+    ("alpha", "alternative", "expected"),
+    [(0.05, "less", 5), (0.025, "less", 6), (0.05, "two-sided", 6), (0.01, "greater", 7)],
+)
+def test_the_fewest_participants_an_exact_wilcoxon_can_decide_with(
+    alpha: float, alternative: str, expected: int
+) -> None:
+    from scipy import stats as sps
+
+    from analysis.power import wilcoxon_min_n
+
+    assert wilcoxon_min_n(alpha, alternative) == expected
+    sign = 1.0 if alternative == "greater" else -1.0
+    best = sps.wilcoxon(sign * np.arange(1.0, expected + 1), alternative=alternative).pvalue
+    worse = sps.wilcoxon(sign * np.arange(1.0, expected), alternative=alternative).pvalue
+    assert best < alpha <= worse
+
+
+def test_a_wilcoxon_test_never_needs_fewer_than_it_can_decide_with() -> None:
+    from analysis.stats import contrast_test
+
+    d = np.array([-1.0, -1.1, -0.9, -1.05, -0.95, -1.02, -0.98, -1.01])
+    test = contrast_test(d, comparison="c", contrast="d", claim="below", test="wilcoxon")
+    row = _analyse(test).iloc[0]
+    assert int(row["n_required"]) == 6
+    assert "exact Wilcoxon" in row["floor_reason"]
+
+
+def test_the_rule_power_counts_every_test_holm_and_all_must_pass() -> None:
+    """The rule's power is below the weakest single test's, and Holm lowers it further."""
+    from dataclasses import replace as dc_replace
+
+    from support.study_tables import make_trials
+
+    from analysis.hypotheses.features import rule_features
+    from analysis.plan import default_plan
+    from analysis.power import simulate
+
+    h1 = default_plan().hypotheses[0]
+    features = rule_features(make_trials(noise=0.4, n=10), None, h1)
+    n, n_sim = 8, 4000
+    holm = simulate(features, h1, n, n_sim, np.random.default_rng(1))
+    plain = simulate(features, dc_replace(h1, correction="none"), n, n_sim, np.random.default_rng(1))
+    singles = []
+    for j in range(features.contrasts.shape[1]):
+        one = dc_replace(features, contrasts=features.contrasts[:, [j]])
+        singles.append(simulate(one, h1, n, n_sim, np.random.default_rng(1)))
+    assert holm <= plain + 1e-12
+    assert plain <= min(singles) + 1e-12
+
+
+def test_rule_power_is_seeded_and_respects_the_plans_minimum() -> None:
+    from support.study_tables import make_survey, make_trials
+
+    from analysis.plan import default_plan
+    from analysis.power import rule_power
+
+    trials = make_trials(n=5)
+    first = rule_power(trials, make_survey(), default_plan(), n_sim=200, seed=3)
+    again = rule_power(trials, make_survey(), default_plan(), n_sim=200, seed=3)
+    pd.testing.assert_frame_equal(first, again)
+    h1 = first[first["hypothesis"] == "H1"].iloc[0]
+    assert int(h1["n_required"]) == 8 and bool(h1["floor"])  # the good truth: the floor
+    assert "min_complete" in h1["floor_reason"] and "Monte Carlo" in h1["basis"]
+
+
+def test_a_null_effect_never_reaches_the_power() -> None:
+    from support.study_tables import make_trials
+
+    from analysis.plan import default_plan
+    from analysis.power import rule_power
+
+    def null(phase: str, condition: str, repetition: int) -> float:
+        return 1.0
+
+    table = rule_power(make_trials(null, n=10, noise=0.2), None, default_plan(), n_sim=200)
+    h1 = table[table["hypothesis"] == "H1"].iloc[0]
+    assert pd.isna(h1["n_required"]) and h1["power_at_observed"] < 0.1
+    assert "power < 0.8 up to n = 100" in h1["basis"]

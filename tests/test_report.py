@@ -44,7 +44,7 @@ def smoke_report(smoke_run: Path, tmp_path_factory: pytest.TempPathFactory) -> P
 @pytest.fixture(scope="module")
 def study_report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The report of a synthetic paper-sized run, where every hypothesis can be tested."""
-    return write_report(write_study_run(tmp_path_factory.mktemp("study") / "run"))
+    return write_report(write_study_run(tmp_path_factory.mktemp("study") / "run", plan=True))
 
 
 def _stats(index: Path) -> dict:
@@ -118,8 +118,7 @@ def test_the_page_shows_the_run_every_verdict_and_every_test(study_report: Path)
     assert "<title>sari study report: synthetic-paper (run)</title>" in page
     assert "protocol sha256" in page and stats["protocol_sha256"] in page
     for h in stats["hypotheses"]:
-        verdict = "supported" if h["supported"] else "not supported"
-        assert f"<h2>{h['hypothesis']}: {verdict}</h2>" in page
+        assert f"<h2>{h['hypothesis']}: {h['verdict']}</h2>" in page
         for test in h["tests"]:
             assert html.escape(test["report"]) in page
     assert "Effort per phase and condition" in page and "<h2>Power</h2>" in page
@@ -137,8 +136,8 @@ def test_every_figure_is_an_embedded_png(study_report: Path) -> None:
 
 def test_the_smoke_report_says_what_could_not_be_tested(smoke_report: Path) -> None:
     page = smoke_report.read_text()
-    assert page.count("Not tested:") >= 3  # two participants are too few for any test
-    assert "<h2>H1: not supported</h2>" in page
+    assert page.count("not evaluable:") >= 3  # two participants are too few for any test
+    assert "<h2>H1: not evaluable</h2>" in page
     assert len(IMG.findall(page)) >= 5
 
 
@@ -256,3 +255,64 @@ def test_every_trial_of_the_report_links_to_the_command_that_replays_it(
     for row in run.trials.itertuples():
         command = f"--participant {row.participant} --trial {row.trial_id} --gif"
         assert command in page, command
+
+
+# ---------------------------------------------------------------- the plan (issue 13)
+
+
+def test_stats_json_has_the_registered_plans_sha256_and_a_verdict_each(study_report: Path) -> None:
+    run = load(study_report.parent.parent)
+    stats = _stats(study_report)
+    assert stats["plan_sha256"] == run.meta["plan_sha256"]
+    assert stats["plan"]["deviation"] is False and stats["plan"]["registered_sha256"]
+    assert [h["verdict"] for h in stats["hypotheses"]] == [
+        "supported", "supported", "supported", "not evidence"
+    ]
+    assert stats["plan_sha256"] in study_report.read_text()
+    assert {r["hypothesis"] for r in stats["rule_power"]} == {"H1", "H2", "H3", "Likert"}
+
+
+def test_the_schema_refuses_supported_true_with_another_verdict(study_report: Path) -> None:
+    stats = _stats(study_report)
+    stats["hypotheses"][3]["supported"] = True  # Likert: not evidence
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(stats, load_schema())
+
+
+def test_another_plan_is_marked_as_a_deviation(tmp_path: Path) -> None:
+    run = write_study_run(tmp_path / "run", plan=True)
+    text = (Path(__file__).parents[1] / "protocols" / "paper.yaml").read_text()
+    other = tmp_path / "other.yaml"
+    other.write_text(text.replace("value: 1.2", "value: 1.5"))
+    index = write_report(run, plan=other)
+    stats = _stats(index)
+    assert stats["plan"]["deviation"] is True
+    assert stats["plan_sha256"] != stats["plan"]["registered_sha256"]
+    assert "DEVIATION from the registered plan" in index.read_text()
+    # six participants are fewer than the other plan's eight
+    assert {h["verdict"] for h in stats["hypotheses"]} == {"not evaluable"}
+
+
+def test_a_run_without_a_plan_is_analysed_with_the_default_plan_and_says_so(
+    tmp_path: Path,
+) -> None:
+    from analysis.plan import default_plan, plan_sha256
+
+    index = write_report(write_study_run(tmp_path / "run"))
+    stats = _stats(index)
+    assert stats["plan_sha256"] == plan_sha256(default_plan())
+    assert stats["plan"]["registered_sha256"] is None
+    assert "recorded before the analysis plan" in stats["plan"]["note"]
+    assert "recorded before the analysis plan" in index.read_text()
+
+
+def test_sari_report_prints_every_verdict(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from study.cli import main
+
+    run = write_study_run(tmp_path / "run", plan=True)
+    assert main(["report", str(run)]) == 0
+    out = capsys.readouterr().out
+    assert "     H1: supported" in out and " Likert: not evidence (synthetic" in out
+    assert "plan sha256 " in out

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pingouin as pg
+from scipy import stats as sps
 from statsmodels.stats.power import TTestPower
 
 from analysis.errors import AnalysisError
@@ -91,15 +92,24 @@ def t_power(d: float, n: float, alpha: float, alternative: str) -> float:
         alternative: ``"two-sided"``, ``"less"`` or ``"greater"``.
 
     Returns:
-        The power, NaN for ``n < 2``.
+        The power, NaN for ``n < 2``. Where statsmodels' noncentral t returns NaN
+        (a power within rounding of 1, |dz| above about 5.5), the normal
+        approximation ``Φ(|d|√n - t_crit)`` of that tail is used instead.
     """
     if n < 2 or not math.isfinite(d):
         return math.nan
-    return float(
+    value = float(
         TTestPower().power(
             effect_size=d, nobs=n, alpha=alpha, alternative=_SM_ALTERNATIVE[alternative]
         )
     )
+    if math.isfinite(value):
+        return value
+    sides = 2.0 if alternative == "two-sided" else 1.0
+    crit = float(sps.t.ppf(1.0 - alpha / sides, n - 1))
+    toward = alternative == "two-sided" or (d < 0) == (alternative == "less")
+    nc = abs(d) * math.sqrt(n)
+    return float(sps.norm.cdf(nc - crit)) if toward else float(sps.norm.cdf(-nc - crit))
 
 
 def t_sample_size(d: float, power: float, alpha: float, alternative: str) -> float | None:

@@ -20,7 +20,6 @@ from study.protocol.errors import Problem
 class _PhaseLike(Protocol):
     name: str
     conditions: Sequence[str]
-    trials_per_task: int
 
 
 def check_section(value: Any) -> dict[str, Any]:
@@ -38,6 +37,9 @@ def check_section(value: Any) -> dict[str, Any]:
 
 def check_against_phases(plan: AnalysisPlan, phases: Sequence[_PhaseLike]) -> None:
     """Refuse a plan that names a phase or condition the protocol does not run.
+
+    The number of rounds is not checked against the phase's trials: an override
+    may shorten a phase, and H2 then reads "not evaluable" (rounds missing).
 
     Raises:
         Problem: With the key path from the protocol's top.
@@ -67,11 +69,3 @@ def check_against_phases(plan: AnalysisPlan, phases: Sequence[_PhaseLike]) -> No
                     "conditions",
                     key,
                 )
-        if h.rule == "learning" and h.round_size * h.n_rounds > phase.trials_per_task:
-            raise Problem(
-                f"{h.n_rounds} rounds of {h.round_size} repetitions need "
-                f"{h.round_size * h.n_rounds} trials per task, phase {phase.name!r} runs "
-                f"{phase.trials_per_task}",
-                *where,
-                "rounds",
-            )

@@ -279,8 +279,15 @@ def study_trials(participants: int = 6, seed: int = 0) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_study_run(folder: Path, participants: int = 6, seed: int = 0) -> Path:
-    """Write a synthetic run of the paper's protocol into ``folder`` (created)."""
+def write_study_run(
+    folder: Path, participants: int = 6, seed: int = 0, plan: bool = False
+) -> Path:
+    """Write a synthetic run of the paper's protocol into ``folder`` (created).
+
+    With ``plan`` the protocol registers the default analysis plan with
+    ``min_complete`` lowered to ``participants`` (and ``meta.json`` its sha256);
+    without, the run is one recorded before plans existed.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     meta = json.loads(json.dumps(TINY_META))
     meta["participants"] = participants
@@ -299,6 +306,16 @@ def write_study_run(folder: Path, participants: int = 6, seed: int = 0) -> Path:
             "synthetic": True,
         },
     }
+    if plan:
+        from dataclasses import replace
+
+        from analysis.plan import AnalysisPlan, default_plan, plan_sha256, plan_to_mapping
+
+        registered = AnalysisPlan(
+            tuple(replace(h, min_complete=participants) for h in default_plan().hypotheses)
+        )
+        meta["protocol"]["analysis"] = plan_to_mapping(registered)
+        meta["plan_sha256"] = plan_sha256(registered)
     (folder / "meta.json").write_text(json.dumps(meta, indent=2))
     trials = study_trials(participants, seed)
     write_trials(folder, trials)
