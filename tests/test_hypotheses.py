@@ -49,8 +49,11 @@ def test_the_good_truth_supports_every_hypothesis_and_supported_matches_the_verd
 
 def test_h3_with_fifty_percent_more_effort_is_not_supported_at_the_default_margin() -> None:
     """Why: Ours (all) 0.255 vs Ours (task) 0.17 read "supported" at the old 0.1 margin."""
-    cells = {("revisit", "sari_task"): 0.17, ("revisit", "sari_all"): 0.255,
-             ("revisit", "noassist"): 0.84}
+    cells = {
+        ("revisit", "sari_task"): 0.17,
+        ("revisit", "sari_all"): 0.255,
+        ("revisit", "noassist"): 0.84,
+    }
     trials = make_trials(with_cells(cells), noise=0.02)
     h3 = by_name(evaluate(trials))["H3"]
     assert h3.verdict == "not supported"
@@ -109,8 +112,11 @@ def test_h1_on_3_of_10_participants_is_not_evaluable_and_says_who_is_missing() -
 
 
 def test_the_demo_with_two_participants_reads_not_evaluable() -> None:
-    results = by_name(evaluate(make_trials(n=2), make_survey(synthetic=False).query(
-        "participant in ['S01', 'S02']")))
+    results = by_name(
+        evaluate(
+            make_trials(n=2), make_survey(synthetic=False).query("participant in ['S01', 'S02']")
+        )
+    )
     assert {r.verdict for r in results.values()} == {"not evaluable"}
 
 

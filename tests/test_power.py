@@ -256,7 +256,9 @@ def test_the_rule_power_counts_every_test_holm_and_all_must_pass() -> None:
     features = rule_features(make_trials(noise=0.4, n=10), None, h1)
     n, n_sim = 8, 4000
     holm = simulate(features, h1, n, n_sim, np.random.default_rng(1))
-    plain = simulate(features, dc_replace(h1, correction="none"), n, n_sim, np.random.default_rng(1))
+    plain = simulate(
+        features, dc_replace(h1, correction="none"), n, n_sim, np.random.default_rng(1)
+    )
     singles = []
     for j in range(features.contrasts.shape[1]):
         one = dc_replace(features, contrasts=features.contrasts[:, [j]])

@@ -266,7 +266,10 @@ def test_stats_json_has_the_registered_plans_sha256_and_a_verdict_each(study_rep
     assert stats["plan_sha256"] == run.meta["plan_sha256"]
     assert stats["plan"]["deviation"] is False and stats["plan"]["registered_sha256"]
     assert [h["verdict"] for h in stats["hypotheses"]] == [
-        "supported", "supported", "supported", "not evidence"
+        "supported",
+        "supported",
+        "supported",
+        "not evidence",
     ]
     assert stats["plan_sha256"] in study_report.read_text()
     assert {r["hypothesis"] for r in stats["rule_power"]} == {"H1", "H2", "H3", "Likert"}
@@ -289,8 +292,9 @@ def test_another_plan_is_marked_as_a_deviation(tmp_path: Path) -> None:
     assert stats["plan"]["deviation"] is True
     assert stats["plan_sha256"] != stats["plan"]["registered_sha256"]
     assert "DEVIATION from the registered plan" in index.read_text()
-    # six participants are fewer than the other plan's eight
-    assert {h["verdict"] for h in stats["hypotheses"]} == {"not evaluable"}
+    # six participants are fewer than the other plan's eight; the survey is synthetic
+    verdicts = [h["verdict"] for h in stats["hypotheses"]]
+    assert verdicts == ["not evaluable"] * 3 + ["not evidence"]
 
 
 def test_a_run_without_a_plan_is_analysed_with_the_default_plan_and_says_so(

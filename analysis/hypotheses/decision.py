@@ -33,9 +33,7 @@ def holm_adjusted(p: np.ndarray) -> np.ndarray:
     return out
 
 
-def margin_contrast(
-    margin: Margin, new: np.ndarray, ref: np.ndarray, na: np.ndarray
-) -> np.ndarray:
+def margin_contrast(margin: Margin, new: np.ndarray, ref: np.ndarray, na: np.ndarray) -> np.ndarray:
     """Per-participant contrast whose mean is below 0 iff ``new`` is within the margin."""
     w_new, w_ref, w_na = margin.weights()
     return w_new * new + w_ref * ref + w_na * na - margin.offset()
@@ -75,7 +73,8 @@ def sensitivity_line(
     for v in values:
         p = _p(h, margin_contrast(margin.with_value(v), new, ref, na))
         mark = " (registered)" if v == margin.value else ""
-        parts.append(f"{margin.kind} {v:g}: p {format_p(p)}{mark}")
+        text = format_p(p)
+        parts.append(f"{margin.kind} {v:g}: p {text if text[0] in '<>' else '= ' + text}{mark}")
     return f"margin sensitivity, {h.test}, uncorrected: " + "; ".join(parts)
 
 
@@ -105,7 +104,11 @@ def ni_test(
 
 
 def below_test(
-    h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, names: tuple[str, str], phases: tuple[str, str]
+    h: HypothesisPlan,
+    cond: np.ndarray,
+    na: np.ndarray,
+    names: tuple[str, str],
+    phases: tuple[str, str],
 ) -> TestResult:
     """``cond`` below No Assist (``names``: condition, No Assist; ``phases`` likewise)."""
     test = contrast_test(
@@ -121,7 +124,9 @@ def below_test(
     return replace(test, phase=phases[0], conditions=conditions, reference_phase=phases[1])
 
 
-def magnitude_check(h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, label: str) -> dict[str, Any]:
+def magnitude_check(
+    h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, label: str
+) -> dict[str, Any]:
     """The magnitude criterion: the estimated reduction of ``cond`` against No Assist."""
     reduction = 1.0 - float(np.mean(cond)) / float(np.mean(na))
     return {

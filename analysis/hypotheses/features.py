@@ -85,11 +85,12 @@ def rule_features(
         t = complete_table(cells, everyone, 3, {k: k for k in cells})
         new, ref, na = (t[c].to_numpy() for c in ("new", "ref", "na"))
         contrasts = np.column_stack([margin_contrast(h.margin, new, ref, na), new - na, ref - na])
-        names = (f"{h.new} non-inferior to {h.reference}", f"{h.new} < {h.noassist}",
-                 f"{h.reference} < {h.noassist}")
-        return RuleFeatures(
-            contrasts, _alternative(h, True), np.column_stack([new, na]), names
+        names = (
+            f"{h.new} non-inferior to {h.reference}",
+            f"{h.new} < {h.noassist}",
+            f"{h.reference} < {h.noassist}",
         )
+        return RuleFeatures(contrasts, _alternative(h, True), np.column_stack([new, na]), names)
     rows = rows_of(data, h.phase, h.new, h.dv).dropna(subset=[h.dv])
     rows = rows.assign(round=rows["repetition"].astype(int) // h.round_size + 1)
     rows = rows[rows["round"] <= h.n_rounds]
@@ -111,6 +112,4 @@ def rule_features(
         else ""
     )
     names = (f"round 1 non-inferior to {h.noassist}", "slope < 0", f"round {last} < {h.noassist}")
-    return RuleFeatures(
-        contrasts, _alternative(h, True), np.column_stack([final, na]), names, note
-    )
+    return RuleFeatures(contrasts, _alternative(h, True), np.column_stack([final, na]), names, note)

@@ -22,6 +22,7 @@ from analysis.hypotheses.tables import complete_table, means, rows_of
 from analysis.hypotheses.wording import mean_text, verdicts
 from analysis.plan import HypothesisPlan, decision_rule
 from analysis.stats import (
+    Alternative,
     ConvergenceError,
     StatsError,
     TestResult,
@@ -33,7 +34,7 @@ from analysis.stats import (
 
 
 def _trend(h: HypothesisPlan, rows: pd.DataFrame, method: str) -> TestResult:
-    alternative = "less" if h.sidedness == "one-sided" else "two-sided"
+    alternative: Alternative = "less" if h.sidedness == "one-sided" else "two-sided"
     comparison = f"{h.dv} of {h.new} over repetitions ({h.phase})"
     if method == "slopes":
         slopes = participant_slopes(rows, h.dv, "repetition", "participant")
@@ -90,7 +91,12 @@ def learning(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> HypothesisRe
         label = f"{h.new} round {last}"
         tests = [
             ni_test(
-                h, h.margin, first, na, na, (f"{h.new} round 1", h.noassist, h.noassist),
+                h,
+                h.margin,
+                first,
+                na,
+                na,
+                (f"{h.new} round 1", h.noassist, h.noassist),
                 (h.phase, na_phase),
             ),
             trend,
@@ -109,9 +115,13 @@ def learning(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> HypothesisRe
         long = long.melt(id_vars="participant", var_name="round", value_name=h.dv)
         try:
             omnibus = rm_anova(
-                long, h.dv, "round", "participant",
+                long,
+                h.dv,
+                "round",
+                "participant",
                 comparison=f"{h.dv} of {h.new} over rounds 1-{last} ({h.phase})",
-                alpha=h.alpha, correction="always",
+                alpha=h.alpha,
+                correction="always",
             )
             sensitivity.append(replace(omnibus, phase=h.phase))
         except StatsError as err:

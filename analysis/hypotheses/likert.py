@@ -96,6 +96,4 @@ def raise_not_evaluable(n: int, n_all: int, need: int) -> None:
     """Raise the "too few complete participants" reason of the survey."""
     from analysis.hypotheses.spec import NotEvaluable
 
-    raise NotEvaluable(
-        f"{n} of {n_all} participants answered every scale, the plan needs {need}"
-    )
+    raise NotEvaluable(f"{n} of {n_all} participants answered every scale, the plan needs {need}")

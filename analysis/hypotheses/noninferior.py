@@ -43,7 +43,9 @@ def noninferior(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> Hypothesi
         table = complete_table(cells, everyone, h.min_complete, where)
         new, ref, na = (table[c].to_numpy() for c in ("new", "ref", "na"))
         tests = [
-            ni_test(h, h.margin, new, ref, na, (h.new, h.reference, h.noassist), (h.phase, h.phase)),
+            ni_test(
+                h, h.margin, new, ref, na, (h.new, h.reference, h.noassist), (h.phase, h.phase)
+            ),
             below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase)),
             below_test(h, ref, na, (h.reference, h.noassist), (h.phase, na_phase)),
         ]

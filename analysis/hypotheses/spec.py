@@ -20,7 +20,7 @@ class HypothesisError(AnalysisError, ValueError):
 
 
 class NotEvaluable(AnalysisError):
-    """The run cannot decide one hypothesis (reported as its verdict, never raised to the caller)."""
+    """The run cannot decide one hypothesis (its verdict then, never raised to the caller)."""
 
 
 MissingData = NotEvaluable

@@ -103,7 +103,9 @@ def _entry(name: str, data: Any) -> HypothesisPlan:
         if key in entry:
             kwargs[key] = _string(entry[key], *where, key)
     if "conditions" in entry:
-        conditions = _mapping(entry["conditions"], ("new", "reference", "noassist"), *where, "conditions")
+        conditions = _mapping(
+            entry["conditions"], ("new", "reference", "noassist"), *where, "conditions"
+        )
         for key, value in conditions.items():
             kwargs[key] = _string(value, *where, "conditions", key)
     if "alpha" in entry:
@@ -165,7 +167,9 @@ def plan_from_mapping(data: Any, source: str = "protocol") -> AnalysisPlan:
     entries = top.get("hypotheses")
     if entries is None:
         raise PlanError("missing required key 'hypotheses'")
-    entries = _mapping(entries, tuple(entries) if isinstance(entries, Mapping) else (), "hypotheses")
+    entries = _mapping(
+        entries, tuple(entries) if isinstance(entries, Mapping) else (), "hypotheses"
+    )
     if not entries:
         raise PlanError("expected at least one hypothesis, got none", "hypotheses")
     return AnalysisPlan(

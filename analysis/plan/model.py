@@ -205,8 +205,8 @@ class HypothesisPlan:
             )
         if self.margin is not None:
             check_margin(self.margin, ("margin",))
-            for i, value in enumerate(self.sensitivity):
-                check_margin(self.margin.with_value(value), ("sensitivity", i))
+            for i, other in enumerate(self.sensitivity):
+                check_margin(self.margin.with_value(other), ("sensitivity", i))
         if not (math.isfinite(self.min_reduction) and 0.0 <= self.min_reduction < 1.0):
             raise PlanError(
                 f"must lie in [0, 1), got {self.min_reduction}", "magnitude", "min_reduction"

@@ -41,9 +41,10 @@ def decision_rule(h: HypothesisPlan) -> str:
             if h.trend == "slopes"
             else "the fixed slope of a random-slope mixed model (converged) is below 0"
         )
+        margin = h.margin.describe().replace("the reference", h.noassist)
         return (
             f"On {h.phase}, {h.new} does no harm on the first encounter (round 1 "
-            f"non-inferior to {h.noassist}: {h.margin.describe().replace('reference', h.noassist)}), "
+            f"non-inferior to {h.noassist}: {margin}), "
             f"improves ({trend}) and its round {h.n_rounds} needs less {h.dv} than "
             f"{h.noassist}{_magnitude(h, f'round {h.n_rounds}')} (rounds of {h.round_size} "
             f"repetitions per task). {done}"

@@ -39,7 +39,6 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-import numpy as np
 import pandas as pd
 import pingouin as pg
 from scipy import stats as sps

@@ -48,7 +48,7 @@ RULE_COLUMNS: tuple[str, ...] = (
 
 
 def _p_values(x: np.ndarray, test: str, alternative: str) -> np.ndarray:
-    """p of each simulated sample (axis 1: participants) and test (axis 2)."""
+    """P of each simulated sample (axis 1: participants) and test (axis 2)."""
     if test == "t":
         n = x.shape[1]
         mean, sd = x.mean(axis=1), x.std(axis=1, ddof=1)
@@ -87,9 +87,7 @@ def simulate(
     return float(_holds(f, h, idx).mean())
 
 
-def _row(
-    f: RuleFeatures, h: HypothesisPlan, power: float, n_sim: int, seed: int
-) -> dict[str, Any]:
+def _row(f: RuleFeatures, h: HypothesisPlan, power: float, n_sim: int, seed: int) -> dict[str, Any]:
     rng = np.random.default_rng(np.random.SeedSequence([seed, sum(map(ord, h.name))]))
     n_obs = f.contrasts.shape[0]
     least, why = h.min_complete, f"floor: the plan's min_complete ({h.min_complete})"
@@ -122,7 +120,9 @@ def _row(
         "floor": required == least,
         "floor_reason": why if required == least else "",
         "power_curve": ", ".join(curve),
-        "basis": basis if required is not None else basis + f"; power < {power:g} up to n = {N_GRID[-1]}",
+        "basis": basis
+        if required is not None
+        else basis + f"; power < {power:g} up to n = {N_GRID[-1]}",
     }
 
 
@@ -164,10 +164,17 @@ def rule_power(
             rows.append(_row(rule_features(trials, survey, h), h, power, n_sim, seed))
         except (NotEvaluable, StatsError) as err:
             rows.append(
-                {"hypothesis": h.name, "rule": h.rule, "n_observed": 0,
-                 "power_at_observed": math.nan, "n_required": None, "floor": False,
-                 "floor_reason": "", "power_curve": "",
-                 "basis": f"not simulated: {err}"}
+                {
+                    "hypothesis": h.name,
+                    "rule": h.rule,
+                    "n_observed": 0,
+                    "power_at_observed": math.nan,
+                    "n_required": None,
+                    "floor": False,
+                    "floor_reason": "",
+                    "power_curve": "",
+                    "basis": f"not simulated: {err}",
+                }
             )
     table = pd.DataFrame(rows, columns=list(RULE_COLUMNS))
     table["n_required"] = pd.array(

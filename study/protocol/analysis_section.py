@@ -18,8 +18,11 @@ from study.protocol.errors import Problem
 
 
 class _PhaseLike(Protocol):
-    name: str
-    conditions: Sequence[str]
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def conditions(self) -> Sequence[str]: ...
 
 
 def check_section(value: Any) -> dict[str, Any]:

@@ -54,10 +54,10 @@ from pydantic import (
     model_validator,
 )
 
+from analysis.plan import AnalysisPlan, default_plan, plan_from_mapping
 from analysis.schema import MODEL_CONDITIONS
 from robot.layout import SceneConfig
 from study.errors import UsageError
-from analysis.plan import AnalysisPlan, default_plan, plan_from_mapping
 from study.protocol.analysis_section import check_against_phases, check_section
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem

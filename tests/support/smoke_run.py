@@ -279,9 +279,7 @@ def study_trials(participants: int = 6, seed: int = 0) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def write_study_run(
-    folder: Path, participants: int = 6, seed: int = 0, plan: bool = False
-) -> Path:
+def write_study_run(folder: Path, participants: int = 6, seed: int = 0, plan: bool = False) -> Path:
     """Write a synthetic run of the paper's protocol into ``folder`` (created).
 
     With ``plan`` the protocol registers the default analysis plan with
