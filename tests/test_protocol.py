@@ -476,3 +476,72 @@ def test_schedule_refuses_an_order_that_is_not_the_phases_conditions() -> None:
         trial_schedule(phase, ["noassist"], np.random.default_rng(0))
     with pytest.raises(UsageError):
         trial_schedule(phase, ["noassist", "bayes"], np.random.default_rng(0))
+
+
+# ------------------------------------------------- the analysis plan (issue 13)
+
+
+def _paper_data() -> dict[str, Any]:
+    return yaml.safe_load(PAPER.read_text())
+
+
+def test_the_shipped_protocols_register_a_plan_and_paper_writes_out_the_default() -> None:
+    from analysis.plan import default_plan, plan_sha256
+
+    for path in (PAPER, SMOKE, PAPER_REAL):
+        plan = load_protocol(path).plan
+        assert [h.name for h in plan.hypotheses] == ["H1", "H2", "H3", "Likert"]
+        assert all(h.alpha == 0.025 and h.sidedness == "one-sided" for h in plan.hypotheses)
+    assert plan_sha256(load_protocol(PAPER).plan) == plan_sha256(default_plan())
+    assert plan_sha256(load_protocol(PAPER_REAL).plan) == plan_sha256(default_plan())
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "match"),
+    [
+        (("H1", "margin", "value"), 1.5, r"analysis\.hypotheses\.H1\.margin\.value: a share"),
+        (("H1", "test"), "anova", r"H1\.test: unknown test 'anova' \(known: t, wilcoxon\)"),
+        (("H2", "alpha"), 0.7, r"H2\.alpha: alpha must lie in \(0, 0\.5\)"),
+        (("H3", "conditions", "new"), "dagger", r"H3\.conditions\.new: condition 'dagger'"),
+        (("H1", "phase"), "nope", r"H1\.phase: unknown phase 'nope'"),
+        (("H2", "margin", "kind"), "share", r"H2\.margin\.kind: a learning hypothesis"),
+        (("H1", "margin", "reason"), " ", r"H1\.margin\.reason: the reason must not be empty"),
+        (("H1", "min_complete", "n"), 2, r"H1\.min_complete\.n: must be at least 3"),
+        (("H1", "bogus"), 1, r"analysis\.hypotheses\.H1: unknown key 'bogus'"),
+    ],
+)
+def test_a_bad_plan_is_refused_naming_its_key_path(
+    path: tuple[str, ...], value: object, match: str
+) -> None:
+    data = _paper_data()
+    node = data["analysis"]["hypotheses"]
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(ProtocolError, match=match):
+        parse_protocol(data, "x.yaml")
+
+
+def test_a_protocol_without_a_plan_hashes_as_before_and_gets_the_default() -> None:
+    import hashlib
+
+    from analysis.plan import default_plan
+
+    data = _paper_data()
+    del data["analysis"]
+    protocol = parse_protocol(data)
+    dumped = protocol.model_dump(mode="json")
+    assert dumped.pop("analysis") is None
+    text = json.dumps(dumped, sort_keys=True, separators=(",", ":"))
+    assert protocol_sha256(protocol) == hashlib.sha256(text.encode()).hexdigest()
+    assert protocol.plan == default_plan()
+    assert protocol_sha256(load_protocol(PAPER)) != protocol_sha256(protocol)
+
+
+def test_the_stored_plan_is_written_out_in_full_and_reads_back_the_same() -> None:
+    protocol = load_protocol(SMOKE)
+    again = parse_protocol(protocol.model_dump(mode="json"))
+    assert again.plan == protocol.plan
+    assert protocol_sha256(again) == protocol_sha256(protocol)
+    h2 = protocol.model_dump(mode="json")["analysis"]["hypotheses"]["H2"]
+    assert h2["rounds"] == {"size": 1, "count": 2} and h2["trend"] == "slopes"

@@ -65,11 +65,15 @@ def rule_features(
             from analysis.hypotheses.spec import NotEvaluable
 
             raise NotEvaluable(f"{len(wide)} participants answered every scale")
+        synthetic = "synthetic" in survey and bool(
+            survey["synthetic"].astype("boolean").fillna(False).any()
+        )
         return RuleFeatures(
             wide.to_numpy(dtype=float) - h.neutral,
             _alternative(h, claim_below=False),
             None,
             tuple(f"{s} above neutral" for s in wide.columns),
+            "synthetic answers: the power of the pipeline, not evidence" if synthetic else "",
         )
     assert h.margin is not None
     data = check_trials(trials, h.dv)
