@@ -124,7 +124,13 @@ def test_the_raw_p_stands_in_until_holm_ran_and_tuples_pass_through() -> None:
 
 
 def test_the_hypotheses_mark_their_same_phase_comparisons(study: Run) -> None:
-    results = evaluate(study.trials, study.survey)
+    from dataclasses import replace
+
+    from analysis.plan import AnalysisPlan, default_plan
+
+    n = len(study.participants)  # fewer than the default plan's minimum
+    plan = AnalysisPlan(tuple(replace(h, min_complete=n) for h in default_plan().hypotheses))
+    results = evaluate(study.trials, study.survey, plan=plan)
     h1, h2, h3 = (significance_marks(r.tests, study.conditions) for r in results[:3])
     assert [m[:3] for m in h1] == [("known", "sari", "bayes")]
     assert h2 == []

@@ -120,7 +120,8 @@ def below_test(
         alpha=h.alpha,
         alternative="less" if h.sidedness == "one-sided" else "two-sided",
     )
-    conditions = (names[0].split(" round")[0], names[1])
+    # one round of a condition is not the condition: no mark on the figure's panel
+    conditions = None if " round" in names[0] else (names[0], names[1])
     return replace(test, phase=phases[0], conditions=conditions, reference_phase=phases[1])
 
 
