@@ -158,17 +158,19 @@ TRIAL_COLUMNS: tuple[str, ...] = (
     "attempt",
     "model_round",
     "wall_duration_s",
-    "practice",
-    "achieved_hz",
 )
-"""Columns of ``trials.parquet``, in order: what each trial measured, nothing derived.
+"""Columns of every ``trials.parquet``, in order: what each trial measured, nothing derived.
 
 ``success`` is NaN for a skipped trial; ``model_round`` is -1 for a trial without
 a learned model; ``wall_duration_s`` is the machine's time (it varies run to run).
+"""
+
+OPTIONAL_TRIAL_COLUMNS: tuple[str, ...] = ("practice", "achieved_hz")
+"""Trial columns only some runs have, after :data:`TRIAL_COLUMNS`.
+
 ``practice`` is there only in runs whose protocol has a practice phase (True for
-that phase's trials; a run without it has none); ``achieved_hz`` (control steps
-per wall-clock second) only for trials paced to the wall clock (NaN for the others
-of the same table).
+that phase's trials); ``achieved_hz`` (control steps per wall-clock second) only
+in runs with trials paced to the wall clock (NaN for the others of the same table).
 """
 
 WALL_COLUMNS: tuple[str, ...] = ("wall_duration_s", "achieved_hz")
