@@ -1,11 +1,13 @@
 """Imitation baseline without a latent: DAgger (Ross et al. 2011).
 
-:class:`DAgger` clones the human straight from the same history summary the
-learned assistant uses (:mod:`assist.history`) plus the state to the action,
-with no latent task in between, on all the data aggregated so far, and blends
-its action with a fixed ``beta`` once the human-only start is over.
-:class:`assist.dropout.DropoutDAgger` builds on it with an arbitration that
-follows the policy's own uncertainty. :class:`DaggerConfig` configures both.
+:class:`DAgger` clones the human on all the data aggregated so far with the
+learned assistant's own recipe (:mod:`assist.recipe`: the same steps, batch,
+corrective labels and annealed learning rate); the only difference is what
+the policy sees, the state alone instead of the state and a latent of the
+history. It blends its action with a fixed ``beta`` once the human-only start
+is over. Named options reach the earlier variants: ``history`` (the state and
+the raw history summary, the paper's pi_R(s, tau)), ``dropout``, a constant
+rate (``lr_final = 1``) and no corrective labels (``state_noise = 0``).
 """
 
 from __future__ import annotations
@@ -19,35 +21,37 @@ from typing import Any
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from assist.base import Assistant, FitReport
 from assist.data import Interaction
 from assist.errors import AssistError
-from assist.history import FEATURES, History, Normalizer, batch_features
+from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, NumpyMLP, save_checkpoint, set_seed_locally
+from assist.recipe import Recipe, fit_policy
+from assist.steps import stack
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""Version of the checkpoint metadata (2: the shared recipe, state-only input)."""
 
 
 @dataclass(frozen=True)
 class DaggerConfig:
-    """Settings of the cloned policy.
+    """Settings of the cloned policy (the recipe fields default to the learned assistant's).
 
     Attributes:
-        hidden: Width of the hidden layers.
+        hidden: Width of the hidden layers (the learned assistant's decoder width).
         steps: Gradient steps per training round.
-        batch: Minibatch size.
+        batch: Minibatch size [samples].
         lr: Adam learning rate.
-        dropout: Dropout probability (DropoutDAgger keeps it on at run time).
-        beta: Share of control of plain DAgger after the warm-up.
-        warmup: Human input steps before the robot takes control.
-        samples: DropoutDAgger: action samples per step.
-        quantile: DropoutDAgger: quantile of the training spread used as threshold.
-        beta_max: DropoutDAgger: share of control when confident.
+        lr_final: Share of ``lr`` the cosine schedule reaches at the last step (1: constant).
         state_noise: Std of the training-state perturbation for corrective labels
-            (normalized units); 0, plain behaviour cloning as published, by default.
+            (normalized units); 0: plain behaviour cloning.
         correction_gain: Gain [1/s] of the corrective labels.
+        history: Also feed the history summary (the paper's pi_R(s, tau)); False: the
+            state only, so that the latent is the one difference to the learned assistant.
+        dropout: Dropout probability on the hidden layers in training.
+        beta: Share of control after the warm-up.
+        warmup: Human input steps before the robot takes control.
         seed: Seed of the training.
     """
 
@@ -55,14 +59,13 @@ class DaggerConfig:
     steps: int = 2500
     batch: int = 128
     lr: float = 3e-3
-    dropout: float = 0.1
+    lr_final: float = 0.05
+    state_noise: float = 0.15
+    correction_gain: float = 2.0
+    history: bool = False
+    dropout: float = 0.0
     beta: float = 0.9
     warmup: int = 10
-    samples: int = 10
-    quantile: float = 0.95
-    beta_max: float = 0.9
-    state_noise: float = 0.0
-    correction_gain: float = 2.0
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -71,19 +74,20 @@ class DaggerConfig:
             "hidden": self.hidden > 0,
             "steps": self.steps > 0,
             "batch": self.batch > 1,
+            "lr": self.lr > 0,
+            "lr_final": 0 < self.lr_final <= 1,
+            "state_noise": self.state_noise >= 0,
             "dropout": 0 <= self.dropout < 1,
             "beta": 0 <= self.beta <= 1,
-            "samples": self.samples >= 2,
-            "quantile": 0 < self.quantile <= 1,
-            "beta_max": 0 <= self.beta_max <= 1,
+            "warmup": self.warmup >= 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
-            raise AssistError(f"DaggerConfig: out of range: {', '.join(bad)}")
+            raise AssistError(f"DaggerConfig: out of range: {', '.join(bad)} ({self})")
 
 
 class DAgger(Assistant):
-    """Behaviour cloning from (state, history) to action, with a fixed arbitration."""
+    """Behaviour cloning from the state (optionally and the history) to the action."""
 
     name = "dagger"
 
@@ -94,13 +98,13 @@ class DAgger(Assistant):
         self._fast: NumpyMLP | None = None
         self._history: History | None = None
         self.inputs = 0
-        self.threshold = float("nan")
 
     def _build(self) -> None:
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(self.config.seed)
             h = self.config.hidden
-            self.policy = MLP([7 + FEATURES, h, h, 7], dropout=self.config.dropout)
+            n_in = 7 + (FEATURES if self.config.history else 0)
+            self.policy = MLP([n_in, h, h, 7], dropout=self.config.dropout)
 
     @property
     def trained(self) -> bool:
@@ -116,6 +120,8 @@ class DAgger(Assistant):
     def _inputs(self, q: np.ndarray) -> np.ndarray:
         if self.norm is None or self._history is None:
             raise AssistError(f"{self.name}: not trained")
+        if not self.config.history:
+            return self.norm.q(q)
         return np.concatenate([self.norm.q(q), self._history.features])
 
     def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
@@ -123,13 +129,10 @@ class DAgger(Assistant):
         if self._fast is None or self.norm is None or self._history is None:
             return np.zeros(7), 0.0
         a_r = self._fast(self._inputs(q)) * self.norm.a_scale
-        beta = self._beta(q, a_h)
+        beta = self.config.beta if self.inputs >= self.config.warmup else 0.0
         if self._history.update(q, a_h):
             self.inputs += 1
         return a_r, beta
-
-    def _beta(self, q: np.ndarray, a_h: np.ndarray) -> float:
-        return self.config.beta if self.inputs >= self.config.warmup else 0.0
 
     # ------------------------------------------------------------------ training
     def fit(
@@ -149,57 +152,26 @@ class DAgger(Assistant):
         norm = self.norm
         if norm is None:  # pragma: no cover
             raise AssistError("fit: no normalizer")
-        xs, ys = [], []
-        for inter in interactions:
-            q, a_h = np.asarray(inter.q), np.asarray(inter.a_h)
-            active = np.any(a_h != 0.0, axis=1)
-            feats = batch_features(norm, q, a_h)
-            xs.append(np.concatenate([norm.q(q), feats], axis=1)[active])
-            ys.append(norm.a(a_h)[active])
-        x = torch.as_tensor(np.concatenate(xs), dtype=torch.float32)
-        y = torch.as_tensor(np.concatenate(ys), dtype=torch.float32)
-        if len(x) == 0:
-            raise AssistError("fit: the interactions contain no human input")
-        losses: list[float] = []
-        q_over_a = torch.as_tensor(norm.q_scale / norm.a_scale, dtype=torch.float32)
+        pairs = [(np.asarray(i.q), np.asarray(i.a_h)) for i in interactions]
+        data = stack(norm, pairs)
         with torch.random.fork_rng(devices=[]):
             gen = set_seed_locally(cfg.seed + len(interactions))
-            opt = torch.optim.Adam(self.policy.parameters(), lr=cfg.lr)
-            self.policy.train()
-            running = 0.0
-            for it in tqdm(range(cfg.steps), desc=self.name, disable=not progress, leave=False):
-                pick = torch.randint(len(x), (cfg.batch,), generator=gen)
-                xb, yb = x[pick], y[pick]
-                if cfg.state_noise > 0:  # the same corrective labels as the learned assistant
-                    delta = torch.randn((cfg.batch, 7), generator=gen) * cfg.state_noise
-                    xb = torch.cat([xb[:, :7] + delta, xb[:, 7:]], dim=1)
-                    yb = yb - cfg.correction_gain * delta * q_over_a
-                loss = ((self.policy(xb) - yb) ** 2).sum(dim=1).mean()
-                opt.zero_grad()
-                loss.backward()
-                opt.step()
-                value = float(loss.detach())
-                running = value if it == 0 else 0.98 * running + 0.02 * value
-                if (it + 1) % 100 == 0 or it == cfg.steps - 1:
-                    losses.append(running)
-            metrics = self._calibrate(x, gen)
+            losses = fit_policy(
+                None, self.policy, norm, data, Recipe.of(cfg), cfg.steps, gen, progress, cfg.history
+            )
         self.policy.eval()
         self._fast = NumpyMLP(self.policy)
         self.reset()
-        return FitReport(len(interactions), time.perf_counter() - t0, tuple(losses), metrics)
-
-    def _calibrate(self, x: torch.Tensor, gen: torch.Generator) -> dict[str, float]:
-        return {}
+        return FitReport(len(interactions), time.perf_counter() - t0, tuple(losses), {})
 
     # ------------------------------------------------------------------ checkpoints
     def metadata(self) -> dict[str, Any]:
-        """Sizes, normalizer and threshold (no weights)."""
+        """Sizes and normalizer (no weights)."""
         return {
             "kind": self.name,
             "format": FORMAT_VERSION,
             "config": asdict(self.config),
             "normalizer": self.norm.to_dict() if self.norm else None,
-            "threshold": self.threshold,
         }
 
     def save(self, path: str | Path) -> Path:
@@ -220,7 +192,6 @@ class DAgger(Assistant):
                 )
             assistant = cls(DaggerConfig(**meta["config"]))
             assistant.norm = Normalizer.from_dict(meta["normalizer"])
-            assistant.threshold = float(meta.get("threshold", float("nan")))
             state = torch.load(Path(path), weights_only=True)
             assistant.policy.load_state_dict(state["policy"])
         except AssistError:

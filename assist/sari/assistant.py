@@ -25,14 +25,11 @@ from assist.data import Interaction
 from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
+from assist.recipe import Recipe, fit_policy
 from assist.sari.config import FORMAT_VERSION, SariConfig
-from assist.sari.samples import Pair, discriminator_samples, stack
-from assist.sari.training import (
-    discriminator_auc,
-    discriminator_inputs,
-    fit_discriminator,
-    fit_policy,
-)
+from assist.sari.samples import discriminator_samples
+from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
+from assist.steps import Pair, stack
 
 
 class SariAssistant(Assistant):
@@ -59,7 +56,9 @@ class SariAssistant(Assistant):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(cfg.seed)
             self.encoder = Encoder(FEATURES, cfg.latent, cfg.hidden)
-            self.decoder = MLP([7 + cfg.latent, cfg.decoder_hidden, cfg.decoder_hidden, 7])
+            self.decoder = MLP(
+                [7 + cfg.latent, cfg.decoder_hidden, cfg.decoder_hidden, 7], dropout=cfg.dropout
+            )
             self.discriminator = MLP([FEATURES + 21, cfg.hidden, cfg.hidden, 1])
 
     # ------------------------------------------------------------------ run time
@@ -138,22 +137,10 @@ class SariAssistant(Assistant):
             gen = set_seed_locally(cfg.seed + len(interactions))
             steps = cfg.warm_steps if warm else cfg.steps
             data = stack(norm, pairs)
-            losses = fit_policy(self.encoder, self.decoder, norm, data, cfg, steps, gen, progress)
-            n_hold = int(round(cfg.holdout * len(pairs))) if len(pairs) >= 5 else 0
-            order = rng.permutation(len(pairs))
-            train_ids, hold_ids = order[n_hold:], order[:n_hold]
-            train = [pairs[i] for i in train_ids]
-            d_steps = cfg.warm_steps if warm else cfg.disc_steps
-            xp, xn = self._disc_data(train, rng, dt)
-            disc_loss = fit_discriminator(self.discriminator, xp, xn, cfg, d_steps, gen, progress)
-            metrics = {"disc_loss": disc_loss}
-            if n_hold:
-                hold = [pairs[i] for i in hold_ids]
-                xp, xn = self._disc_data(hold, rng, dt, augment=False)
-                metrics["auc"] = discriminator_auc(self.discriminator, xp, xn)
-                # then learn from the held-out interactions too
-                xp, xn = self._disc_data(pairs, rng, dt)
-                fit_discriminator(self.discriminator, xp, xn, cfg, cfg.warm_steps, gen, False)
+            losses = fit_policy(
+                self.encoder, self.decoder, norm, data, Recipe.of(cfg), steps, gen, progress
+            )
+            metrics = self._fit_return(pairs, rng, dt, warm, gen, progress)
         self._freeze()
         self.trained_on = len(interactions)
         metrics["decoder_loss"] = losses[-1] if losses else float("nan")
@@ -163,6 +150,36 @@ class SariAssistant(Assistant):
             losses=tuple(losses),
             metrics=metrics,
         )
+
+    def _fit_return(
+        self,
+        pairs: list[Pair],
+        rng: np.random.Generator,
+        dt: float,
+        warm: bool,
+        gen: torch.Generator,
+        progress: bool,
+    ) -> dict[str, float]:
+        """Train the discriminator (paper Eq. 6) after the encoder-decoder; its metrics."""
+        cfg = self.config
+        self.encoder.eval()
+        self.decoder.eval()
+        n_hold = int(round(cfg.holdout * len(pairs))) if len(pairs) >= 5 else 0
+        order = rng.permutation(len(pairs))
+        train_ids, hold_ids = order[n_hold:], order[:n_hold]
+        train = [pairs[i] for i in train_ids]
+        d_steps = cfg.warm_steps if warm else cfg.disc_steps
+        xp, xn = self._disc_data(train, rng, dt)
+        disc_loss = fit_discriminator(self.discriminator, xp, xn, cfg, d_steps, gen, progress)
+        metrics = {"disc_loss": disc_loss}
+        if n_hold:
+            hold = [pairs[i] for i in hold_ids]
+            xp, xn = self._disc_data(hold, rng, dt, augment=False)
+            metrics["auc"] = discriminator_auc(self.discriminator, xp, xn)
+            # then learn from the held-out interactions too
+            xp, xn = self._disc_data(pairs, rng, dt)
+            fit_discriminator(self.discriminator, xp, xn, cfg, cfg.warm_steps, gen, False)
+        return metrics
 
     def _disc_data(
         self,

@@ -37,6 +37,8 @@ class SariConfig:
         positive_noise: Largest std of the noise [rad/s] on the human commands of the
             extra, noisier copy of each recorded interaction shown to the
             discriminator as seen behaviour.
+        dropout: Dropout probability on the decoder's hidden layers in training (0:
+            none; :class:`assist.dropout.DropoutDAgger` trains with it and samples it).
         seed: Seed of every random choice in training.
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
@@ -58,6 +60,7 @@ class SariConfig:
     state_noise: float = 0.15
     correction_gain: float = 2.0
     positive_noise: float = 0.1
+    dropout: float = 0.0
     seed: int = 0
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)

@@ -1,4 +1,4 @@
-"""The learned assistant's gradient loops: the encoder-decoder, then the discriminator.
+"""The discriminator's gradient loop (the encoder-decoder's is :func:`assist.recipe.fit_policy`).
 
 Every random draw comes from the ``torch.Generator`` passed in, in a fixed
 order, so a round of training is reproducible from its seed.
@@ -6,107 +6,15 @@ order, so a round of training is reproducible from its seed.
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
 import torch
 from torch import nn
 from tqdm import tqdm
 
 from assist.errors import AssistError
-from assist.history import Normalizer
 from assist.networks import MLP, Encoder, auc
+from assist.recipe import annealed
 from assist.sari.config import SariConfig
-from assist.sari.samples import Steps
-
-
-def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
-    """Cosine decay of the learning rate to ``final`` times its start over ``steps``.
-
-    Ending at the full rate leaves the weights wherever the last noisy steps put
-    them, and fits of the same data with different seeds then assist very
-    differently; annealing makes the result depend on the data, not the seed.
-    """
-    if final >= 1.0:
-        return torch.optim.lr_scheduler.LambdaLR(opt, lambda _: 1.0)
-    start = opt.param_groups[0]["lr"]
-    return torch.optim.lr_scheduler.CosineAnnealingLR(
-        opt, T_max=max(1, steps), eta_min=start * final
-    )
-
-
-def fit_policy(
-    encoder: Encoder,
-    decoder: MLP,
-    norm: Normalizer,
-    data: Steps,
-    cfg: SariConfig,
-    steps: int,
-    gen: torch.Generator,
-    progress: bool,
-) -> list[float]:
-    """Train the encoder and decoder to predict the human's action (paper Eq. 4-5).
-
-    Args:
-        encoder: The history encoder, trained in place.
-        decoder: The action decoder, trained in place.
-        norm: The normalizer the steps were stacked with.
-        data: The recorded steps; only active ones are predicted.
-        cfg: Batch size, learning rate, KL weight, prefix share, corrective labels.
-        steps: Gradient steps.
-        gen: The source of every random draw.
-        progress: Show a tqdm bar.
-
-    Returns:
-        The smoothed reconstruction loss every 100 steps and at the last step.
-
-    Raises:
-        AssistError: If no step has human input.
-    """
-    rows = np.flatnonzero(data.active)
-    if len(rows) == 0:
-        raise AssistError("fit: the interactions contain no human input")
-    feats = torch.as_tensor(data.features, dtype=torch.float32)
-    q = torch.as_tensor(data.q, dtype=torch.float32)
-    a = torch.as_tensor(data.a, dtype=torch.float32)
-    rows_t = torch.as_tensor(rows)
-    q_over_a = torch.as_tensor(norm.q_scale / norm.a_scale, dtype=torch.float32)
-    start = torch.as_tensor(data.start[rows])
-    params = list(encoder.parameters()) + list(decoder.parameters())
-    opt = torch.optim.Adam(params, lr=cfg.lr)
-    sched = annealed(opt, steps, cfg.lr_final)
-    losses: list[float] = []
-    running = 0.0
-    for it in tqdm(range(steps), desc="encoder/decoder", disable=not progress, leave=False):
-        pick = torch.randint(len(rows), (cfg.batch,), generator=gen)
-        k = rows_t[pick]
-        # the latent comes from the history before k, or before an earlier step j
-        s = start[pick]
-        earlier = torch.rand(cfg.batch, generator=gen) < cfg.earlier_prefix
-        frac = torch.rand(cfg.batch, generator=gen)
-        j = torch.where(earlier, s + (frac * (k - s + 1).float()).long(), k)
-        mean, log_var = encoder(feats[j])
-        z = mean + torch.randn(mean.shape, generator=gen) * torch.exp(0.5 * log_var)
-        q_in, target = q[k], a[k]
-        if cfg.state_noise > 0:
-            # Corrective labels: from a state pushed off the demonstration by delta, the
-            # person's action plus a pull back towards it (gain [1/s], in physical units).
-            delta = torch.randn(q_in.shape, generator=gen) * cfg.state_noise
-            q_in = q_in + delta
-            target = target - cfg.correction_gain * delta * q_over_a
-        pred = decoder(torch.cat([q_in, z], dim=1))
-        recon = ((pred - target) ** 2).sum(dim=1).mean()
-        kl = 0.5 * (mean**2 + log_var.exp() - 1.0 - log_var).sum(dim=1).mean()
-        loss = recon + cfg.kl_weight * kl
-        opt.zero_grad()
-        loss.backward()
-        opt.step()
-        sched.step()
-        value = float(recon.detach())
-        running = value if it == 0 else 0.98 * running + 0.02 * value
-        if (it + 1) % 100 == 0 or it == steps - 1:
-            losses.append(running)
-    return losses
+from assist.steps import Steps
 
 
 def discriminator_inputs(encoder: Encoder, decoder: MLP, data: Steps) -> torch.Tensor:
