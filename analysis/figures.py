@@ -94,9 +94,13 @@ def new_tasks_figure(table: Mapping[str, Any]) -> Figure:
     for ax, key, title in zip(
         axes, ("seen", "new"), ("seen task (drawer)", "new task (soup can)"), strict=True
     ):
+        # the sweep: the seen task of Fig. 9, the new task of the extension
+        fig = ("fig9" if key == "seen" else "extension") if "fig9" in table["effort"] else None
+        effort = table["effort"][fig] if fig else table["effort"]
+        success = table["success"][fig] if fig else table["success"]
         for name in ("noassist", "sari"):
-            eff = [table["effort"][key][name][s] for s in sig]
-            win = [table["success"][key][name][s] for s in sig]
+            eff = [effort[key][name][s] for s in sig]
+            win = [success[key][name][s] for s in sig]
             ax.plot(xs, eff, "o-", color=COLOURS[name], label=LABELS[name], lw=1.8)
             for x, e, w in zip(xs, eff, win, strict=True):
                 if w < 1.0:

@@ -275,7 +275,7 @@ class SariAssistant(Assistant):
 
     def with_arbitration(self, arbitration: ArbitrationConfig) -> SariAssistant:
         """The same trained networks with other arbitration settings (shares the weights)."""
-        other = SariAssistant.__new__(SariAssistant)
+        other = type(self).__new__(type(self))
         other.__dict__.update(self.__dict__)
         other.config = replace(self.config, arbitration=arbitration)
         other.arbiter = Arbiter(arbitration)

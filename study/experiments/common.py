@@ -19,10 +19,45 @@ from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
 
 EXPERIMENTS = ("recognition", "return", "new-tasks")
 SIGMAS = (0.05, 0.1, 0.2, 0.3)
-DROPOUT_QUANTILES = (0.5, 0.8, 0.95)
-"""Thresholds of DropoutDAgger tried in ``return``, as quantiles of its training spread
-(0.95, its default, is the one the claim compares against)."""
-"""Noise levels of ``new-tasks`` [full joystick deflection]."""
+"""Noise levels of the Fig. 9 sweep in ``new-tasks`` [full joystick deflection]."""
+
+TUNING_SEEDS = tuple(range(10))
+"""Seeds that ``sari tune`` searches hyperparameters on (never evaluated on)."""
+
+EVALUATION_BASE = 1000
+"""The evaluation seeds of an experiment are EVALUATION_BASE, EVALUATION_BASE + 1, ..."""
+
+
+def evaluation_seeds(n: int) -> tuple[int, ...]:
+    """The first ``n`` evaluation seeds (disjoint from :data:`TUNING_SEEDS`)."""
+    return tuple(range(EVALUATION_BASE, EVALUATION_BASE + n))
+
+
+class Detour(Participant):
+    """Starts from another pose: pushes in one random direction for ``duration``, then the task.
+
+    The direction (horizontal, half deflection) is drawn from the trial's rng at
+    reset, so a test-time start-pose deviation is as reproducible as the trial.
+    """
+
+    def __init__(self, inner: Participant, duration: float = 0.3, dt: float = 0.02) -> None:
+        self.inner, self.steps = inner, round(duration / dt)
+        self.k = 0
+        self.direction = np.zeros(3)
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        """Start a trial: draw the detour's direction."""
+        angle = rng.uniform(0.0, 2.0 * np.pi)
+        self.direction = 0.5 * np.array([np.cos(angle), np.sin(angle), 0.0])
+        self.k = 0
+        self.inner.reset(task, rng)
+
+    def command(self, obs: Observation) -> JoystickCommand:
+        """The detour's push, then the inner participant's commands."""
+        self.k += 1
+        if self.k <= self.steps:
+            return JoystickCommand(translation=self.direction)
+        return self.inner.command(obs)
 
 
 class LeadThenLetGo(Participant):
@@ -69,11 +104,15 @@ class Autonomous(Assistant):
 
 
 def configs(seed: int, quick: bool) -> tuple[SariConfig, DaggerConfig]:
-    """Training settings of the learners for one seed (``quick``: fewer steps, for smoke runs)."""
+    """Training settings of the learners for one seed (``quick``: fewer steps, for smoke runs).
+
+    DAgger and Dropout share the learned assistant's recipe (steps included), so a
+    quick run shortens all of them alike.
+    """
     sari, dagger = SariConfig(seed=seed), DaggerConfig(seed=seed)
     if quick:
         sari = dataclasses.replace(sari, steps=900, disc_steps=500, warm_steps=150)
-        dagger = dataclasses.replace(dagger, steps=700)
+        dagger = dataclasses.replace(dagger, steps=900)
     return sari, dagger
 
 
@@ -97,16 +136,21 @@ def map_seeds(
 
 
 def record_demos(
-    scene: Any, task: str, n: int, config: SimulatedConfig, rng: np.random.Generator
+    scene: Any,
+    task: str | Task,
+    n: int,
+    config: SimulatedConfig,
+    rng: np.random.Generator,
+    participant: Participant | None = None,
 ) -> list[Interaction]:
     """``n`` unassisted demonstrations of ``task`` by a simulated participant."""
     from robot.safety import SafetyFilter
     from study.trial.loop import run_trial
 
+    spec = get_task(task) if isinstance(task, str) else task
     out = []
     for _ in range(n):
-        result = run_trial(
-            scene, get_task(task), SimulatedParticipant(config), NoAssist(), SafetyFilter(), rng=rng
-        )
+        person = participant or SimulatedParticipant(config)
+        result = run_trial(scene, spec, person, NoAssist(), SafetyFilter(), rng=rng)
         out.append(result.interaction())
     return out

@@ -1,63 +1,150 @@
-"""New tasks and noise (paper Fig. 8, 9): the seen drawer and the unseen soup can."""
+"""New tasks and noisy humans (paper Fig. 8, 9): the seen drawer and the unseen soup can.
+
+The learned assistant is fit on five drawer openings. Fig. 8: the participant
+alternates between the drawer and the soup can (never seen) at the paper's
+noise :data:`FIG8_SIGMA`; effort with the assistant is compared to No Assist
+on each. Fig. 9: the participant only opens the drawer, at every noise level
+of :data:`study.experiments.common.SIGMAS`. The new task at every noise level
+is this harness's extension, reported apart (``extension``). Effort is input
+time over the mean No-Assist duration of that task, seed and noise level.
+"""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from assist.base import NoAssist
+from assist.base import Assistant, NoAssist
 from assist.sari import SariAssistant
-from study.experiments.common import (
-    SIGMAS,
-    configs,
-    record_demos,
-)
+from study.experiments.claims import all_of, paired
+from study.experiments.common import SIGMAS, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 
+SEEN, NEW = "drawer", "soup_can"
+FIG8_SIGMA = 0.1
+"""Noise of the alternating trials of Fig. 8 [full deflection] (the demonstrations' own)."""
+REPS = 2
+"""Trials per task, model and noise level in each seed."""
+NEW_MARGIN = 0.1
+"""Non-inferiority margin of the new task's effort (assisted minus No Assist), in effort units."""
 
-def new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
-    """One independent seed of the new-tasks experiment."""
+
+def _effort(scene: Any, tasks: Sequence[str], sigma: float, model: Assistant, seed: int) -> Any:
     from robot.safety import SafetyFilter
-    from robot.scene import Scene
     from study.trial.loop import run_trial
 
+    person = SimulatedParticipant(SimulatedConfig(sigma=sigma))
+    rng = np.random.default_rng([seed, 5, round(sigma * 1000), len(tasks)])
+    runs: dict[str, list[Any]] = {t: [] for t in tasks}
+    for _ in range(REPS):
+        for task in tasks:  # the participant alternates when there are two
+            runs[task].append(
+                run_trial(scene, get_task(task), person, model, SafetyFilter(), rng=rng)
+            )
+    return runs
+
+
+def new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
+    """One independent seed: effort and success per figure, task, model and noise."""
+    from robot.scene import Scene
+
     rng = np.random.default_rng([seed, 4])
-    seen, new = "drawer", "soup_can"
-    reps = 2
     out: dict[str, Any] = {"seed": seed, "effort": {}, "success": {}}
+    sigmas = (SIGMAS[0], SIGMAS[-1]) if quick else SIGMAS
     with Scene() as scene:
-        demos = record_demos(scene, seen, 5, SimulatedConfig(sigma=0.1), rng)
+        demos = record_demos(scene, SEEN, 5, SimulatedConfig(sigma=0.1), rng)
         # One fit only, so even a quick run trains it fully: a short fit makes a
         # slower, less confident helper that a participant pushes along.
         sari = SariAssistant(configs(seed, quick=False)[0])
         sari.fit(demos)
-        for sigma in (SIGMAS[0], SIGMAS[-1]) if quick else SIGMAS:
-            config = SimulatedConfig(sigma=sigma)
-            results: dict[str, dict[str, list[Any]]] = {}
-            for name, model in (("noassist", NoAssist()), ("sari", sari)):
-                person = SimulatedParticipant(config)
-                trial_rng = np.random.default_rng([seed, 5, round(sigma * 1000)])
-                runs: dict[str, list[Any]] = {seen: [], new: []}
-                for _ in range(reps):
-                    for task in (seen, new):  # the participant alternates
-                        runs[task].append(
-                            run_trial(
-                                scene, get_task(task), person, model, SafetyFilter(), rng=trial_rng
-                            )
-                        )
-                results[name] = runs
-            for task, key in ((seen, "seen"), (new, "new")):
-                base = [r for r in results["noassist"][task] if r.success]
+        plan = [("fig8", FIG8_SIGMA, (SEEN, NEW))]
+        plan += [("fig9", s, (SEEN,)) for s in sigmas]
+        plan += [("extension", s, (NEW,)) for s in sigmas]
+        for figure, sigma, tasks in plan:
+            runs = {
+                n: _effort(scene, tasks, sigma, m, seed)
+                for n, m in (("noassist", NoAssist()), ("sari", sari))
+            }
+            for task in tasks:
+                key = "seen" if task == SEEN else "new"
+                base = [r for r in runs["noassist"][task] if r.success]
                 reference = float(np.mean([r.duration_s for r in base])) if base else float("nan")
                 for name in ("noassist", "sari"):
-                    efforts = [r.metrics(reference)["effort"] for r in results[name][task]]
-                    wins = [r.success for r in results[name][task]]
-                    out["effort"].setdefault(key, {}).setdefault(name, {})[str(sigma)] = float(
-                        np.mean(efforts)
-                    )
-                    out["success"].setdefault(key, {}).setdefault(name, {})[str(sigma)] = float(
-                        np.mean(wins)
-                    )
+                    eff = [r.metrics(reference)["effort"] for r in runs[name][task]]
+                    win = [r.success for r in runs[name][task]]
+                    for target, value in ((out["effort"], eff), (out["success"], win)):
+                        slot = (
+                            target.setdefault(figure, {}).setdefault(key, {}).setdefault(name, {})
+                        )
+                        slot[str(sigma)] = float(np.mean(value))
     return out
+
+
+def new_tasks_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Means, per-seed values and the claims (Fig. 8, Fig. 9; the extension apart)."""
+
+    def column(kind: str, figure: str, key: str, name: str, sigma: str) -> list[float]:
+        return [float(r[kind][figure][key][name][sigma]) for r in per_seed]
+
+    sig = list(per_seed[0]["effort"]["fig9"]["seen"]["sari"])
+    f8 = str(FIG8_SIGMA)
+    mean = {
+        kind: {
+            fig: {
+                key: {
+                    name: {s: float(np.mean(column(kind, fig, key, name, s))) for s in by_sigma}
+                    for name, by_sigma in by_name.items()
+                }
+                for key, by_name in by_key.items()
+            }
+            for fig, by_key in per_seed[0][kind].items()
+        }
+        for kind in ("effort", "success")
+    }
+
+    def eff(fig: str, key: str, name: str, s: str) -> list[float]:
+        return column("effort", fig, key, name, s)
+
+    fig9 = {
+        f"sigma_{s}": paired(
+            eff("fig9", "seen", "sari", s), eff("fig9", "seen", "noassist", s), "less"
+        )
+        for s in sig
+    }
+    ext = {
+        f"sigma_{s}": paired(
+            eff("extension", "new", "sari", s),
+            eff("extension", "new", "noassist", s),
+            "less",
+            NEW_MARGIN,
+        )
+        for s in sig
+    }
+    return {
+        "effort": mean["effort"],
+        "success": mean["success"],
+        "sigmas": [float(s) for s in sig],
+        "fig8_sigma": FIG8_SIGMA,
+        "new_margin": NEW_MARGIN,
+        "per_seed": [{"effort": r["effort"], "success": r["success"]} for r in per_seed],
+        "claims": {
+            "fig8_seen_effort_below_noassist": paired(
+                eff("fig8", "seen", "sari", f8), eff("fig8", "seen", "noassist", f8), "less"
+            ),
+            "fig8_new_effort_no_worse_than_noassist": paired(
+                eff("fig8", "new", "sari", f8),
+                eff("fig8", "new", "noassist", f8),
+                "less",
+                NEW_MARGIN,
+            ),
+            "fig9_seen_effort_below_noassist_at_every_sigma": all_of(fig9),
+        },
+        "extension": {
+            "claims": {"new_effort_no_worse_at_every_sigma": all_of(ext)},
+            "parts": ext,
+        },
+        "fig9_parts": fig9,
+    }

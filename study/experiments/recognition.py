@@ -1,8 +1,19 @@
-"""Recognition (paper Fig. 6): the person leads for 0.5 s, the robot finishes alone."""
+"""Recognition (paper Fig. 6): the person leads for 0.5 s, the robot finishes alone.
+
+Three goals (soup can, notepad, tape), 3 or 5 demonstrations each, which end
+*at* the goal (within :data:`DEMO_TOLERANCE`, not at the 2 cm success radius,
+so neither learner is measured at a floor set by the tolerance). The learned
+assistant and DAgger are fit with the same recipe on the same demonstrations;
+at test time the participant pushes for 0.5 s of input, then lets go, and the
+robot moves alone for the rest of an 8 s trial. Measured: the distance
+between the goal and the hand at the end [m], averaged over the three goals,
+one value per seed and model and number of demonstrations.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -10,30 +21,41 @@ import numpy as np
 from assist.base import Assistant
 from assist.dagger import DAgger
 from assist.sari import SariAssistant
-from study.experiments.common import (
-    Autonomous,
-    LeadThenLetGo,
-    configs,
-    record_demos,
-)
+from study.experiments.claims import paired
+from study.experiments.common import Autonomous, LeadThenLetGo, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 
+GOALS = ("soup_can", "notepad", "tape")
+DEMO_TOLERANCE = 0.002
+"""Distance to the goal at which a demonstration ends [m] (the tasks' success radius is 2 cm)."""
+HORIZON = 8.0
+"""Length of a test trial [s]."""
+
 
 def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
-    """One independent seed of the recognition experiment."""
+    """One independent seed: final distance per model and number of demonstrations [m]."""
     from robot.safety import SafetyFilter
     from robot.scene import Scene
     from study.trial.loop import run_trial
 
-    goals = ("soup_can", "notepad", "tape")
     rng = np.random.default_rng([seed, 1])
     config = SimulatedConfig(sigma=0.1, delay=0.0)
     errors: dict[str, dict[str, list[float]]] = {"sari": {}, "dagger": {}}
     with Scene() as scene:
-        demos = {g: record_demos(scene, g, 5, config, rng) for g in goals}
+        demos = {
+            g: record_demos(
+                scene,
+                dataclasses.replace(get_task(g), tolerance=DEMO_TOLERANCE, timeout=12.0),
+                5,
+                config,
+                rng,
+            )
+            for g in GOALS
+        }
+        test_seeds = rng.integers(2**31, size=len(GOALS))
         for n in (3, 5):
-            data = [d for g in goals for d in demos[g][:n]]
+            data = [d for g in GOALS for d in demos[g][:n]]
             sari_config, dagger_config = configs(seed, quick)
             models: dict[str, Assistant] = {
                 "sari": SariAssistant(sari_config),
@@ -42,13 +64,35 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
             for name, model in models.items():
                 model.fit(data)
                 errs = []
-                for g in goals:
+                for g, ts in zip(GOALS, test_seeds, strict=True):
                     # a task that never "succeeds": run the full horizon, then measure
-                    task = dataclasses.replace(get_task(g), tolerance=0.0, timeout=8.0)
+                    task = dataclasses.replace(get_task(g), tolerance=0.0, timeout=HORIZON)
                     lead = LeadThenLetGo(SimulatedParticipant(config))
                     result = run_trial(
-                        scene, task, lead, Autonomous(model), SafetyFilter(), rng=rng
+                        scene,
+                        task,
+                        lead,
+                        Autonomous(model),
+                        SafetyFilter(),
+                        rng=np.random.default_rng(int(ts)),
                     )
                     errs.append(result.final_error_m)
                 errors[name][str(n)] = errs
     return {"seed": seed, "errors": errors}
+
+
+def recognition_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Means, per-seed values and the claims of Fig. 6."""
+    err = {
+        m: {n: [float(np.mean(r["errors"][m][n])) for r in per_seed] for n in ("3", "5")}
+        for m in ("sari", "dagger")
+    }
+    return {
+        "final_error_m": {m: {n: float(np.mean(v)) for n, v in d.items()} for m, d in err.items()},
+        "per_seed": [r["errors"] for r in per_seed],
+        "claims": {
+            "sari_below_dagger_at_3": paired(err["sari"]["3"], err["dagger"]["3"], "less"),
+            "sari_below_dagger_at_5": paired(err["sari"]["5"], err["dagger"]["5"], "less"),
+            "sari_improves_with_demos": paired(err["sari"]["5"], err["sari"]["3"], "less"),
+        },
+    }

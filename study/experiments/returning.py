@@ -1,22 +1,60 @@
-"""Return (paper Fig. 7): the lifted glass, seen 5 times, under shared control throughout."""
+"""Return (paper Fig. 7): the glass, seen 5 times, under shared control with test-time deviations.
+
+The learned assistant (discriminator confidence) and Dropout (the same
+encoder-decoder's MC-dropout spread, :class:`assist.dropout.DropoutDAgger`)
+are fit on the same five demonstrations. Each confidence signal is then
+calibrated on held-out *unseen* behaviour of the same participant (deformed
+copies of held-out glass demonstrations and a new task, the cup) so that it
+trusts the same share :data:`TRUST_SHARE` of those steps: beta starts above
+that threshold and rises linearly to ``beta_max`` at the confidence where the
+shipped arbitration saturates (the same shape for both, the agreement gate on
+for both). Then the participant lifts the glass with test-time deviations
+(noise, speed, a different start pose), pushing throughout, and the mean beta
+of each is measured. The ROC and AUC of both signals, seen steps (unassisted
+deviated glass trials) against the unseen ones, are reported too.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from assist.base import Assistant
+from assist.arbitration import ArbitrationConfig
+from assist.data import Interaction
+from assist.deform import DeformConfig, negatives_with_onset
 from assist.dropout import DropoutDAgger
 from assist.sari import SariAssistant
-from study.experiments.common import (
-    DROPOUT_QUANTILES,
-    configs,
-    record_demos,
-)
+from study.experiments.claims import against, auc, paired, roc
+from study.experiments.common import Detour, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
+
+TRUST_SHARE = 0.1
+"""Share of unseen steps each signal is calibrated to trust (the matched operating point)."""
+DEVIATIONS = 3
+"""Test-time trials per seed, each with its own noise, speed and start pose."""
+MODELS = ("sari", "dropout")
+
+
+def confidences(model: SariAssistant, inter: Interaction, onset: int = 0) -> np.ndarray:
+    """The model's confidence on every human-input step of ``inter`` from ``onset`` (replayed)."""
+    model.reset()
+    out = []
+    for k, (q, a_h) in enumerate(zip(inter.q, inter.a_h, strict=True)):
+        model.act(q, a_h)
+        if k >= onset and np.any(a_h != 0.0):
+            out.append(model.confidence)
+    return np.asarray(out)
+
+
+def matched(base: ArbitrationConfig, threshold: float) -> ArbitrationConfig:
+    """The shipped arbitration shape, starting at ``threshold``, saturating where it did."""
+    full = base.offset + base.beta_max / base.gain
+    t = min(max(threshold, 0.0), full - 0.01)
+    return dataclasses.replace(base, offset=t, gain=base.beta_max / (full - t))
 
 
 def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
@@ -26,48 +64,97 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     from study.trial.loop import run_trial
 
     rng = np.random.default_rng([seed, 2])
-    demo_config = SimulatedConfig(sigma=0.1)
-    # shared control throughout: this participant never lets go to watch
-    pushing = dataclasses.replace(demo_config, probe_after=1e6, probe_max=1e6)
-    out: dict[str, Any] = {"seed": seed, "beta": {}, "mean_beta": {}, "success": {}}
+    person = SimulatedConfig(sigma=0.1)
+    out: dict[str, Any] = {"seed": seed}
     with Scene() as scene:
-        demos = record_demos(scene, "glass", 5, demo_config, rng)
-        sari_config, dagger_config = configs(seed, quick)
-        models: dict[str, Assistant] = {
-            "sari": SariAssistant(sari_config),
-            "dropout": DropoutDAgger(dagger_config),
-        }
-        test_rng = np.random.default_rng([seed, 3])
-        test_seeds = test_rng.integers(2**31, size=2)
-        runs: list[tuple[str, Assistant, float | None]] = [
-            ("sari", models["sari"], None),
-            *[("dropout", models["dropout"], q) for q in DROPOUT_QUANTILES],
-        ]
-        models["sari"].fit(demos)
-        models["dropout"].fit(demos)
-        for name, model, quantile in runs:
-            if quantile is not None and isinstance(model, DropoutDAgger):
-                model.set_quantile(quantile)
-            key = (
-                name
-                if quantile in (None, DropoutDAgger().config.quantile)
-                else f"{name}_q{quantile:g}"
+        demos = record_demos(scene, "glass", 5, person, rng)
+        held = record_demos(scene, "glass", 3, person, rng)
+        new = record_demos(scene, "cup", 2, person, rng)
+        made = negatives_with_onset(
+            [(np.asarray(d.q), np.asarray(d.a_h)) for d in held], 6, rng, DeformConfig(), 0.02
+        )
+        unseen = [(Interaction(q, a, "glass"), onset) for q, a, onset in made]
+        unseen += [(d, 0) for d in new]
+        deviations = []
+        for _ in range(DEVIATIONS):
+            cfg = dataclasses.replace(
+                person,
+                sigma=float(rng.uniform(0.05, 0.2)),
+                speed=float(rng.uniform(0.7, 1.0)),
+                probe_after=1e6,  # shared control throughout: no letting go to watch
+                probe_max=1e6,
             )
-            series, means, wins = [], [], []
-            for ts in test_seeds:
-                result = run_trial(
-                    scene,
-                    get_task("glass"),
-                    SimulatedParticipant(pushing),
-                    model,
-                    SafetyFilter(),
-                    rng=np.random.default_rng(int(ts)),
-                )
-                series.append(result.steps["beta"].tolist())
-                means.append(result.mean_beta)
-                wins.append(result.success)
-            if key in ("sari", "dropout"):
-                out["beta"][key] = series[0]
-            out["mean_beta"][key] = float(np.mean(means))
-            out["success"][key] = float(np.mean(wins))
+            deviations.append((cfg, int(rng.integers(2**31))))
+        seen = [
+            record_demos(
+                scene,
+                "glass",
+                1,
+                cfg,
+                np.random.default_rng(ts),
+                participant=Detour(SimulatedParticipant(cfg)),
+            )[0]
+            for cfg, ts in deviations
+        ]
+        sari_config, _ = configs(seed, quick)
+        models: dict[str, SariAssistant] = {
+            "sari": SariAssistant(sari_config),
+            "dropout": DropoutDAgger(dataclasses.replace(sari_config, dropout=0.1)),
+        }
+        for name, model in models.items():
+            model.fit(demos)
+            c_unseen = np.concatenate([confidences(model, d, o) for d, o in unseen])
+            c_seen = np.concatenate([confidences(model, d) for d in seen])
+            threshold = float(np.quantile(c_unseen, 1.0 - TRUST_SHARE))
+            arbitration = matched(model.config.arbitration, threshold)
+            tuned = model.with_arbitration(arbitration)
+            betas, defaults, wins, series = [], [], [], []
+            for cfg, ts in deviations:
+                for which, assistant in (("matched", tuned), ("default", model)):
+                    result = run_trial(
+                        scene,
+                        get_task("glass"),
+                        Detour(SimulatedParticipant(cfg)),
+                        assistant,
+                        SafetyFilter(),
+                        rng=np.random.default_rng(ts),
+                    )
+                    if which == "matched":
+                        betas.append(result.mean_beta)
+                        wins.append(result.success)
+                        series.append(result.steps["beta"].tolist())
+                    else:
+                        defaults.append(result.mean_beta)
+            out[name] = {
+                "mean_beta": float(np.mean(betas)),
+                "mean_beta_default": float(np.mean(defaults)),
+                "success": float(np.mean(wins)),
+                "auc": auc(c_seen, c_unseen),
+                "threshold": threshold,
+                "unseen_trusted": float((c_unseen > arbitration.offset).mean()),
+                "seen_trusted": float((c_seen > arbitration.offset).mean()),
+                "beta": series[0],
+                "roc": roc(c_seen, c_unseen),
+            }
     return out
+
+
+def return_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Means over seeds, one trial's beta, the ROC of the first seed and the claims of Fig. 7."""
+    keys = ("mean_beta", "mean_beta_default", "success", "auc", "unseen_trusted", "seen_trusted")
+    values = {m: {k: [float(r[m][k]) for r in per_seed] for k in keys} for m in MODELS}
+    table: dict[str, Any] = {
+        key: {m: float(np.mean(values[m][key])) for m in MODELS} for key in keys
+    }
+    table["per_seed"] = {m: values[m] for m in MODELS}
+    table["beta"] = {m: per_seed[0][m]["beta"] for m in MODELS}
+    table["roc"] = {m: per_seed[0][m]["roc"] for m in MODELS}
+    table["dt"] = 0.02
+    table["trust_share"] = TRUST_SHARE
+    sari, drop = values["sari"], values["dropout"]
+    table["claims"] = {
+        "sari_beta_above_dropout": paired(sari["mean_beta"], drop["mean_beta"], "greater"),
+        "sari_auc_above_dropout": paired(sari["auc"], drop["auc"], "greater"),
+        "sari_keeps_most_control": against(sari["mean_beta"], "greater", 0.5),
+    }
+    return table
