@@ -1,27 +1,22 @@
 """Policy blending with a known goal set (the Bayes baseline, Dragan & Srinivasa 2013).
 
-The robot is told the candidate goals beforehand, as joint configurations
-``q_g`` (G, 7) [rad]. During a trial it infers which one the human wants and
-moves towards it, trusting itself more the surer it is.
+The robot is told the candidate goals beforehand and infers which one the
+human wants, moving straight towards it and trusting itself more the surer it
+is. Its best version, the default when it is given the arm's
+:class:`assist.kinematics.Kinematics`, works where the person commands: goals
+are end-effector points (G, 3) [m], and the evidence is the person's own
+commanded direction (maximum-entropy goal inference). Under a Boltzmann policy
+with a straight-line cost-to-go ``V_g(x) = ||x_g - x||``, the human's command
+``u`` [m/s] over a step ``dt`` has log-likelihood, up to goal-free terms,
+``lam * dt * u . (x_g - x) / ||x_g - x||``: ``lam`` [1/m] times the progress
+the *human's* command makes towards ``g``. Only input steps count, and the
+robot's own motion is never evidence (no feedback loop). With
+``evidence = "state"`` the posterior is instead the softmax of how much closer
+the arm is to each goal than at the start, ``lam * (V_g(x0) - V_g(x))``.
 
-Goal inference (maximum-entropy inverse optimal control with a straight-line
-cost-to-go ``V_g(q) = ||q_g - q||`` [rad] and path cost ``C``, the joint-space
-length of the path since the trial's first configuration ``q0``)::
-
-    log P(g | xi) = -lam * (C + V_g(q)) + lam * V_g(q0) + log P(g) - log Z
-
-``C`` does not depend on the goal, so it drops out of the normalisation: the
-posterior is a softmax of ``lam * (V_g(q0) - V_g(q)) + log P(g)``, i.e. of how
-much closer to each goal the arm is now than when it started. A goal the arm
-heads straight to gains ``lam`` per radian travelled; a goal it moves away from
-loses. The path cost is still accumulated (``path_cost``) for analysis.
-
-The inference reads the state ``q``, and the state moves with the *blended*
-command, so the robot's own motion counts as evidence, on idle steps too. This
-is the standard formulation and the root of the paper's drawer failure: when
-the human heads for a goal the robot does not know, the robot pulls towards
-the nearest known goal, the arm drifts that way, the posterior grows surer,
-``beta`` rises, and human and robot end up pushing against each other.
+Without kinematics the goals are joint configurations (G, 7) [rad] and the
+evidence is the state's progress in joint space (the earlier variant, kept
+for its ablation). The path cost is accumulated (``path_cost``) for analysis.
 
 Arbitration: with confidence ``c = max_g P(g | xi)``,
 ``beta = clip(slope * (c - c0), 0, beta_max)`` where ``c0`` is the uninformed
@@ -44,8 +39,10 @@ import numpy as np
 from assist.base import Assistant, FitReport
 from assist.data import Interaction
 from assist.errors import AssistError
+from assist.kinematics import Kinematics
 
 _DOF = 7
+EVIDENCE = ("command", "state")
 
 
 @dataclass(frozen=True)
@@ -53,8 +50,10 @@ class BayesConfig:
     """Settings of the Bayes baseline.
 
     Attributes:
-        rationality: Boltzmann rationality ``lam`` of the goal posterior [1/rad].
-        speed: Speed of the robot's action away from the goal [rad/s].
+        rationality: Boltzmann rationality ``lam`` of the goal posterior [1/m]
+            ([1/rad] without kinematics).
+        speed: Speed of the robot's action away from the goal [m/s] ([rad/s]
+            without kinematics).
         gain: Proportional gain that slows the robot near the goal [1/s]; the
             action is ``min(speed, gain * ||q_g - q||)`` long.
         beta_max: Largest arbitration weight, in [0, 1].
@@ -63,20 +62,29 @@ class BayesConfig:
         prior: Prior weight per goal (positive; normalised), or None for uniform.
         confidence_zero: Confidence at which ``beta`` starts to rise, in [0, 1), or
             None for the uninformed ``1/G``.
+        evidence: ``command`` (the human's commanded progress) or ``state`` (the
+            arm's progress since the start; always so without kinematics).
+        dt: Control period [s] (the duration of one command).
     """
 
-    rationality: float = 5.0
-    speed: float = 0.5
+    rationality: float = 40.0
+    speed: float = 0.15
     gain: float = 2.0
     beta_max: float = 0.8
     confidence_full: float = 0.9
     warmup: int = 10
     prior: tuple[float, ...] | None = None
     confidence_zero: float | None = None
+    evidence: str = "command"
+    dt: float = 0.02
 
     def __post_init__(self) -> None:
         """Check every field and store the prior as a tuple of floats."""
-        for name in ("rationality", "speed", "gain"):
+        if self.evidence not in EVIDENCE:
+            raise AssistError(
+                f"BayesConfig.evidence must be one of {', '.join(EVIDENCE)}, got {self.evidence!r}"
+            )
+        for name in ("rationality", "speed", "gain", "dt"):
             _require(name, getattr(self, name), lambda v: math.isfinite(v) and v > 0, "> 0")
         _require("beta_max", self.beta_max, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
         _require("confidence_full", self.confidence_full, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
@@ -118,9 +126,11 @@ class Bayes(Assistant):
     """Infers one of a known set of goals and blends in a straight-line motion to it.
 
     Args:
-        goals: Goal configurations, shape (G, 7) [rad].
+        goals: End-effector goal points (G, 3) [m] with ``kinematics``, else goal
+            configurations (G, 7) [rad].
         names: One distinct, non-empty name per goal.
         config: Settings (defaults when None).
+        kinematics: The arm's kinematics (None: the joint-space variant).
     """
 
     name = "bayes"
@@ -130,13 +140,17 @@ class Bayes(Assistant):
         goals: np.ndarray | Sequence[Sequence[float]],
         names: Sequence[str],
         config: BayesConfig | None = None,
+        kinematics: Kinematics | None = None,
     ) -> None:
+        dim = 3 if kinematics is not None else _DOF
         try:
             arr = np.array(goals, dtype=np.float64)
         except (TypeError, ValueError) as exc:
-            raise AssistError(f"Bayes: goals must be numbers of shape (G, 7): {exc}") from exc
-        if arr.ndim != 2 or arr.shape[1] != _DOF or arr.shape[0] == 0:
-            raise AssistError(f"Bayes: goals must have shape (G, 7) with G >= 1, got {arr.shape}")
+            raise AssistError(f"Bayes: goals must be numbers of shape (G, {dim}): {exc}") from exc
+        if arr.ndim != 2 or arr.shape[1] != dim or arr.shape[0] == 0:
+            raise AssistError(
+                f"Bayes: goals must have shape (G, {dim}) with G >= 1, got {arr.shape}"
+            )
         if not np.all(np.isfinite(arr)):
             raise AssistError("Bayes: goals must be finite")
         names = list(names) if not isinstance(names, str) else [names]
@@ -158,6 +172,7 @@ class Bayes(Assistant):
                 f"got {cfg.confidence_full}"
             )
         arr.setflags(write=False)
+        self._kin = kinematics
         self._goals = arr
         self._names = tuple(names)
         self._config = cfg
@@ -171,7 +186,7 @@ class Bayes(Assistant):
 
     @property
     def goals(self) -> np.ndarray:
-        """Goal configurations (G, 7) [rad] (read-only)."""
+        """Goal points (G, 3) [m] or configurations (G, 7) [rad] (read-only)."""
         return self._goals
 
     @property
@@ -201,7 +216,7 @@ class Bayes(Assistant):
 
     @property
     def path_cost(self) -> float:
-        """Joint-space length of this trial's path so far [rad]."""
+        """Length of this trial's path so far [m] ([rad] in joint space)."""
         return self._path_cost
 
     @property
@@ -219,49 +234,56 @@ class Bayes(Assistant):
         self._path_cost = 0.0
         self._steps = 0
         self._log_post = self._log_prior.copy()
+        self._log_evidence = np.zeros(len(self._goals))
 
     def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
-        """Update the goal posterior with ``q`` and propose a motion to the likeliest goal.
-
-        ``a_h`` is only checked: the inference reads the path of ``q``, whoever moved it.
+        """Update the goal posterior and propose a straight motion to the likeliest goal.
 
         Args:
             q: Joint positions (7,) [rad].
             a_h: The human's command (7,) [rad/s]; zero when idle.
 
         Returns:
-            ``a_R`` (7,) [rad/s], at most ``speed`` long, and ``beta`` in [0, beta_max].
+            ``a_R`` (7,) [rad/s] and ``beta`` in [0, beta_max].
         """
         q = _vector("q", q)
-        _vector("a_h", a_h)
+        a_h = _vector("a_h", a_h)
         cfg = self._config
+        kin = self._kin
+        x = kin.position(q) if kin is not None else q
         if self._q0 is None or self._q_prev is None:
-            self._q0 = q
-            self._v0 = np.linalg.norm(self._goals - q, axis=1)
+            self._q0 = x
+            self._v0 = np.linalg.norm(self._goals - x, axis=1)
         else:
-            self._path_cost += float(np.linalg.norm(q - self._q_prev))
-        self._q_prev = q
+            self._path_cost += float(np.linalg.norm(x - self._q_prev))
+        self._q_prev = x
         self._steps += 1
 
-        to_goals = self._goals - q
+        to_goals = self._goals - x
         v = np.linalg.norm(to_goals, axis=1)
-        # -lam * (C + V_g(q)) + lam * V_g(q0) + log P(g); the goal-independent -lam * C
-        # is left out since the normalisation removes it (and it only costs precision).
-        logits = cfg.rationality * (self._v0 - v) + self._log_prior
+        if kin is not None and cfg.evidence == "command":
+            if np.any(a_h != 0.0):
+                # max-ent likelihood of the command: lam * (its progress towards each goal)
+                u = kin.velocity(q, a_h)
+                heading = to_goals / np.maximum(v, 1e-9)[:, None]
+                self._log_evidence += cfg.rationality * cfg.dt * (heading @ u)
+            logits = self._log_evidence + self._log_prior
+        else:
+            # the state's progress: -lam * (C + V_g(x)) + lam * V_g(x0); C drops out
+            logits = cfg.rationality * (self._v0 - v) + self._log_prior
         self._log_post = logits - _logsumexp(logits)
 
         best = int(np.argmax(self._log_post))
         dist = float(v[best])
-        a_r = np.zeros(_DOF)
-        if dist > 0.0:
-            a_r = to_goals[best] * min(cfg.speed / dist, cfg.gain)
+        step = to_goals[best] * min(cfg.speed / dist, cfg.gain) if dist > 0.0 else 0.0 * x
+        a_r = kin.to_joint(q, step) if kin is not None else step
 
         if self._steps <= cfg.warmup:
             beta = 0.0
         else:
             conf = float(np.exp(self._log_post[best]))
             beta = float(np.clip(self._slope * (conf - self._c0), 0.0, cfg.beta_max))
-        return a_r, beta
+        return np.asarray(a_r, dtype=float), beta
 
     def fit(self, interactions: Sequence[Interaction]) -> FitReport:
         """Nothing to learn: the goals are given. Reports how many interactions were offered."""
@@ -278,12 +300,13 @@ class Bayes(Assistant):
             "kind": self.name,
             "goal_names": list(self._names),
             "goals": self._goals.tolist(),
+            "space": "end_effector" if self._kin is not None else "joint",
             "config": cfg,
         }
 
     @classmethod
-    def load(cls, path: str | Path) -> Bayes:
-        """Read an assistant written by :meth:`save`.
+    def load(cls, path: str | Path, kinematics: Kinematics | None = None) -> Bayes:
+        """Read an assistant written by :meth:`save` (an end-effector one needs ``kinematics``).
 
         Raises:
             AssistError: The file is unreadable, not JSON, not a Bayes assistant, or invalid.
@@ -307,7 +330,7 @@ class Bayes(Assistant):
             raise AssistError(f"{path}: bad config: {exc}") from exc
         if not isinstance(meta["goal_names"], list):
             raise AssistError(f"{path}: goal_names must be a list, got {meta['goal_names']!r}")
-        return cls(meta["goals"], meta["goal_names"], config)
+        return cls(meta["goals"], meta["goal_names"], config, kinematics)
 
 
 def _vector(name: str, x: np.ndarray) -> np.ndarray:

@@ -116,6 +116,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the table as one JSON object")
     p.set_defaults(func="bench:experiment")
 
+    p = sub.add_parser("tune", help="search a method's hyperparameters on the tuning seeds")
+    p.add_argument("method", choices=["bayes", "dagger", "dropout", "sari"])
+    p.add_argument("--trials", type=int, default=8, help="configurations tried (default 8)")
+    p.add_argument("--seeds", type=int, default=3, help="tuning seeds used (default 3)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--out", default="runs/tune", help="folder for tune_METHOD.json")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+    p.set_defaults(func="tune:tune")
+
     p = sub.add_parser("bench", help="benchmarks (JSON with --json)")
     p.add_argument("what", choices=["safety", "sim", "step", "train", "study"])
     p.add_argument(

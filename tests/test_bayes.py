@@ -331,3 +331,55 @@ def test_posterior_beta_and_action_stay_in_range(
         assert np.all(np.isfinite(a_r))
         assert np.linalg.norm(a_r) <= speed * (1 + 1e-12)
         q = q + rng.normal(0, step, 7)
+
+
+class _PointArm:
+    """A known-truth kinematics: the hand is q[:3] [m], joints 0-2 move it one to one."""
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(q[:3], dtype=float)
+
+    def velocity(self, q: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return np.asarray(a[:3], dtype=float)
+
+    def to_joint(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.asarray(v, dtype=float), np.zeros(4)])
+
+
+EE_GOALS = np.array([[0.3, 0.0, 0.0], [0.0, 0.3, 0.0]])
+
+
+def test_end_effector_bayes_scores_the_commanded_progress_towards_each_goal() -> None:
+    cfg = BayesConfig(rationality=40.0, warmup=0)
+    bayes = Bayes(EE_GOALS, ["a", "b"], cfg, _PointArm())
+    q = np.zeros(7)
+    u = np.array([0.1, 0.05, 0.0, 0, 0, 0, 0])  # towards a mostly
+    bayes.act(q, u)
+    # oracle: log-odds = lam * dt * (u . heading_a - u . heading_b)
+    expected = 40.0 * 0.02 * (0.1 - 0.05)
+    post = bayes.posterior
+    assert np.log(post[0] / post[1]) == pytest.approx(expected, rel=1e-9)
+    a_r, _ = bayes.act(q, np.zeros(7))
+    np.testing.assert_allclose(a_r[:3], [cfg.speed, 0.0, 0.0], atol=1e-12)
+
+
+def test_end_effector_bayes_is_not_convinced_by_its_own_motion() -> None:
+    bayes = Bayes(EE_GOALS, ["a", "b"], BayesConfig(warmup=0), _PointArm())
+    q = np.zeros(7)
+    for _ in range(50):  # the robot moves towards b; the human is idle
+        q = q + 0.02 * np.array([0.0, 0.15, 0, 0, 0, 0, 0])
+        bayes.act(q, np.zeros(7))
+    np.testing.assert_allclose(bayes.posterior, [0.5, 0.5])
+    state = Bayes(EE_GOALS, ["a", "b"], BayesConfig(warmup=0, evidence="state"), _PointArm())
+    q = np.zeros(7)
+    for _ in range(50):
+        q = q + 0.02 * np.array([0.0, 0.15, 0, 0, 0, 0, 0])
+        state.act(q, np.zeros(7))
+    assert state.most_likely == "b"  # the state variant counts the robot's motion
+
+
+def test_end_effector_goals_must_be_points_and_evidence_known() -> None:
+    with pytest.raises(AssistError, match=r"shape \(G, 3\)"):
+        Bayes(np.zeros((2, 7)), ["a", "b"], None, _PointArm())
+    with pytest.raises(AssistError, match="evidence must be one of command, state"):
+        BayesConfig(evidence="joint")

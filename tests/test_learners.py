@@ -226,27 +226,52 @@ def test_dagger_clones_and_round_trips(data: list, tmp_path: Path) -> None:
     np.testing.assert_array_equal(a1, a2)
 
 
-def test_dropout_dagger_trusts_itself_on_training_data_and_not_far_from_it(data: list) -> None:
-    model = DropoutDAgger(QUICK_DAGGER)
+def test_dropout_is_the_learned_encoder_decoder_and_trusts_itself_on_its_own_data(
+    data: list, tmp_path: Path
+) -> None:
+    model = DropoutDAgger(QUICK)
     model.fit(data)
-    assert np.isfinite(model.threshold) and model.threshold > 0
+    assert model.config.dropout > 0 and model.decoder.dropout == model.config.dropout
+    assert model.spread_quantiles is not None
+    assert np.all(np.diff(model.spread_quantiles) >= 0)
+    # the confidence is the share of training steps with at least this spread
+    lo, hi = model.spread_quantiles[0], model.spread_quantiles[-1]
+    assert model.confidence_of(lo - 1.0) == 1.0 and model.confidence_of(hi + 1.0) == 0.0
     _, beta_train = _rollout(model, data[2])
-    # on its own data most steps are below the 95th-percentile threshold
-    assert (beta_train[model.config.warmup :] > 0).mean() > 0.6
-    # far from anything it saw, the dropout samples disagree
+    warm = model.config.arbitration.warmup
+    assert (beta_train[warm:] > 0).mean() > 0.6
+    # far from anything it saw, the samples disagree more than on nearly all training steps
     model.reset()
     far = HOME + 1.5
-    betas = [model.act(far, np.full(7, 0.3))[1] for _ in range(30)]
-    assert np.mean(betas[model.config.warmup :]) < 0.3
-    # and its MC samples are reproducible trial to trial
+    for _ in range(30):
+        model.act(far, np.full(7, 0.3))
+    assert model.confidence < 0.1
+    # its MC samples are reproducible trial to trial and across a checkpoint
     _, again = _rollout(model, data[2])
     np.testing.assert_array_equal(beta_train, again)
+    loaded = DropoutDAgger.load(model.save(tmp_path / "drop.pt"))
+    _, reloaded = _rollout(loaded, data[2])
+    np.testing.assert_array_equal(beta_train, reloaded)
+
+
+def test_dagger_and_the_learned_assistant_share_one_recipe() -> None:
+    from assist.recipe import RECIPE_FIELDS, Recipe
+
+    sari, dagger = SariConfig(), DaggerConfig()
+    for name in RECIPE_FIELDS:
+        assert getattr(sari, name) == getattr(dagger, name), name
+    assert Recipe.of(dagger) == Recipe.of(sari).__class__(
+        **{**Recipe.of(sari).__dict__, "kl_weight": 0.0, "earlier_prefix": 0.0}
+    )
+    # the decoder and DAgger's policy have the same width; DAgger sees the state only
+    assert DAgger(dagger).policy.sizes == (7, sari.decoder_hidden, sari.decoder_hidden, 7)
+    assert DAgger(DaggerConfig(history=True)).policy.sizes[0] > 7
 
 
 def test_training_anneals_the_learning_rate_to_its_final_share() -> None:
     import torch
 
-    from assist.sari.training import annealed
+    from assist.recipe import annealed
 
     weight = torch.nn.Parameter(torch.zeros(3))
     opt = torch.optim.Adam([weight], lr=3e-3)

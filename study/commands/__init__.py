@@ -4,6 +4,7 @@
 - :mod:`~study.commands.study`: ``validate``, ``run``, ``resume``, ``session``, ``demo``,
   ``report``, ``power`` (protocols, runs and their analysis).
 - :mod:`~study.commands.bench`: ``bench``, ``experiment``.
+- :mod:`~study.commands.tune`: ``tune`` (hyperparameter search on the tuning seeds).
 
 Each handler takes the parsed arguments and returns the exit status.
 """

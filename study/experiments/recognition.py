@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from assist.base import Assistant
-from assist.dagger import DAgger
-from assist.sari import SariAssistant
+from assist.dagger import DAgger, DaggerConfig
+from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import paired
 from study.experiments.common import Autonomous, LeadThenLetGo, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
@@ -31,28 +31,57 @@ DEMO_TOLERANCE = 0.002
 """Distance to the goal at which a demonstration ends [m] (the tasks' success radius is 2 cm)."""
 HORIZON = 8.0
 """Length of a test trial [s]."""
+PERSON = SimulatedConfig(sigma=0.1, delay=0.0)
+"""The participant who demonstrates and leads."""
+
+
+def record_goal_demos(scene: Any, n: int, rng: np.random.Generator) -> dict[str, list[Any]]:
+    """``n`` demonstrations per goal that end at the goal (:data:`DEMO_TOLERANCE`)."""
+    return {
+        g: record_demos(
+            scene,
+            dataclasses.replace(get_task(g), tolerance=DEMO_TOLERANCE, timeout=12.0),
+            n,
+            PERSON,
+            rng,
+        )
+        for g in GOALS
+    }
+
+
+def errors_after_lead(scene: Any, model: Assistant, test_seeds: Sequence[int]) -> list[float]:
+    """Final distance to each goal [m]: the person leads for 0.5 s, the robot goes on alone."""
+    from robot.safety import SafetyFilter
+    from study.trial.loop import run_trial
+
+    errs = []
+    for g, ts in zip(GOALS, test_seeds, strict=True):
+        # a task that never "succeeds": run the full horizon, then measure
+        task = dataclasses.replace(get_task(g), tolerance=0.0, timeout=HORIZON)
+        lead = LeadThenLetGo(SimulatedParticipant(PERSON))
+        result = run_trial(
+            scene, task, lead, Autonomous(model), SafetyFilter(), rng=np.random.default_rng(int(ts))
+        )
+        errs.append(result.final_error_m)
+    return errs
+
+
+def final_error(scene: Any, config: SariConfig | DaggerConfig, rng: np.random.Generator) -> float:
+    """The tuning objective of ``sari tune sari|dagger``: mean final distance with 3 demos [m]."""
+    demos = record_goal_demos(scene, 3, rng)
+    model: Assistant = SariAssistant(config) if isinstance(config, SariConfig) else DAgger(config)
+    model.fit([d for g in GOALS for d in demos[g]])
+    return float(np.mean(errors_after_lead(scene, model, rng.integers(2**31, size=len(GOALS)))))
 
 
 def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     """One independent seed: final distance per model and number of demonstrations [m]."""
-    from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.trial.loop import run_trial
 
     rng = np.random.default_rng([seed, 1])
-    config = SimulatedConfig(sigma=0.1, delay=0.0)
     errors: dict[str, dict[str, list[float]]] = {"sari": {}, "dagger": {}}
     with Scene() as scene:
-        demos = {
-            g: record_demos(
-                scene,
-                dataclasses.replace(get_task(g), tolerance=DEMO_TOLERANCE, timeout=12.0),
-                5,
-                config,
-                rng,
-            )
-            for g in GOALS
-        }
+        demos = record_goal_demos(scene, 5, rng)
         test_seeds = rng.integers(2**31, size=len(GOALS))
         for n in (3, 5):
             data = [d for g in GOALS for d in demos[g][:n]]
@@ -63,21 +92,7 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
             }
             for name, model in models.items():
                 model.fit(data)
-                errs = []
-                for g, ts in zip(GOALS, test_seeds, strict=True):
-                    # a task that never "succeeds": run the full horizon, then measure
-                    task = dataclasses.replace(get_task(g), tolerance=0.0, timeout=HORIZON)
-                    lead = LeadThenLetGo(SimulatedParticipant(config))
-                    result = run_trial(
-                        scene,
-                        task,
-                        lead,
-                        Autonomous(model),
-                        SafetyFilter(),
-                        rng=np.random.default_rng(int(ts)),
-                    )
-                    errs.append(result.final_error_m)
-                errors[name][str(n)] = errs
+                errors[name][str(n)] = errors_after_lead(scene, model, test_seeds)
     return {"seed": seed, "errors": errors}
 
 

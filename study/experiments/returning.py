@@ -26,7 +26,7 @@ from assist.arbitration import ArbitrationConfig
 from assist.data import Interaction
 from assist.deform import DeformConfig, negatives_with_onset
 from assist.dropout import DropoutDAgger
-from assist.sari import SariAssistant
+from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
 from study.experiments.common import Detour, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
@@ -57,6 +57,60 @@ def matched(base: ArbitrationConfig, threshold: float) -> ArbitrationConfig:
     return dataclasses.replace(base, offset=t, gain=base.beta_max / (full - t))
 
 
+def glass_data(scene: Any, rng: np.random.Generator) -> dict[str, Any]:
+    """Training demos, unseen behaviour (with onsets), test deviations and seen deviated trials."""
+    person = SimulatedConfig(sigma=0.1)
+    demos = record_demos(scene, "glass", 5, person, rng)
+    held = record_demos(scene, "glass", 3, person, rng)
+    new = record_demos(scene, "cup", 2, person, rng)
+    made = negatives_with_onset(
+        [(np.asarray(d.q), np.asarray(d.a_h)) for d in held], 6, rng, DeformConfig(), 0.02
+    )
+    unseen = [(Interaction(q, a, "glass"), onset) for q, a, onset in made]
+    unseen += [(d, 0) for d in new]
+    deviations = []
+    for _ in range(DEVIATIONS):
+        cfg = dataclasses.replace(
+            person,
+            sigma=float(rng.uniform(0.05, 0.2)),
+            speed=float(rng.uniform(0.7, 1.0)),
+            probe_after=1e6,  # shared control throughout: no letting go to watch
+            probe_max=1e6,
+        )
+        deviations.append((cfg, int(rng.integers(2**31))))
+    seen = [
+        record_demos(
+            scene,
+            "glass",
+            1,
+            cfg,
+            np.random.default_rng(ts),
+            participant=Detour(SimulatedParticipant(cfg)),
+        )[0]
+        for cfg, ts in deviations
+    ]
+    return {"demos": demos, "unseen": unseen, "deviations": deviations, "seen": seen}
+
+
+def signals(model: SariAssistant, data: dict[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """The model's confidence on the seen deviated steps and on the unseen steps."""
+    c_unseen = np.concatenate([confidences(model, d, o) for d, o in data["unseen"]])
+    c_seen = np.concatenate([confidences(model, d) for d in data["seen"]])
+    return c_seen, c_unseen
+
+
+def dropout_auc(
+    scene: Any, config: SariConfig, params: dict[str, Any], rng: np.random.Generator
+) -> float:
+    """The tuning objective of ``sari tune dropout``: AUC of its confidence, seen vs unseen."""
+    data = glass_data(scene, rng)
+    model = DropoutDAgger(
+        dataclasses.replace(config, dropout=params["dropout"]), samples=params["samples"]
+    )
+    model.fit(data["demos"])
+    return auc(*signals(model, data))
+
+
 def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     """One independent seed of the return experiment."""
     from robot.safety import SafetyFilter
@@ -64,38 +118,10 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     from study.trial.loop import run_trial
 
     rng = np.random.default_rng([seed, 2])
-    person = SimulatedConfig(sigma=0.1)
     out: dict[str, Any] = {"seed": seed}
     with Scene() as scene:
-        demos = record_demos(scene, "glass", 5, person, rng)
-        held = record_demos(scene, "glass", 3, person, rng)
-        new = record_demos(scene, "cup", 2, person, rng)
-        made = negatives_with_onset(
-            [(np.asarray(d.q), np.asarray(d.a_h)) for d in held], 6, rng, DeformConfig(), 0.02
-        )
-        unseen = [(Interaction(q, a, "glass"), onset) for q, a, onset in made]
-        unseen += [(d, 0) for d in new]
-        deviations = []
-        for _ in range(DEVIATIONS):
-            cfg = dataclasses.replace(
-                person,
-                sigma=float(rng.uniform(0.05, 0.2)),
-                speed=float(rng.uniform(0.7, 1.0)),
-                probe_after=1e6,  # shared control throughout: no letting go to watch
-                probe_max=1e6,
-            )
-            deviations.append((cfg, int(rng.integers(2**31))))
-        seen = [
-            record_demos(
-                scene,
-                "glass",
-                1,
-                cfg,
-                np.random.default_rng(ts),
-                participant=Detour(SimulatedParticipant(cfg)),
-            )[0]
-            for cfg, ts in deviations
-        ]
+        data = glass_data(scene, rng)
+        demos, deviations = data["demos"], data["deviations"]
         sari_config, _ = configs(seed, quick)
         models: dict[str, SariAssistant] = {
             "sari": SariAssistant(sari_config),
@@ -103,8 +129,7 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
         }
         for name, model in models.items():
             model.fit(demos)
-            c_unseen = np.concatenate([confidences(model, d, o) for d, o in unseen])
-            c_seen = np.concatenate([confidences(model, d) for d in seen])
+            c_seen, c_unseen = signals(model, data)
             threshold = float(np.quantile(c_unseen, 1.0 - TRUST_SHARE))
             arbitration = matched(model.config.arbitration, threshold)
             tuned = model.with_arbitration(arbitration)

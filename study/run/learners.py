@@ -14,13 +14,14 @@ from typing import Any
 import numpy as np
 
 from assist.base import Assistant, NoAssist
-from assist.bayes import Bayes
+from assist.bayes import Bayes, BayesConfig
 from assist.dagger import DAgger, DaggerConfig
 from assist.data import Interaction
 from assist.dropout import DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from robot.scene import Scene
 from study.protocol import Phase
+from study.run.kinematics import PandaKinematics
 
 SARI_CONDITIONS = ("sari", "sari_task", "sari_all")
 """Conditions whose model is the learned assistant."""
@@ -37,8 +38,9 @@ def new_learner(condition: str, seed: int, train: Mapping[str, Any]) -> Assistan
     """
     if condition in SARI_CONDITIONS:
         return SariAssistant(SariConfig(**{**train.get("sari", {}), "seed": seed}))
-    config = DaggerConfig(**{**train.get("dagger", {}), "seed": seed})
-    return DropoutDAgger(config) if condition == "dropout" else DAgger(config)
+    if condition == "dropout":  # the learned assistant's own encoder-decoder
+        return DropoutDAgger(SariConfig(**{**train.get("sari", {}), "seed": seed}))
+    return DAgger(DaggerConfig(**{**train.get("dagger", {}), "seed": seed}))
 
 
 @dataclass
@@ -90,7 +92,8 @@ def assistant_for(
         return model.assistant
     if condition == "bayes":
         if bayes is None:
-            goals = np.array([scene.goal_configuration(g) for g in phase.known_goals])
-            bayes = Bayes(goals, list(phase.known_goals))
+            goals = np.array([scene.target(g) for g in phase.known_goals])
+            kinematics = PandaKinematics(scene.panda)
+            bayes = Bayes(goals, list(phase.known_goals), BayesConfig(), kinematics)
         return bayes
     return NoAssist()

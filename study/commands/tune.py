@@ -1,0 +1,32 @@
+"""``sari tune``: search one method's hyperparameters on the tuning seeds."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def tune(args: argparse.Namespace) -> int:
+    """Run the search; write ``DIR/tune_METHOD.json`` (the log and the chosen values)."""
+    from study.errors import UsageError
+    from study.experiments.common import TUNING_SEEDS
+    from study.experiments.tune import tune as search
+
+    if not 1 <= args.seeds <= len(TUNING_SEEDS):
+        raise UsageError(f"--seeds must be in 1..{len(TUNING_SEEDS)}, got {args.seeds}")
+    result = search(
+        args.method, trials=args.trials, seeds=TUNING_SEEDS[: args.seeds], workers=args.workers
+    )
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"tune_{args.method}.json"
+    path.write_text(json.dumps(result, indent=1) + "\n")
+    if args.json:
+        print(json.dumps(result))
+    else:
+        for row in result["log"]:
+            print(f"trial {row['trial']:>2}: score {row['score']:.4f}  {row['params']}")
+        print(f"chosen (trial {result['chosen_trial']}): {result['chosen']}")
+        print(f"log: {path}")
+    return 0
