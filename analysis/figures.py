@@ -95,9 +95,9 @@ def new_tasks_figure(table: Mapping[str, Any]) -> Figure:
         axes, ("seen", "new"), ("seen task (drawer)", "new task (soup can)"), strict=True
     ):
         # the sweep: the seen task of Fig. 9, the new task of the extension
-        fig = ("fig9" if key == "seen" else "extension") if "fig9" in table["effort"] else None
-        effort = table["effort"][fig] if fig else table["effort"]
-        success = table["success"][fig] if fig else table["success"]
+        part = ("fig9" if key == "seen" else "extension") if "fig9" in table["effort"] else None
+        effort = table["effort"][part] if part else table["effort"]
+        success = table["success"][part] if part else table["success"]
         for name in ("noassist", "sari"):
             eff = [effort[key][name][s] for s in sig]
             win = [success[key][name][s] for s in sig]

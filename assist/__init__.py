@@ -3,11 +3,14 @@
 Inside: ``base`` (the :class:`Assistant` interface, :class:`FitReport`,
 :class:`NoAssist`), ``data`` (a recorded :class:`Interaction`), ``networks``
 (MLPs, the encoder, their numpy twins, checkpoints), ``history`` (the summary of
-the human's inputs so far and the :class:`Normalizer`), ``deform`` (unseen
-behaviour made from seen), ``arbitration`` (confidence to beta), ``sari`` (the
-paper's method, :class:`SariAssistant`), and the baselines ``bayes``
-(:class:`Bayes`), ``dagger`` (:class:`DAgger`) and ``dropout``
-(:class:`DropoutDAgger`); ``errors`` holds the root :class:`AssistError`.
+the human's inputs so far and the :class:`Normalizer`), ``steps`` and
+``recipe`` (the training steps and the one :class:`Recipe` every learner is
+fit with), ``deform`` (unseen behaviour made from seen), ``arbitration``
+(confidence to beta), ``kinematics`` (the :class:`Kinematics` an end-effector
+assistant asks), ``sari`` (the paper's method, :class:`SariAssistant`), and the
+baselines ``bayes`` (:class:`Bayes`), ``dagger`` (:class:`DAgger`, the same
+recipe without the latent) and ``dropout`` (:class:`DropoutDAgger`, the learned
+encoder-decoder with MC dropout); ``errors`` holds the root :class:`AssistError`.
 """
 
 from assist.arbitration import Arbiter, ArbitrationConfig
@@ -19,6 +22,8 @@ from assist.deform import DeformConfig, DeformError, deformed, negatives, redire
 from assist.dropout import DropoutDAgger
 from assist.errors import AssistError
 from assist.history import History, Normalizer
+from assist.kinematics import Kinematics
+from assist.recipe import Recipe
 from assist.sari import SariAssistant, SariConfig
 
 __all__ = [
@@ -36,8 +41,10 @@ __all__ = [
     "FitReport",
     "History",
     "Interaction",
+    "Kinematics",
     "NoAssist",
     "Normalizer",
+    "Recipe",
     "SariAssistant",
     "SariConfig",
     "deformed",

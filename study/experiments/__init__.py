@@ -1,14 +1,17 @@
-"""The paper's three simulation experiments (Fig. 6-9) and the scripted reach, one file each.
+"""The paper's three simulation experiments (Fig. 6-9), their statistics, tuning, the reach.
 
-- :mod:`~study.experiments.recognition` (Fig. 6): three goals, 3 or 5 demonstrations each;
-  the participant leads for 0.5 s of input, then the robot finishes alone (final error
-  after 8 s, learned assistant vs. DAgger).
-- :mod:`~study.experiments.returning` (Fig. 7): the glass lifted, seen 5 times, the
-  participant pushing throughout (beta over time, learned assistant vs. DropoutDAgger).
-- :mod:`~study.experiments.new_tasks` (Fig. 8, 9): the drawer seen 5 times, the soup can
-  never, alternating at several noise levels (effort and success vs. No Assist).
-- :mod:`~study.experiments.suite`: :func:`run_experiment` over independent seeds, each
-  in its own spawned worker, and :func:`check_claims`.
-- :mod:`~study.experiments.common`: the scripted participants and learner settings.
+- :mod:`~study.experiments.recognition` (Fig. 6): three goals, 3 or 5 demonstrations each
+  ending at the goal; the participant leads for 0.5 s of input, then the robot finishes
+  alone (final distance, learned assistant vs. DAgger with the same recipe).
+- :mod:`~study.experiments.returning` (Fig. 7): the glass seen 5 times, shared control
+  with test-time deviations; the discriminator vs. MC dropout of the same encoder-decoder,
+  each calibrated to trust the same share of unseen steps (beta, ROC, AUC).
+- :mod:`~study.experiments.new_tasks` (Fig. 8, 9): the drawer seen 5 times and the soup
+  can never; alternating (Fig. 8), the noise sweep on the drawer (Fig. 9), the new task
+  at every noise level apart (extension).
+- :mod:`~study.experiments.claims`: every claim's paired t-test and 95 % CI over seeds.
+- :mod:`~study.experiments.suite`: :func:`run_experiment` on the evaluation seeds.
+- :mod:`~study.experiments.tune`: ``sari tune``, the equal search budget on tuning seeds.
+- :mod:`~study.experiments.common`: seeds, scripted participants, learner settings.
 - :mod:`~study.experiments.reach`: the scripted reach through the safety filter (``sari reach``).
 """

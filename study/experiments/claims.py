@@ -51,17 +51,17 @@ def against(
     d = np.asarray(values, dtype=float)
     d = d[np.isfinite(d)]
     n = len(d)
-    estimate = float(d.mean()) if n else None
     if n < 2:
         return {
             "holds": False,
-            "estimate": estimate,
+            "estimate": float(d.mean()) if n else None,
             "ci": [None, None],
             "test": f"{test} (needs two seeds or more)",
             "p": None,
             "n": n,
             "null": null,
         }
+    estimate = float(d.mean())
     sd = float(d.std(ddof=1))
     se = sd / np.sqrt(n)
     half = float(stats.t.ppf(1 - ALPHA, n - 1)) * se

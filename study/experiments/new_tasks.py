@@ -60,7 +60,7 @@ def new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
         # slower, less confident helper that a participant pushes along.
         sari = SariAssistant(configs(seed, quick=False)[0])
         sari.fit(demos)
-        plan = [("fig8", FIG8_SIGMA, (SEEN, NEW))]
+        plan: list[tuple[str, float, tuple[str, ...]]] = [("fig8", FIG8_SIGMA, (SEEN, NEW))]
         plan += [("fig9", s, (SEEN,)) for s in sigmas]
         plan += [("extension", s, (NEW,)) for s in sigmas]
         for figure, sigma, tasks in plan:

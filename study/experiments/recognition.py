@@ -49,7 +49,7 @@ def record_goal_demos(scene: Any, n: int, rng: np.random.Generator) -> dict[str,
     }
 
 
-def errors_after_lead(scene: Any, model: Assistant, test_seeds: Sequence[int]) -> list[float]:
+def errors_after_lead(scene: Any, model: Assistant, test_seeds: Any) -> list[float]:
     """Final distance to each goal [m]: the person leads for 0.5 s, the robot goes on alone."""
     from robot.safety import SafetyFilter
     from study.trial.loop import run_trial

@@ -165,7 +165,7 @@ def tune(
     else:
         with mp.get_context("spawn").Pool(workers, initializer=worker_init) as pool:
             scores = pool.map(_job, jobs)
-    log = []
+    log: list[dict[str, Any]] = []
     for i, config in enumerate(configs):
         per_seed = scores[i * len(seeds) : (i + 1) * len(seeds)]
         log.append(
