@@ -49,6 +49,12 @@ EVIDENCE = ("command", "state")
 class BayesConfig:
     """Settings of the Bayes baseline.
 
+    ``rationality``, ``confidence_full`` and ``beta_max`` are the values ``sari tune
+    bayes`` chose (8 configurations, tuning seeds 0-2, effort on the known goals;
+    log: ``study/experiments/tuned/tune_bayes.json``), rounded to three digits.
+    Without kinematics (the joint-space variant) they are in other units and
+    were not tuned.
+
     Attributes:
         rationality: Boltzmann rationality ``lam`` of the goal posterior [1/m]
             ([1/rad] without kinematics).
@@ -67,11 +73,11 @@ class BayesConfig:
         dt: Control period [s] (the duration of one command).
     """
 
-    rationality: float = 40.0
+    rationality: float = 91.5
     speed: float = 0.15
     gain: float = 2.0
-    beta_max: float = 0.8
-    confidence_full: float = 0.9
+    beta_max: float = 0.756
+    confidence_full: float = 0.861
     warmup: int = 10
     prior: tuple[float, ...] | None = None
     confidence_zero: float | None = None

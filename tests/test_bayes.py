@@ -25,7 +25,9 @@ def at(x: float, y: float) -> np.ndarray:
 
 
 def two_goals(**overrides: object) -> Bayes:
-    kw: dict = dict(rationality=2.0, speed=0.3, gain=2.0, warmup=0)
+    kw: dict = dict(
+        rationality=2.0, speed=0.3, gain=2.0, warmup=0, beta_max=0.8, confidence_full=0.9
+    )
     kw.update(overrides)
     return Bayes([at(1, 0), at(0, 1)], ["right", "up"], BayesConfig(**kw))
 
@@ -126,7 +128,8 @@ def test_an_unknown_goal_beside_a_known_one_ends_in_a_deadlock() -> None:
     alone = _drive(None, start, drawer, 400)
     assert np.linalg.norm(alone["q"] - drawer) < 1e-3  # the human alone gets there
 
-    bayes = Bayes([notepad, tape], ["notepad", "tape"], BayesConfig(warmup=10))
+    joint = BayesConfig(rationality=5.0, speed=0.5, beta_max=0.8, confidence_full=0.9, warmup=10)
+    bayes = Bayes([notepad, tape], ["notepad", "tape"], joint)
     log = _drive(bayes, start, drawer, 400)
     # The early motion is also towards the notepad, so the robot becomes sure of it ...
     assert bayes.most_likely == "notepad"
@@ -283,7 +286,8 @@ def test_bad_goals_or_names_are_rejected(
 
 
 def test_a_single_goal_works_with_an_explicit_confidence_zero() -> None:
-    bayes = Bayes([at(1, 0)], ["only"], BayesConfig(warmup=0, confidence_zero=0.0))
+    config = BayesConfig(warmup=0, confidence_zero=0.0, beta_max=0.8)
+    bayes = Bayes([at(1, 0)], ["only"], config)
     _, beta = bayes.act(at(0, 0), ZERO)
     assert beta == pytest.approx(0.8) and bayes.most_likely == "only"
 
