@@ -38,8 +38,12 @@ FORMAT_VERSION = 2
 class DaggerConfig:
     """Settings of the cloned policy (the recipe fields default to the learned assistant's).
 
+    ``hidden``, ``history`` and ``dropout`` are what ``sari tune dagger`` chose (8
+    configurations on tuning seeds 0-2, E1's final distance with 3 demonstrations;
+    log: ``study/experiments/tuned/tune_dagger.json``).
+
     Attributes:
-        hidden: Width of the hidden layers (the learned assistant's decoder width).
+        hidden: Width of the hidden layers.
         steps: Gradient steps per training round.
         batch: Minibatch size [samples].
         lr: Adam learning rate.
@@ -55,7 +59,7 @@ class DaggerConfig:
         seed: Seed of the training.
     """
 
-    hidden: int = 128
+    hidden: int = 64
     steps: int = 2500
     batch: int = 128
     lr: float = 3e-3

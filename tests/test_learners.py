@@ -263,8 +263,8 @@ def test_dagger_and_the_learned_assistant_share_one_recipe() -> None:
     assert Recipe.of(dagger) == Recipe.of(sari).__class__(
         **{**Recipe.of(sari).__dict__, "kl_weight": 0.0, "earlier_prefix": 0.0}
     )
-    # the decoder and DAgger's policy have the same width; DAgger sees the state only
-    assert DAgger(dagger).policy.sizes == (7, sari.decoder_hidden, sari.decoder_hidden, 7)
+    # DAgger sees the state only (its width is its own, tuned hyperparameter)
+    assert DAgger(dagger).policy.sizes == (7, dagger.hidden, dagger.hidden, 7)
     assert DAgger(DaggerConfig(history=True)).policy.sizes[0] > 7
 
 
