@@ -16,6 +16,11 @@ FORMAT_VERSION = 1
 class SariConfig:
     """Sizes and training settings of the learned assistant.
 
+    ``latent``, ``kl_weight`` and ``earlier_prefix`` are what ``sari tune sari`` chose
+    (8 configurations on tuning seeds 0-2, E1's final distance with 3 demonstrations;
+    log: ``study/experiments/tuned/tune_sari.json``), rounded to three digits. The
+    recipe fields are shared with DAgger (:mod:`assist.recipe`) and not searched.
+
     Attributes:
         latent: Dimension of the latent task space.
         hidden: Width of the encoder's and discriminator's hidden layers.
@@ -52,8 +57,8 @@ class SariConfig:
     batch: int = 128
     lr: float = 3e-3
     lr_final: float = 0.05
-    kl_weight: float = 1e-3
-    earlier_prefix: float = 0.5
+    kl_weight: float = 1.65e-3
+    earlier_prefix: float = 0.563
     negatives_per_interaction: int = 3
     holdout: float = 0.2
     warm_steps: int = 400
