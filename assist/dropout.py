@@ -29,8 +29,16 @@ from assist.sari.assistant import SariAssistant
 from assist.sari.config import SariConfig
 from assist.steps import Pair, stack
 
-DEFAULT_DROPOUT = 0.1
-"""Dropout probability used when the given config has none."""
+DEFAULT_DROPOUT = 0.274
+"""Dropout probability used when the given config has none.
+
+It and the default ``samples`` are what ``sari tune dropout`` chose (8 configurations
+on tuning seeds 0-2, the AUC of the confidence, seen deviated glass trials against
+unseen behaviour; log: ``study/experiments/tuned/tune_dropout.json``).
+"""
+
+DEFAULT_SAMPLES = 20
+"""Action samples per step."""
 
 LEVELS = np.linspace(0.0, 1.0, 101)
 """Levels of the training-spread quantiles kept for the confidence."""
@@ -84,7 +92,7 @@ class DropoutDAgger(SariAssistant):
 
     name = "dropout"
 
-    def __init__(self, config: SariConfig | None = None, samples: int = 10) -> None:
+    def __init__(self, config: SariConfig | None = None, samples: int = DEFAULT_SAMPLES) -> None:
         cfg = config or SariConfig()
         if cfg.dropout <= 0:
             cfg = replace(cfg, dropout=DEFAULT_DROPOUT)
@@ -180,7 +188,7 @@ class DropoutDAgger(SariAssistant):
         meta = json.loads(Path(path).with_suffix(".json").read_text())
         if not isinstance(loaded, DropoutDAgger):  # pragma: no cover - cls is DropoutDAgger
             raise AssistError(f"{path}: not a dropout checkpoint")
-        loaded.samples = int(meta.get("samples", 10))
+        loaded.samples = int(meta.get("samples", DEFAULT_SAMPLES))
         sq = meta.get("spread_quantiles")
         loaded.spread_quantiles = None if sq is None else np.asarray(sq, dtype=float)
         loaded.reset()

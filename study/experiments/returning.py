@@ -25,7 +25,7 @@ import numpy as np
 from assist.arbitration import ArbitrationConfig
 from assist.data import Interaction
 from assist.deform import DeformConfig, negatives_with_onset
-from assist.dropout import DropoutDAgger
+from assist.dropout import DEFAULT_DROPOUT, DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
 from study.experiments.common import Detour, configs, record_demos
@@ -125,7 +125,7 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
         sari_config, _ = configs(seed, quick)
         models: dict[str, SariAssistant] = {
             "sari": SariAssistant(sari_config),
-            "dropout": DropoutDAgger(dataclasses.replace(sari_config, dropout=0.1)),
+            "dropout": DropoutDAgger(dataclasses.replace(sari_config, dropout=DEFAULT_DROPOUT)),
         }
         for name, model in models.items():
             model.fit(demos)

@@ -78,9 +78,9 @@ def defaults(method: str) -> dict[str, Any]:
 
     base: Any = {"bayes": BayesConfig(), "dagger": DaggerConfig(), "sari": SariConfig()}.get(method)
     if method == "dropout":
-        from assist.dropout import DEFAULT_DROPOUT
+        from assist.dropout import DEFAULT_DROPOUT, DEFAULT_SAMPLES
 
-        return {"dropout": DEFAULT_DROPOUT, "samples": 10}
+        return {"dropout": DEFAULT_DROPOUT, "samples": DEFAULT_SAMPLES}
     return {name: getattr(base, name) for name in SPACES[method]}
 
 
