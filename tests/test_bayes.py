@@ -25,7 +25,9 @@ def at(x: float, y: float) -> np.ndarray:
 
 
 def two_goals(**overrides: object) -> Bayes:
-    kw: dict = dict(rationality=2.0, speed=0.3, gain=2.0, warmup=0)
+    kw: dict = dict(
+        rationality=2.0, speed=0.3, gain=2.0, warmup=0, beta_max=0.8, confidence_full=0.9
+    )
     kw.update(overrides)
     return Bayes([at(1, 0), at(0, 1)], ["right", "up"], BayesConfig(**kw))
 
@@ -126,7 +128,8 @@ def test_an_unknown_goal_beside_a_known_one_ends_in_a_deadlock() -> None:
     alone = _drive(None, start, drawer, 400)
     assert np.linalg.norm(alone["q"] - drawer) < 1e-3  # the human alone gets there
 
-    bayes = Bayes([notepad, tape], ["notepad", "tape"], BayesConfig(warmup=10))
+    joint = BayesConfig(rationality=5.0, speed=0.5, beta_max=0.8, confidence_full=0.9, warmup=10)
+    bayes = Bayes([notepad, tape], ["notepad", "tape"], joint)
     log = _drive(bayes, start, drawer, 400)
     # The early motion is also towards the notepad, so the robot becomes sure of it ...
     assert bayes.most_likely == "notepad"
@@ -283,7 +286,8 @@ def test_bad_goals_or_names_are_rejected(
 
 
 def test_a_single_goal_works_with_an_explicit_confidence_zero() -> None:
-    bayes = Bayes([at(1, 0)], ["only"], BayesConfig(warmup=0, confidence_zero=0.0))
+    config = BayesConfig(warmup=0, confidence_zero=0.0, beta_max=0.8)
+    bayes = Bayes([at(1, 0)], ["only"], config)
     _, beta = bayes.act(at(0, 0), ZERO)
     assert beta == pytest.approx(0.8) and bayes.most_likely == "only"
 
@@ -331,3 +335,55 @@ def test_posterior_beta_and_action_stay_in_range(
         assert np.all(np.isfinite(a_r))
         assert np.linalg.norm(a_r) <= speed * (1 + 1e-12)
         q = q + rng.normal(0, step, 7)
+
+
+class _PointArm:
+    """A known-truth kinematics: the hand is q[:3] [m], joints 0-2 move it one to one."""
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(q[:3], dtype=float)
+
+    def velocity(self, q: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return np.asarray(a[:3], dtype=float)
+
+    def to_joint(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.concatenate([np.asarray(v, dtype=float), np.zeros(4)])
+
+
+EE_GOALS = np.array([[0.3, 0.0, 0.0], [0.0, 0.3, 0.0]])
+
+
+def test_end_effector_bayes_scores_the_commanded_progress_towards_each_goal() -> None:
+    cfg = BayesConfig(rationality=40.0, warmup=0)
+    bayes = Bayes(EE_GOALS, ["a", "b"], cfg, _PointArm())
+    q = np.zeros(7)
+    u = np.array([0.1, 0.05, 0.0, 0, 0, 0, 0])  # towards a mostly
+    bayes.act(q, u)
+    # oracle: log-odds = lam * dt * (u . heading_a - u . heading_b)
+    expected = 40.0 * 0.02 * (0.1 - 0.05)
+    post = bayes.posterior
+    assert np.log(post[0] / post[1]) == pytest.approx(expected, rel=1e-9)
+    a_r, _ = bayes.act(q, np.zeros(7))
+    np.testing.assert_allclose(a_r[:3], [cfg.speed, 0.0, 0.0], atol=1e-12)
+
+
+def test_end_effector_bayes_is_not_convinced_by_its_own_motion() -> None:
+    bayes = Bayes(EE_GOALS, ["a", "b"], BayesConfig(warmup=0), _PointArm())
+    q = np.zeros(7)
+    for _ in range(50):  # the robot moves towards b; the human is idle
+        q = q + 0.02 * np.array([0.0, 0.15, 0, 0, 0, 0, 0])
+        bayes.act(q, np.zeros(7))
+    np.testing.assert_allclose(bayes.posterior, [0.5, 0.5])
+    state = Bayes(EE_GOALS, ["a", "b"], BayesConfig(warmup=0, evidence="state"), _PointArm())
+    q = np.zeros(7)
+    for _ in range(50):
+        q = q + 0.02 * np.array([0.0, 0.15, 0, 0, 0, 0, 0])
+        state.act(q, np.zeros(7))
+    assert state.most_likely == "b"  # the state variant counts the robot's motion
+
+
+def test_end_effector_goals_must_be_points_and_evidence_known() -> None:
+    with pytest.raises(AssistError, match=r"shape \(G, 3\)"):
+        Bayes(np.zeros((2, 7)), ["a", "b"], None, _PointArm())
+    with pytest.raises(AssistError, match="evidence must be one of command, state"):
+        BayesConfig(evidence="joint")

@@ -16,6 +16,11 @@ FORMAT_VERSION = 1
 class SariConfig:
     """Sizes and training settings of the learned assistant.
 
+    ``latent``, ``kl_weight`` and ``earlier_prefix`` are what ``sari tune sari`` chose
+    (8 configurations on tuning seeds 0-2, E1's final distance with 3 demonstrations;
+    log: ``study/experiments/tuned/tune_sari.json``), rounded to three digits. The
+    recipe fields are shared with DAgger (:mod:`assist.recipe`) and not searched.
+
     Attributes:
         latent: Dimension of the latent task space.
         hidden: Width of the encoder's and discriminator's hidden layers.
@@ -37,6 +42,8 @@ class SariConfig:
         positive_noise: Largest std of the noise [rad/s] on the human commands of the
             extra, noisier copy of each recorded interaction shown to the
             discriminator as seen behaviour.
+        dropout: Dropout probability on the decoder's hidden layers in training (0:
+            none; :class:`assist.dropout.DropoutDAgger` trains with it and samples it).
         seed: Seed of every random choice in training.
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
@@ -50,14 +57,15 @@ class SariConfig:
     batch: int = 128
     lr: float = 3e-3
     lr_final: float = 0.05
-    kl_weight: float = 1e-3
-    earlier_prefix: float = 0.5
+    kl_weight: float = 1.65e-3
+    earlier_prefix: float = 0.563
     negatives_per_interaction: int = 3
     holdout: float = 0.2
     warm_steps: int = 400
     state_noise: float = 0.15
     correction_gain: float = 2.0
     positive_noise: float = 0.1
+    dropout: float = 0.0
     seed: int = 0
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
