@@ -112,7 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("experiment", help="the paper's simulations: recognition, return, new-tasks")
     p.add_argument("name", choices=["recognition", "return", "new-tasks"])
-    p.add_argument("--seeds", type=int, default=5, help="independent seeds (default 5)")
+    p.add_argument(
+        "--seeds", type=int, default=10, help="independent evaluation seeds (default 10)"
+    )
     p.add_argument(
         "--workers", type=int, default=None, help="worker processes (default: all cores)"
     )
