@@ -21,7 +21,10 @@ def tiny():
     phases = [p.model_dump() for p in base.phases]
     demos = {**phases[0], "tasks": ["notepad"]}
     learn = {**phases[2], "tasks": ["cup"], "requires": ["known_demos"], "retrain_every": 1}
-    return with_overrides(base, phases=[demos, learn], **{"participants.simulated.count": 1})
+    # the smoke plan names phases this cut-down protocol lacks: no registered plan
+    return with_overrides(
+        base, phases=[demos, learn], analysis=None, **{"participants.simulated.count": 1}
+    )
 
 
 def _tables(folder: Path) -> tuple[pd.DataFrame, pd.DataFrame]:

@@ -56,7 +56,12 @@ def check_against_phases(plan: AnalysisPlan, phases: Sequence[_PhaseLike]) -> No
         for key in ("phase", "noassist_phase"):
             name = getattr(h, key)
             if name and name not in by_name:
-                raise Problem(f"unknown phase {name!r} (phases: {known})", *where, key)
+                raise Problem(
+                    f"unknown phase {name!r} (phases: {known}); a protocol whose phases "
+                    "changed needs its analysis plan changed too (or analysis: null)",
+                    *where,
+                    key,
+                )
         phase = by_name[h.phase]
         na_phase = by_name[h.noassist_phase or h.phase]
         for key, condition, in_phase in (
