@@ -411,3 +411,19 @@ def test_sari_session_in_the_window_records_a_trial_aborted_with_return(
     assert list(trials["outcome"]) == ["aborted"] and list(trials["participant"]) == ["P07"]
     survey = pd.read_parquet(folder / "survey.parquet")
     assert list(survey["value"]) == [3.0] and not survey["synthetic"].any()
+
+
+def test_a_session_of_a_protocol_with_a_plan_records_the_plans_sha256(
+    tmp_path: Path, reach: np.ndarray
+) -> None:
+    import json
+
+    from analysis.plan import plan_sha256
+
+    protocol = load_protocol(REPO / "protocols" / "paper_real.yaml")
+    assert protocol.analysis is not None
+    folder = tmp_path / "run"
+    result, _ = _session(protocol, folder, "", [reach], participant="P01")
+    assert result.trials == 0  # end of input: stopped before the first trial
+    meta = json.loads((folder / "meta.json").read_text())
+    assert meta["plan_sha256"] == plan_sha256(protocol.plan)

@@ -25,6 +25,7 @@ from typing import Any
 
 from pydantic import ValidationError
 
+from analysis.plan import plan_sha256
 from study.errors import UsageError
 from study.protocol import Protocol, RealSpec, protocol_sha256
 from study.store import META, RunStore
@@ -108,6 +109,8 @@ def open_store(
             "session": {"participant": participant, "input": input_kind},
             "train": _normalized(train),
         }
+        if protocol.analysis is not None:  # the registered plan's identity, read by the report
+            meta["plan_sha256"] = plan_sha256(protocol.plan)
         return RunStore.create(folder, meta, sha), _normalized(train)
     store = RunStore.open(folder, expected_sha=sha)
     recorded = _normalized(store.meta.get("train"))
