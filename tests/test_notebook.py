@@ -16,7 +16,10 @@ def executed(smoke_run: Path) -> nbformat.NotebookNode:
     run = smoke_run
     notebook = nbformat.read(NOTEBOOK, as_version=4)
     # Which Python runs the kernel: it must be this one (the venv's ipykernel).
-    notebook.cells.append(nbformat.v4.new_code_cell("import sys; print('kernel:', sys.executable)"))
+    # One string in one write: the kernel may flush print's separate pieces as separate outputs.
+    notebook.cells.append(
+        nbformat.v4.new_code_cell("import sys; sys.stdout.write(f'kernel: {sys.executable}\\n')")
+    )
     mp = pytest.MonkeyPatch()
     mp.setenv("SARI_RUN", str(run))
     try:
