@@ -23,6 +23,14 @@ OBJECTS = (*GOALS, "glass", "cabinet")
 """Every placed object."""
 
 
+def _refuse_unknown_keys(cls: type, data: Mapping[str, Any], what: str) -> None:
+    """Raise SceneConfigError naming the keys of ``data`` that are not fields of ``cls``."""
+    known = {f.name for f in fields(cls)}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise SceneConfigError(f"{what} {unknown} (known: {', '.join(sorted(known))})")
+
+
 @dataclass(frozen=True)
 class Placement:
     """Where an object stands on the table.
@@ -75,12 +83,7 @@ class SeatView:
         Raises:
             SceneConfigError: On unknown keys or malformed values.
         """
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise SceneConfigError(
-                f"scene.view: unknown keys {unknown} (known: {', '.join(sorted(known))})"
-            )
+        _refuse_unknown_keys(cls, data, "scene.view: unknown keys")
         values: dict[str, Any] = {}
         for key, value in data.items():
             try:
@@ -176,12 +179,7 @@ class SceneConfig:
         Raises:
             SceneConfigError: On unknown keys or malformed values.
         """
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise SceneConfigError(
-                f"unknown scene keys {unknown} (known: {', '.join(sorted(known))})"
-            )
+        _refuse_unknown_keys(cls, data, "unknown scene keys")
         values: dict[str, Any] = {}
         for key, value in data.items():
             try:

@@ -28,6 +28,26 @@ from analysis.stats.results import TestResult
 from analysis.stats.wording import equivalence_verdict, non_inferiority_verdict, tost_report
 
 
+def _differences(
+    a: Any, b: Any, name: str, alpha: float, what: str, value: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """The paired arrays, their differences a - b and the pairs dropped, after the checks.
+
+    Raises:
+        StatsError: On a bad alpha, a ``value`` (margin or bound) that is not
+            positive, or arrays that do not pair up.
+        InsufficientDataError: With fewer than 3 complete pairs.
+        DegenerateDataError: If every difference is the same.
+    """
+    check_alpha(alpha, name)
+    if not (math.isfinite(value) and value > 0):
+        raise StatsError(f"{name}: {what} must be a positive number, got {value}")
+    x, y, n_dropped = paired(a, b, name)
+    d = x - y
+    check_not_constant(d, name, "difference a - b")
+    return x, y, d, n_dropped
+
+
 def non_inferiority(
     a: Any,
     b: Any,
@@ -74,12 +94,7 @@ def non_inferiority(
         DegenerateDataError: If every difference is the same.
     """
     name = "non_inferiority"
-    check_alpha(alpha, name)
-    if not (math.isfinite(margin) and margin > 0):
-        raise StatsError(f"{name}: margin must be a positive number, got {margin}")
-    x, y, n_dropped = paired(a, b, name)
-    d = x - y
-    check_not_constant(d, name, "difference a - b")
+    x, y, d, n_dropped = _differences(a, b, name, alpha, "margin", margin)
     alternative: Alternative = "less" if lower_is_better else "greater"
     shift = margin if lower_is_better else -margin
     with quiet():
@@ -175,12 +190,7 @@ def equivalence(
         DegenerateDataError: If every difference is the same.
     """
     name = "equivalence"
-    check_alpha(alpha, name)
-    if not (math.isfinite(bound) and bound > 0):
-        raise StatsError(f"{name}: bound must be a positive number, got {bound}")
-    x, y, n_dropped = paired(a, b, name)
-    d = x - y
-    check_not_constant(d, name, "difference a - b")
+    x, y, d, n_dropped = _differences(a, b, name, alpha, "bound", bound)
     p, (t_low, p_low, dof), (t_high, p_high, _) = ttost_paired(x, y, -bound, bound)
     p, t_low, p_low, t_high, p_high = map(float, (p, t_low, p_low, t_high, p_high))
     t = t_low if p_low >= p_high else t_high
