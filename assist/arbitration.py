@@ -22,6 +22,8 @@ class ArbitrationConfig:
             and the robot's actions is averaged (exponentially; 0 turns the gate off).
         agreement_full: Mean cosine of agreement at and above which the gate is open.
         agreement_zero: Mean cosine at and below which the gate is shut (beta 0).
+        confidence: ``learned`` (the discriminator's C) or ``fixed`` (C taken as 1, so
+            the gate alone returns control: the ablation's ``sari_gateonly``).
     """
 
     gain: float = 1.3
@@ -32,6 +34,7 @@ class ArbitrationConfig:
     agreement_window: int = 25
     agreement_full: float = 0.5
     agreement_zero: float = 0.0
+    confidence: str = "learned"
 
     def __post_init__(self) -> None:
         """Validate the ranges."""
@@ -43,6 +46,7 @@ class ArbitrationConfig:
             "smoothing": 0 <= self.smoothing < 1,
             "agreement_window": self.agreement_window >= 0,
             "agreement_zero": -1 <= self.agreement_zero < self.agreement_full <= 1,
+            "confidence": self.confidence in ("learned", "fixed"),
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
@@ -89,6 +93,8 @@ class Arbiter:
             if cfg.agreement_window > 0 and cosine is not None and cosine == cosine:
                 rate = 1.0 / cfg.agreement_window
                 self.agreement += rate * (min(1.0, max(-1.0, cosine)) - self.agreement)
+        if cfg.confidence == "fixed":
+            confidence = 1.0
         target = 0.0
         if self.inputs >= cfg.warmup and confidence == confidence:  # NaN confidence: no control
             target = min(cfg.beta_max, max(0.0, cfg.gain * (confidence - cfg.offset)))

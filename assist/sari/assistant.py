@@ -89,7 +89,8 @@ class SariAssistant(Assistant):
         cosine: float | None = None
         if active:
             an = norm.a(a_h)
-            logit = float(disc(np.concatenate([h, qn, an, an - predicted]))[0])
+            gap = an - predicted if self.config.disc_residual else np.zeros_like(an)
+            logit = float(disc(np.concatenate([h, qn, an, gap]))[0])
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
             # agreement in the normalized action space the networks work in
             size = float(np.linalg.norm(an) * np.linalg.norm(predicted))
@@ -194,8 +195,8 @@ class SariAssistant(Assistant):
             raise AssistError("fit: no normalizer")
         pos, neg = discriminator_samples(pairs, norm, self.config, rng, dt, augment)
         return (
-            discriminator_inputs(self.encoder, self.decoder, pos),
-            discriminator_inputs(self.encoder, self.decoder, neg),
+            discriminator_inputs(self.encoder, self.decoder, pos, self.config.disc_residual),
+            discriminator_inputs(self.encoder, self.decoder, neg, self.config.disc_residual),
         )
 
     def _freeze(self) -> None:

@@ -44,6 +44,9 @@ class SariConfig:
             discriminator as seen behaviour.
         dropout: Dropout probability on the decoder's hidden layers in training (0:
             none; :class:`assist.dropout.DropoutDAgger` trains with it and samples it).
+        disc_residual: Feed the discriminator the residual between the human's action
+            and the decoder's prediction (False: that input is zero in training and at
+            run time, so the network cannot use it; the ablation's ``sari_noresidual``).
         seed: Seed of every random choice in training.
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
@@ -66,6 +69,7 @@ class SariConfig:
     correction_gain: float = 2.0
     positive_noise: float = 0.1
     dropout: float = 0.0
+    disc_residual: bool = True
     seed: int = 0
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)

@@ -17,12 +17,15 @@ from assist.sari.config import SariConfig
 from assist.steps import Steps
 
 
-def discriminator_inputs(encoder: Encoder, decoder: MLP, data: Steps) -> torch.Tensor:
+def discriminator_inputs(
+    encoder: Encoder, decoder: MLP, data: Steps, residual: bool = True
+) -> torch.Tensor:
     """History, state, human action and how far it is from what the decoder predicts.
 
     The last part makes a person who pushes against the replicated behaviour
     look unseen, whatever the state: that is what returns control when the
-    robot replicates the wrong task. Only active steps are used.
+    robot replicates the wrong task. Only active steps are used. ``residual``
+    False zeroes the last part (``SariConfig.disc_residual``).
     """
     rows = data.active
     feats = torch.as_tensor(data.features[rows], dtype=torch.float32)
@@ -31,7 +34,8 @@ def discriminator_inputs(encoder: Encoder, decoder: MLP, data: Steps) -> torch.T
     with torch.no_grad():
         mean, _ = encoder(feats)
         predicted = decoder(torch.cat([q, mean], dim=1))
-    return torch.cat([feats, q, a, a - predicted], dim=1)
+    gap = a - predicted if residual else torch.zeros_like(a)
+    return torch.cat([feats, q, a, gap], dim=1)
 
 
 def fit_discriminator(

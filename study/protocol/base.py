@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
-from pydantic import BaseModel, ConfigDict, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    SerializerFunctionWrapHandler,
+    model_serializer,
+    model_validator,
+)
 
 from study.protocol.errors import Problem
 
@@ -14,6 +20,20 @@ class StrictModel(BaseModel):
     """Frozen, strict, and unknown keys are named with the known ones."""
 
     model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+
+    omitted_when_default: ClassVar[tuple[str, ...]] = ()
+    """Fields left out of a dump while they hold their default: keys added after runs
+    were recorded, so that the resolved protocol (and its sha256) of a protocol that
+    does not use them is what it was before they existed."""
+
+    @model_serializer(mode="wrap")
+    def _omit_defaults(self, handler: SerializerFunctionWrapHandler) -> Any:
+        data = handler(self)
+        for key in self.omitted_when_default:
+            default = type(self).model_fields[key].get_default(call_default_factory=True)
+            if isinstance(data, dict) and key in data and getattr(self, key) == default:
+                del data[key]
+        return data
 
     @model_validator(mode="before")
     @classmethod

@@ -2,12 +2,34 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
+from study.protocol.assistants import AssistantVariant
 from study.protocol.identity import protocol_sha256
 from study.protocol.schema import Protocol
 
 
 def _trials(n: int) -> str:
     return f"{n} trial" if n == 1 else f"{n} trials"
+
+
+def _flat(config: Mapping[str, Any], prefix: str = "") -> list[str]:
+    out: list[str] = []
+    for key, value in config.items():
+        if isinstance(value, Mapping):
+            out += _flat(value, f"{prefix}{key}.")
+        else:
+            out.append(f"{prefix}{key}={value}")
+    return out
+
+
+def variant_summary(variant: AssistantVariant) -> str:
+    """One line of what a variant is: kind, scope, overrides (dotted paths) and label."""
+    scope = f", scope {variant.scope}" if variant.scope else ""
+    overrides = ", ".join(_flat(variant.config)) or "no overrides"
+    label = f" ({variant.label!r})" if variant.label else ""
+    return f"{variant.kind}{scope}: {overrides}{label}"
 
 
 def describe(protocol: Protocol) -> str:
@@ -30,14 +52,21 @@ def describe(protocol: Protocol) -> str:
             notes.append("counterbalanced" if protocol.counterbalanced(phase) else "fixed order")
         if phase.retrain_every:
             notes.append(f"retrain every {phase.retrain_every}")
-        if any(c in ("sari", "dagger", "dropout") for c in phase.conditions):
+        if any(
+            protocol.variant(c).learns and protocol.variant(c).scope is None
+            for c in phase.conditions
+        ):
             notes.append(f"data scope {phase.data_scope}")
+        if not phase.share_data:
+            notes.append("each condition learns from its own trials of the phase")
         if phase.requires:
             notes.append(f"requires {', '.join(phase.requires)}")
         lines.append(
             f"  {i}. {phase.name}: {', '.join(phase.tasks)} x{phase.trials_per_task} | "
             f"{', '.join(phase.conditions)} | {'; '.join(notes)} -> {_trials(phase.trials)}"
         )
+    for name, variant in protocol.assistants.items():
+        lines.append(f"  assistant {name}: {variant_summary(variant)}")
     if protocol.display.show_beta:
         lines.append("  display: the participant sees how much the robot helps (beta bar)")
     if protocol.survey is not None:

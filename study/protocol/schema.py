@@ -25,6 +25,10 @@ What a phase means for the runner:
   task about to be run), ``phase`` (only this phase's trials). ``sari_task``
   always uses ``task`` (the paper's "Ours (task)"), ``sari_all`` always
   ``all`` ("Ours (all)").
+- ``assistants`` (protocol level) defines further conditions by kind and
+  config overrides (:mod:`study.protocol.assistants`); a variant is treated as
+  its kind everywhere here (a ``sari`` variant needs a model, its scope is its
+  ``scope`` or the phase's ``data_scope``, a ``bayes`` one needs ``known_goals``).
 - Data before the first trial (checked on load): a model condition is refused
   unless, for every task of the phase, some interaction in its scope can exist
   before its first trial of that task, i.e. at least one of: ``retrain_every``
@@ -33,6 +37,11 @@ What a phase means for the runner:
   before it, so its trials of every task of the phase run first; an earlier
   phase has trials in scope (scope ``all``: any earlier phase; scope ``task``:
   an earlier phase with that task; scope ``phase``: none).
+- ``share_data: false`` keeps the conditions of a phase apart: a model learns
+  from every earlier phase (as its scope allows) but, of this phase, only from
+  its own condition's trials. An ablation that runs several learned variants
+  in one phase needs it, so that every variant meets the phase's tasks with
+  the same data, not with the trials of the variants that ran before it.
 - ``requires`` names phases that must have run for this participant first;
   each must exist and come earlier in the list.
 - ``kind: practice`` marks a phase of practice trials (getting used to the
@@ -66,11 +75,16 @@ from analysis.schema import MODEL_CONDITIONS
 from robot.layout import SceneConfig
 from study.errors import UsageError
 from study.protocol.analysis_section import check_against_phases, check_section
+from study.protocol.assistants import (
+    BUILTIN,
+    AssistantVariant,
+    check_phase_conditions,
+    check_variant_names,
+)
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem
 from study.protocol.names import (
     GOAL_TASKS,
-    ConditionName,
     GoalName,
     Name,
     OrderName,
@@ -91,7 +105,8 @@ class Phase(StrictModel):
     Attributes:
         name: Unique phase name.
         tasks: Tasks of the phase.
-        conditions: Conditions compared (each runs every task).
+        conditions: Conditions compared (each runs every task): built-in ones or the
+            protocol's ``assistants``.
         trials_per_task: Trials of each task under each condition.
         order: ``blocked`` (all of task A, then task B), ``alternating``
             (A B A B) or ``random`` (a seeded permutation).
@@ -102,11 +117,14 @@ class Phase(StrictModel):
         known_goals: The goal set ``bayes`` knows (goal tasks only).
         counterbalance: Overrides the protocol's ``counterbalance``.
         kind: ``study`` or ``practice`` (see the module docstring).
+        share_data: False: a model learns from the earlier phases' trials and its
+            own condition's trials of this phase, never another condition's trials
+            of this phase (see the module docstring).
     """
 
     name: Name
     tasks: list[TaskName] = Field(min_length=1)
-    conditions: list[ConditionName] = Field(min_length=1)
+    conditions: list[Name] = Field(min_length=1)
     trials_per_task: int = Field(ge=1)
     order: OrderName = "blocked"
     retrain_every: int = Field(default=0, ge=0)
@@ -115,6 +133,9 @@ class Phase(StrictModel):
     known_goals: list[GoalName] = []
     counterbalance: bool | None = None
     kind: PhaseKind = "study"
+    share_data: bool = True
+
+    omitted_when_default = ("share_data",)
 
     @property
     def practice(self) -> bool:
@@ -148,7 +169,10 @@ class Phase(StrictModel):
         return len(self.tasks) * self.trials_per_task * len(self.conditions)
 
     def scope_of(self, condition: str) -> str | None:
-        """Data scope a condition's model learns from (None: it needs no model)."""
+        """Data scope a built-in condition's model learns from (None: it needs no model).
+
+        A protocol's variants have theirs: :meth:`Protocol.scope_of`.
+        """
         if condition not in MODEL_CONDITIONS:
             return None
         return {"sari_task": "task", "sari_all": "all"}.get(condition, self.data_scope)
@@ -210,6 +234,8 @@ class Protocol(StrictModel):
             (balanced Latin square), unless a phase says otherwise.
         survey: The survey at the end, if any.
         display: What a real participant's window shows.
+        assistants: Conditions defined by kind and config overrides
+            (:mod:`study.protocol.assistants`), listed in phases like built-in ones.
         analysis: The registered analysis plan (:mod:`study.protocol.analysis_section`),
             written out in full; None in a protocol without one (its runs are analysed
             with :func:`analysis.plan.default_plan`).
@@ -225,14 +251,22 @@ class Protocol(StrictModel):
     counterbalance: bool = True
     survey: Survey | None = None
     display: Display = Display()
+    assistants: dict[Name, AssistantVariant] = Field(default_factory=dict)
     analysis: dict[str, Any] | None = None
 
     _source: str = PrivateAttr(default="<dict>")
+    omitted_when_default = ("assistants",)
 
     @field_validator("scene")
     @classmethod
     def _resolve(cls, value: dict[str, Any]) -> dict[str, Any]:
         return resolve_scene(value)
+
+    @field_validator("assistants")
+    @classmethod
+    def _new_names(cls, value: dict[str, AssistantVariant]) -> dict[str, AssistantVariant]:
+        check_variant_names(value)
+        return value
 
     @field_validator("analysis")
     @classmethod
@@ -248,6 +282,7 @@ class Protocol(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> Protocol:
+        check_phase_conditions(self.phases, self.assistants)
         index: dict[str, int] = {}
         for i, phase in enumerate(self.phases):
             if phase.name in index:
@@ -288,10 +323,10 @@ class Protocol(StrictModel):
         if phase.retrain_every > 0:
             return
         for j, condition in enumerate(phase.conditions):
-            scope = phase.scope_of(condition)
+            scope = self.scope_of(phase, condition)
             if scope is None:
                 continue
-            if j > 0 and not self.counterbalanced(phase):
+            if j > 0 and not self.counterbalanced(phase) and phase.share_data:
                 continue  # the conditions listed before it run first, on every task
             for task in phase.tasks:
                 if scope == "all" and earlier:
@@ -315,6 +350,17 @@ class Protocol(StrictModel):
         if self.analysis is None:
             return default_plan()
         return plan_from_mapping(self.analysis, source=self.source)
+
+    def variant(self, condition: str) -> AssistantVariant:
+        """The assistant of ``condition``: a variant of ``assistants`` or a built-in one."""
+        return self.assistants.get(condition) or BUILTIN[condition]
+
+    def scope_of(self, phase: Phase, condition: str) -> str | None:
+        """Data scope ``condition``'s model learns from in ``phase`` (None: it needs no model)."""
+        variant = self.variant(condition)
+        if not variant.learns:
+            return None
+        return variant.scope or phase.data_scope
 
     @property
     def source(self) -> str:

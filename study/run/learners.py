@@ -8,39 +8,44 @@ data and its seed, and a resumed run refits exactly what an uninterrupted one fi
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
 from assist.base import Assistant, NoAssist
-from assist.bayes import Bayes, BayesConfig
-from assist.dagger import DAgger, DaggerConfig
+from assist.bayes import Bayes
+from assist.dagger import DAgger
 from assist.data import Interaction
 from assist.dropout import DropoutDAgger
-from assist.sari import SariAssistant, SariConfig
+from assist.sari import SariAssistant
 from robot.scene import Scene
 from study.protocol import Phase
+from study.protocol.assistants import AssistantVariant, learner_config
 from study.run.kinematics import PandaKinematics
 
 SARI_CONDITIONS = ("sari", "sari_task", "sari_all")
 """Conditions whose model is the learned assistant."""
 
 
-def new_learner(condition: str, seed: int, train: Mapping[str, Any]) -> Assistant:
-    """An unfitted model for ``condition`` with its config overrides from ``train``.
+def new_learner(variant: AssistantVariant, seed: int, train: Mapping[str, Any]) -> Assistant:
+    """An unfitted model of a condition's assistant, with the config overrides applied.
 
     Args:
-        condition: A model condition (``sari``, ``sari_task``, ``sari_all``,
-            ``dagger`` or ``dropout``).
+        variant: The condition's assistant (:meth:`study.protocol.Protocol.variant`),
+            of a model kind (``sari``, ``dagger`` or ``dropout``).
         seed: The fit's seed.
-        train: ``{"sari": {...SariConfig fields}, "dagger": {...DaggerConfig fields}}``.
+        train: Run-wide overrides ``{"sari": {...SariConfig fields}, "dagger":
+            {...DaggerConfig fields}}`` (nested configs as mappings); the variant's
+            own ``config`` is applied over them.
     """
-    if condition in SARI_CONDITIONS:
-        return SariAssistant(SariConfig(**{**train.get("sari", {}), "seed": seed}))
-    if condition == "dropout":  # the learned assistant's own encoder-decoder
-        return DropoutDAgger(SariConfig(**{**train.get("sari", {}), "seed": seed}))
-    return DAgger(DaggerConfig(**{**train.get("dagger", {}), "seed": seed}))
+    layer = train.get("dagger" if variant.kind == "dagger" else "sari", {})
+    config = replace(learner_config(variant.kind, layer, variant.config), seed=seed)
+    if variant.kind == "sari":
+        return SariAssistant(config)
+    if variant.kind == "dropout":  # the learned assistant's own encoder-decoder
+        return DropoutDAgger(config)
+    return DAgger(config)
 
 
 @dataclass
@@ -61,7 +66,7 @@ class Model:
     seed: int = 0
     fitted: bool = True
 
-    def fit(self, condition: str, train: Mapping[str, Any]) -> None:
+    def fit(self, condition: AssistantVariant, train: Mapping[str, Any]) -> None:
         """Fit a new model of ``condition`` on this round's data with this round's seed."""
         self.assistant = new_learner(condition, self.seed, train)
         self.assistant.fit(self.data or [])
@@ -70,7 +75,7 @@ class Model:
 
 def assistant_for(
     model: Model | None,
-    condition: str,
+    condition: AssistantVariant,
     scene: Scene,
     phase: Phase,
     bayes: Bayes | None,
@@ -80,20 +85,21 @@ def assistant_for(
 
     Args:
         model: The phase's model for this condition and task (None: no model condition).
-        condition: The trial's condition.
+        condition: The trial's condition's assistant.
         scene: The scene (Bayes's goal configurations come from it).
         phase: The phase (its known goals).
-        bayes: The phase's Bayes assistant, if one was made already.
-        train: Learner config overrides.
+        bayes: The phase's Bayes assistant of this condition, if one was made already.
+        train: Learner config overrides (``{"bayes": {...}}`` for Bayes).
     """
     if model is not None:
         if not model.fitted:
             model.fit(condition, train)
         return model.assistant
-    if condition == "bayes":
+    if condition.kind == "bayes":
         if bayes is None:
             goals = np.array([scene.target(g) for g in phase.known_goals])
             kinematics = PandaKinematics(scene.panda)
-            bayes = Bayes(goals, list(phase.known_goals), BayesConfig(), kinematics)
+            config = learner_config("bayes", train.get("bayes", {}), condition.config)
+            bayes = Bayes(goals, list(phase.known_goals), config, kinematics)
         return bayes
     return NoAssist()

@@ -6,7 +6,8 @@ the interaction is rebuilt from the steps, the participant's trust from the
 outcome and beta) or asks the hooks and runs it; before a trial it (re)trains
 the phase's model when the protocol's cadence says so. Training data are the
 last attempt of every trial that ran, in the order they ran, filtered by the
-condition's data scope (all, the task's, or the phase's); practice trials
+condition's data scope (all, the task's, or the phase's; in a phase with
+``share_data: false`` only the condition's own trials of the phase); practice trials
 (a ``kind: practice`` phase) are never training data.
 
 Every session runs its linear algebra on one thread (:func:`single_threaded`):
@@ -74,7 +75,7 @@ class _PhaseState:
 
     models: dict[tuple[str, str], Model] = field(default_factory=dict)
     counts: dict[tuple[str, str], int] = field(default_factory=dict)
-    bayes: Bayes | None = None
+    bayes: dict[str, Bayes] = field(default_factory=dict)  # by condition
 
 
 class ParticipantSession:
@@ -118,7 +119,8 @@ class ParticipantSession:
         self.participant = participant
         self.human = human
         self.hooks = hooks or SessionHooks()
-        self.history: list[tuple[str, str, Interaction]] = []  # (phase, task, interaction)
+        # (phase, condition, task, interaction) of every trial that ran, in order
+        self.history: list[tuple[str, str, str, Interaction]] = []
         self.ran: set[str] = set()  # phases with a trial that ran (not skipped)
         self.started: set[str] = set()
         self.next_round = 0
@@ -184,14 +186,14 @@ class ParticipantSession:
                 continue  # skipped: no data, no count
             self.ran.add(phase.name)
             if not phase.practice:  # practice trials are not training data
-                self.history.append((phase.name, task_name, last))
+                self.history.append((phase.name, condition, task_name, last))
             state.counts[condition, task_name] = state.counts.get((condition, task_name), 0) + 1
 
     def _model(
         self, phase: Phase, state: _PhaseState, condition: str, task: str, participant: str
     ) -> Model | None:
         """The phase's model for this trial, (re)trained first when the cadence says so."""
-        scope = phase.scope_of(condition)
+        scope = self.protocol.scope_of(phase, condition)
         if scope is None:
             return None
         key = (condition, task if scope == "task" else "")
@@ -204,13 +206,16 @@ class ParticipantSession:
             return model
         data = [
             inter
-            for ph, tk, inter in self.history
-            if scope == "all"
-            or (scope == "task" and tk == task)
-            or (scope == "phase" and ph == phase.name)
+            for ph, cond, tk, inter in self.history
+            if (phase.share_data or ph != phase.name or cond == condition)
+            and (
+                scope == "all"
+                or (scope == "task" and tk == task)
+                or (scope == "phase" and ph == phase.name)
+            )
         ]
         if model is None:
-            model = Model(new_learner(condition, 0, self.train))
+            model = Model(new_learner(self.protocol.variant(condition), 0, self.train))
             state.models[key] = model
         if data:
             model.round = self.next_round
@@ -219,7 +224,7 @@ class ParticipantSession:
             model.seed = seed_of(self.run_seed, self.index, MODEL_TAG, model.round)
             model.fitted = False
             if model.round not in self.recorded.models:
-                model.fit(condition, self.train)
+                model.fit(self.protocol.variant(condition), self.train)
                 self.sink.save_model(participant, model.round, model.assistant)
         return model
 
@@ -262,9 +267,11 @@ class ParticipantSession:
                 row = {**_skipped(info), **self._practice(phase)}
                 self.sink.record_trial(info.participant, tid, seed, pd.DataFrame(), row)
                 return last
-            assistant = assistant_for(model, info.condition, scene, phase, state.bayes, self.train)
+            variant = self.protocol.variant(info.condition)
+            bayes = state.bayes.get(info.condition)
+            assistant = assistant_for(model, variant, scene, phase, bayes, self.train)
             if isinstance(assistant, Bayes):
-                state.bayes = assistant
+                state.bayes[info.condition] = assistant
             t0 = time.perf_counter()
             result: TrialResult = run_trial(
                 scene,

@@ -1,0 +1,268 @@
+"""Assistant variants: conditions a protocol defines by kind and config overrides.
+
+A protocol's ``assistants:`` section maps a condition name to an
+:class:`AssistantVariant`: its ``kind`` (one of :data:`KINDS`), an optional data
+``scope`` (``task`` or ``all``, like ``sari_task`` / ``sari_all``; default: the
+phase's ``data_scope``), an optional ``label`` for the report, and ``config``,
+overrides of any field of the kind's learner config (``SariConfig`` for
+``sari`` and ``dropout``, ``DaggerConfig``, ``BayesConfig``), nested configs as
+nested mappings::
+
+    assistants:
+      sari_nogate:
+        kind: sari
+        scope: all
+        config: {arbitration: {agreement_window: 0}}
+
+:func:`learner_config` is the one place a kind and layers of nested overrides
+become a learner config; protocol validation and the runner both use it, so a
+variant that loads is a variant that runs. An error names the key path below
+the overrides (``arbitration.agreement_windw: unknown field (known: ...)``).
+The built-in conditions are variants too (:data:`BUILTIN`), with no overrides.
+The assistant classes are imported only when a config is built, so loading a
+protocol without variants does not load torch.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType
+from typing import Annotated, Any, Protocol
+
+from pydantic import Field, model_validator
+
+from study.protocol.base import StrictModel
+from study.protocol.errors import Problem
+from study.protocol.names import one_of
+
+KINDS = ("sari", "dagger", "dropout", "bayes", "noassist")
+"""Kinds of assistant a condition can be."""
+
+MODEL_KINDS = ("sari", "dagger", "dropout")
+"""Kinds fit on recorded interactions (they have a data scope)."""
+
+VARIANT_SCOPES = ("task", "all")
+"""Data scopes a variant may fix (else the phase's ``data_scope`` applies)."""
+
+
+class AssistantVariant(StrictModel):
+    """One condition's assistant: its kind, data scope, label and config overrides.
+
+    Attributes:
+        kind: One of :data:`KINDS`.
+        scope: ``task`` or ``all`` for a model kind; None: the phase's ``data_scope``.
+        config: Overrides of the kind's learner config (nested configs as mappings).
+        label: Name of the condition in the report (None: the condition's name).
+    """
+
+    kind: Annotated[str, one_of("kind", KINDS)]
+    scope: Annotated[str, one_of("scope", VARIANT_SCOPES)] | None = None
+    config: dict[str, Any] = Field(default_factory=dict)
+    label: str | None = None
+
+    @model_validator(mode="after")
+    def _valid_config(self) -> AssistantVariant:
+        if self.scope is not None and self.kind not in MODEL_KINDS:
+            raise Problem(
+                f"a {self.kind} assistant learns from no recorded data; scope applies to "
+                f"the kinds {', '.join(MODEL_KINDS)}",
+                "scope",
+            )
+        if "seed" in self.config:
+            raise Problem("set by the runner for every fit (from the run seed)", "config", "seed")
+        try:
+            learner_config(self.kind, self.config)
+        except Problem as err:
+            raise Problem(err.reason, "config", *err.path) from None
+        return self
+
+    @property
+    def learns(self) -> bool:
+        """Whether the condition needs a model fit on recorded interactions."""
+        return self.kind in MODEL_KINDS
+
+
+def _builtin(kind: str, scope: str | None = None) -> AssistantVariant:
+    # constructed without validation: no config to check, and no assistant class to import
+    return AssistantVariant.model_construct(kind=kind, scope=scope, config={}, label=None)
+
+
+BUILTIN: Mapping[str, AssistantVariant] = MappingProxyType(
+    {
+        "noassist": _builtin("noassist"),
+        "bayes": _builtin("bayes"),
+        "sari": _builtin("sari"),
+        "sari_task": _builtin("sari", "task"),
+        "sari_all": _builtin("sari", "all"),
+        "dagger": _builtin("dagger"),
+        "dropout": _builtin("dropout"),
+    }
+)
+"""Every built-in condition as a variant (the names :data:`analysis.schema.CONDITIONS` lists)."""
+
+
+def config_class(kind: str) -> type | None:
+    """The learner config dataclass of ``kind`` (None for ``noassist``)."""
+    if kind in ("sari", "dropout"):
+        from assist.sari import SariConfig
+
+        return SariConfig
+    if kind == "dagger":
+        from assist.dagger import DaggerConfig
+
+        return DaggerConfig
+    if kind == "bayes":
+        from assist.bayes import BayesConfig
+
+        return BayesConfig
+    if kind == "noassist":
+        return None
+    raise Problem(f"unknown kind {kind!r} (known: {', '.join(KINDS)})")
+
+
+def merged(*layers: Mapping[str, Any]) -> dict[str, Any]:
+    """The layers of overrides merged, later ones winning, nested mappings key by key."""
+    out: dict[str, Any] = {}
+    for layer in layers:
+        for key, value in layer.items():
+            old = out.get(key)
+            if isinstance(old, Mapping) and isinstance(value, Mapping):
+                out[key] = merged(old, value)
+            else:
+                out[key] = value
+    return out
+
+
+def learner_config(kind: str, *layers: Mapping[str, Any]) -> Any:
+    """The learner config of ``kind`` with the override ``layers`` applied (later wins).
+
+    Args:
+        kind: One of :data:`KINDS`.
+        layers: Mappings of config fields; a nested config (``arbitration``,
+            ``deform``) is a nested mapping of its fields.
+
+    Returns:
+        A ``SariConfig``, ``DaggerConfig`` or ``BayesConfig``; None for ``noassist``.
+
+    Raises:
+        Problem: With the key path below the overrides: an unknown field (the
+            known ones listed), a value of the wrong type, or one the config's
+            own checks refuse.
+    """
+    cls = config_class(kind)
+    values = merged(*layers)
+    if cls is None:
+        if values:
+            raise Problem("a noassist condition has no config", next(iter(values)))
+        return None
+    return _build(cls, values, ())
+
+
+def _default(f: dataclasses.Field[Any]) -> Any:
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return None
+
+
+def _build(cls: type, values: Any, path: tuple[str | int, ...]) -> Any:
+    if not isinstance(values, Mapping):
+        raise Problem(f"expected a mapping, got {values!r}", *path)
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    kwargs: dict[str, Any] = {}
+    for key, value in values.items():
+        if key not in fields:
+            raise Problem(f"unknown field (known: {', '.join(fields)})", *path, str(key))
+        default = _default(fields[key])
+        where = (*path, key)
+        if dataclasses.is_dataclass(default):
+            kwargs[key] = _build(type(default), value, where)
+        else:
+            kwargs[key] = _typed(value, default, where)
+    try:
+        return cls(**kwargs)
+    except (ValueError, TypeError) as err:  # AssistError is a ValueError
+        raise Problem(str(err), *path) from None
+
+
+def _typed(value: Any, default: Any, path: tuple[str | int, ...]) -> Any:
+    """``value`` checked against the type of the field's ``default`` (lists become tuples)."""
+    if isinstance(default, bool):
+        ok, want = isinstance(value, bool), "true or false"
+    elif isinstance(default, int):
+        ok, want = isinstance(value, int) and not isinstance(value, bool), "a whole number"
+    elif isinstance(default, float):
+        ok, want = isinstance(value, int | float) and not isinstance(value, bool), "a number"
+        value = float(value) if ok else value
+    elif isinstance(default, str):
+        ok, want = isinstance(value, str), "a string"
+    elif isinstance(default, tuple):
+        ok = isinstance(value, list | tuple) and len(value) == len(default)
+        want = f"a list of {len(default)}"
+        if ok:
+            pairs = enumerate(zip(value, default, strict=True))
+            return tuple(_typed(v, d, (*path, i)) for i, (v, d) in pairs)
+    else:  # a None default: the config's own check decides
+        return tuple(value) if isinstance(value, list) else value
+    if not ok:
+        raise Problem(f"expected {want}, got {value!r}", *path)
+    return value
+
+
+class _PhaseLike(Protocol):
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def conditions(self) -> Sequence[str]: ...
+
+    @property
+    def known_goals(self) -> Sequence[str]: ...
+
+
+def check_variant_names(assistants: Mapping[str, AssistantVariant]) -> None:
+    """Refuse a variant whose name is a built-in condition's.
+
+    Raises:
+        Problem: At the variant's name.
+    """
+    for name in assistants:
+        if name in BUILTIN:
+            raise Problem(
+                f"{name!r} is a built-in condition; give the variant another name "
+                f"(built-ins: {', '.join(BUILTIN)})",
+                name,
+            )
+
+
+def check_phase_conditions(
+    phases: Sequence[_PhaseLike], assistants: Mapping[str, AssistantVariant]
+) -> None:
+    """Refuse an unknown phase condition, or a Bayes variant in a phase without known goals.
+
+    Raises:
+        Problem: With the key path from the protocol's top.
+    """
+    known = [*BUILTIN, *assistants]
+    for i, phase in enumerate(phases):
+        for j, condition in enumerate(phase.conditions):
+            if condition not in known:
+                raise Problem(
+                    f"unknown condition {condition!r} (known: {', '.join(known)})",
+                    "phases",
+                    i,
+                    "conditions",
+                    j,
+                )
+            if assistants.get(condition, BUILTIN["noassist"]).kind == "bayes" and not (
+                phase.known_goals
+            ):
+                raise Problem(
+                    f"required when {condition!r} (a bayes assistant) is a condition: the "
+                    "goals it knows",
+                    "phases",
+                    i,
+                    "known_goals",
+                )
