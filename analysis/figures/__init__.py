@@ -15,6 +15,7 @@ carry units.
 - :mod:`~analysis.figures.beta`: the robot's share of control over a trial.
 - :mod:`~analysis.figures.trajectory`: end-effector paths from above.
 - :mod:`~analysis.figures.likert`: diverging bars of the questionnaire.
+- :mod:`~analysis.figures.variants`: effort per round of every assistant (the ablation).
 - :mod:`~analysis.figures.study`: every study figure of a run.
 """
 
@@ -46,6 +47,7 @@ from analysis.figures.style import (
 )
 from analysis.figures.tables import mean_ci, participant_means
 from analysis.figures.trajectory import trajectory_figure
+from analysis.figures.variants import round_means, variants_figure
 
 __all__ = [
     "COLOURS",
@@ -71,8 +73,10 @@ __all__ = [
     "phase_title",
     "recognition_figure",
     "return_figure",
+    "round_means",
     "save",
     "significance_marks",
     "study_figures",
     "trajectory_figure",
+    "variants_figure",
 ]

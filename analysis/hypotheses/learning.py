@@ -132,7 +132,7 @@ def learning(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> HypothesisRe
         )
         extra = f" Sensitivity: {'; '.join(notes)}." if notes else ""
         summary = (
-            f"H2 {verdict} (n = {len(table)} complete of {len(everyone)} participants). Mean "
+            f"{h.name} {verdict} (n = {len(table)} complete of {len(everyone)} participants). Mean "
             f"{h.dv} of {h.new} by round: {round_means}; {mean_text(h.noassist, na)}. "
             f"{verdicts(tests)}.{magnitude} {sensitivity_text}{extra}{note}"
         )

@@ -8,6 +8,8 @@
 - :mod:`~analysis.report.document`: the statistics and ``stats.json``'s content.
 - :mod:`~analysis.report.plan_choice`: the plan used (registered, other, default).
 - :mod:`~analysis.report.page`: the HTML page.
+- :mod:`~analysis.report.variants`: the "Assistant variants" section (a run with
+  ``assistants:`` in its protocol).
 - :mod:`~analysis.report.writing`: the report folder, atomic writes, the schema.
 """
 

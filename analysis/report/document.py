@@ -25,6 +25,7 @@ from analysis.load import Run, load
 from analysis.plan import AnalysisPlan
 from analysis.power import power_analysis, rule_power
 from analysis.report.plan_choice import PlanChoice, choose_plan
+from analysis.report.variants import variants_record
 
 
 @dataclass(frozen=True)
@@ -173,5 +174,11 @@ def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
             "effort": _records(stats.effort),
             "power": _records(stats.power),
             "rule_power": _records(stats.rule_power),
+            **_variants(run, stats),
         }
     )
+
+
+def _variants(run: Run, stats: Statistics) -> dict[str, Any]:
+    record = variants_record(run, stats.plan.plan, stats.results)
+    return {} if record is None else {"variants": record}

@@ -36,6 +36,7 @@ from analysis.figures import (
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
 from analysis.report.document import Statistics
+from analysis.report.variants import variants_html
 
 HYPOTHESIS_PHASES: Mapping[str, tuple[str, ...]] = {
     "H1": ("known_demos", "known"),
@@ -91,8 +92,13 @@ def _try_figure(make: Any, alt: str) -> str:
         return f'<p class="missing">Figure not drawn: {html.escape(str(exc))}</p>'
 
 
+def _base(name: str) -> str:
+    """``H2`` of ``H2`` and of a variant's ``H2_nogate`` (see :mod:`analysis.report.variants`)."""
+    return name.partition("_")[0]
+
+
 def _marks(result: HypothesisResult, conditions: Iterable[str]) -> list[SignificanceMark]:
-    phases = HYPOTHESIS_PHASES.get(str(result.hypothesis), ("",))
+    phases = HYPOTHESIS_PHASES.get(_base(str(result.hypothesis)), ("",))
     return [
         (p or phases[-1], a, b, q) for p, a, b, q in significance_marks(result.tests, conditions)
     ]
@@ -100,13 +106,13 @@ def _marks(result: HypothesisResult, conditions: Iterable[str]) -> list[Signific
 
 def _hypothesis_figure(run: Run, result: HypothesisResult) -> str:
     name = str(result.hypothesis)
-    phases = [p for p in HYPOTHESIS_PHASES.get(name, ()) if p in run.phases]
+    phases = [p for p in HYPOTHESIS_PHASES.get(_base(name), ()) if p in run.phases]
     if name.lower() == "likert":
         return _try_figure(lambda: likert_figure(run), "Questionnaire answers per scale")
     if not phases:
         return ""
     where = phase_title(phases[-1])
-    if name == "H2":
+    if _base(name) == "H2":
         return _try_figure(
             lambda: learning_curve_figure(run, phase=phases[-1]),
             f"{where}: human effort over the repetitions of each task (retraining marked)",
@@ -266,6 +272,7 @@ def render_html(run: Run, stats: Statistics) -> str:
         f"<h1>{html.escape(title)}</h1><p>Generated {generated} by analysis.report.</p>"
         f"{note}{_plan_info(stats)}<h2>Run</h2>{_run_info(run)}"
         f'<h2>Hypotheses</h2><ul class="summary">{summary}</ul>{sections}'
+        f"{variants_html(run, stats.plan.plan, stats.results)}"
         f"<h2>Further figures</h2>{further}"
         "<h2>Effort per phase and condition</h2>"
         "<p>Human effort: time with joystick input divided by the participant's mean "

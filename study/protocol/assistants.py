@@ -181,10 +181,23 @@ def _build(cls: type, values: Any, path: tuple[str | int, ...]) -> Any:
             kwargs[key] = _build(type(default), value, where)
         else:
             kwargs[key] = _typed(value, default, where)
+    from assist.errors import AssistError
+
     try:
         return cls(**kwargs)
-    except (ValueError, TypeError) as err:  # AssistError is a ValueError
-        raise Problem(str(err), *path) from None
+    except (AssistError, ValueError, TypeError) as err:
+        raise _refused(cls.__name__, str(err), kwargs, path) from None
+
+
+def _refused(
+    name: str, message: str, kwargs: Mapping[str, Any], path: tuple[str | int, ...]
+) -> Problem:
+    """A config's own check as a :class:`Problem`, at the field when it names one field."""
+    message = message.split(f" ({name}(")[0]  # the configs append their whole repr
+    bad = message.removeprefix(f"{name}: out of range: ")
+    if bad != message and bad in kwargs:
+        return Problem(f"out of range for {name} (got {kwargs[bad]!r})", *path, bad)
+    return Problem(message, *path)
 
 
 def _typed(value: Any, default: Any, path: tuple[str | int, ...]) -> Any:
