@@ -34,7 +34,7 @@ from pydantic import Field, model_validator
 
 from study.protocol.base import StrictModel
 from study.protocol.errors import Problem
-from study.protocol.names import one_of
+from study.protocol.names import GOAL_TASKS, one_of
 
 KINDS = ("sari", "dagger", "dropout", "bayes", "noassist")
 """Kinds of assistant a condition can be."""
@@ -269,12 +269,11 @@ def check_phase_conditions(
                     "conditions",
                     j,
                 )
-            if assistants.get(condition, BUILTIN["noassist"]).kind == "bayes" and not (
-                phase.known_goals
-            ):
+            variant = assistants.get(condition) or BUILTIN[condition]
+            if variant.kind == "bayes" and not phase.known_goals:
                 raise Problem(
                     f"required when {condition!r} (a bayes assistant) is a condition: the "
-                    "goals it knows",
+                    f"goals it knows (choose from: {', '.join(GOAL_TASKS)})",
                     "phases",
                     i,
                     "known_goals",

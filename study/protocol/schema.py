@@ -37,11 +37,9 @@ What a phase means for the runner:
   before it, so its trials of every task of the phase run first; an earlier
   phase has trials in scope (scope ``all``: any earlier phase; scope ``task``:
   an earlier phase with that task; scope ``phase``: none).
-- ``share_data: false`` keeps the conditions of a phase apart: a model learns
-  from every earlier phase (as its scope allows) but, of this phase, only from
-  its own condition's trials. An ablation that runs several learned variants
-  in one phase needs it, so that every variant meets the phase's tasks with
-  the same data, not with the trials of the variants that ran before it.
+- ``share_data: false``: of this phase's trials a model learns only from its
+  own condition's (earlier phases as its scope allows), so learned variants
+  run in one phase all meet its tasks with the same data (an ablation).
 - ``requires`` names phases that must have run for this participant first;
   each must exist and come earlier in the list.
 - ``kind: practice`` marks a phase of practice trials (getting used to the
@@ -84,7 +82,6 @@ from study.protocol.assistants import (
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem
 from study.protocol.names import (
-    GOAL_TASKS,
     GoalName,
     Name,
     OrderName,
@@ -117,9 +114,8 @@ class Phase(StrictModel):
         known_goals: The goal set ``bayes`` knows (goal tasks only).
         counterbalance: Overrides the protocol's ``counterbalance``.
         kind: ``study`` or ``practice`` (see the module docstring).
-        share_data: False: a model learns from the earlier phases' trials and its
-            own condition's trials of this phase, never another condition's trials
-            of this phase (see the module docstring).
+        share_data: False: of this phase's trials a model learns from its own
+            condition's only (see the module docstring).
     """
 
     name: Name
@@ -154,12 +150,6 @@ class Phase(StrictModel):
                 f"retrains every {self.retrain_every} trials, but there are only "
                 f"{self.trials_per_task} trials per task (use 0..{self.trials_per_task})",
                 "retrain_every",
-            )
-        if "bayes" in self.conditions and not self.known_goals:
-            raise Problem(
-                f"required when 'bayes' is a condition: the goals it knows "
-                f"(choose from: {', '.join(GOAL_TASKS)})",
-                "known_goals",
             )
         return self
 
