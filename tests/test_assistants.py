@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -286,3 +287,27 @@ def test_sari_validate_refuses_a_bad_variant_naming_the_key_path(tmp_path: Path)
     assert out.returncode != 0
     expected = f"{path}: assistants.sari_nogate.config.arbitration.agreement_windw: unknown field"
     assert expected in out.stderr + out.stdout
+
+
+def test_a_run_records_the_variants_and_fits_the_variants_model(tmp_path: Path) -> None:
+    from analysis.load import load
+    from analysis.report.variants import labels_of
+    from study.run.runner import run
+
+    data = _protocol({"nogate": {**NOGATE, "label": "No gate"}, "alone": {"kind": "noassist"}})
+    data["phases"][1]["conditions"] = ["nogate", "alone"]
+    data["phases"][1]["share_data"] = False
+    protocol = parse_protocol(data, SOURCE)
+    train = {"sari": {"steps": 20, "disc_steps": 5, "warm_steps": 5}}
+    folder = run(protocol, tmp_path / "run", participants=1, seed=2, train=train)
+    meta = json.loads((folder / "meta.json").read_text())
+    again = parse_protocol(meta["protocol"], "meta.json")
+    assert again.assistants == protocol.assistants
+    assert meta["protocol_sha256"] == protocol_sha256(again)  # the count is the run's
+    model = json.loads((folder / "models" / "S01" / "0.json").read_text())
+    assert model["config"]["arbitration"]["agreement_window"] == 0
+    assert model["config"]["steps"] == 20
+    recorded = load(folder)
+    test = recorded.trials[recorded.trials["phase"] == "test"]
+    assert list(test["condition"]) == ["nogate", "alone"]
+    assert labels_of(recorded.protocol)["nogate"] == "No gate"
