@@ -121,7 +121,9 @@ def test_the_record_holds_each_familys_verdicts_and_round_1_bar(variant_run: Pat
     learn = [e for e in record["effort"] if e["phase"] == "learn" and e["condition"] == VARIANT]
     assert [e["round"] for e in learn] == [1, 2, 3]
     na = [e for e in record["effort"] if e["phase"] == "learn" and e["condition"] == "noassist"]
-    assert len(na) == 1 and na[0]["round"] is None and na[0]["low"] < na[0]["mean"]
+    assert [e["round"] for e in na] == [1, 2, 3] and na[0]["low"] < na[0]["mean"]
+    known = [e for e in record["effort"] if e["phase"] == "known"]
+    assert {e["round"] for e in known} == {None}
 
 
 def test_a_run_without_variants_has_no_section(tmp_path: Path) -> None:

@@ -81,7 +81,9 @@ def variants_figure(
     fig, ax = subplots(1, 1, figsize=(7.0, 4.2))
     xs = np.arange(1, n_rounds + 1)
     width = 0.3 / max(len(conds), 1)
-    spare = iter(_PALETTE * 3)
+    taken = {COLOURS[c] for c in conds if c in COLOURS}
+    spare = iter([c for c in _PALETTE if c not in taken] * 3)
+    markers = "osD^vP*X"
     for i, cond in enumerate(conds):
         means = round_means(trials, phase, cond, round_size, value)
         stats = [mean_ci(means.loc[means["round"] == r, value].to_numpy()) for r in xs]
@@ -93,7 +95,7 @@ def variants_figure(
             xs + shift,
             ys,
             yerr=np.nan_to_num(halves),
-            fmt="o-",
+            fmt=f"{markers[i % len(markers)]}-",
             color=col,
             capsize=3,
             lw=1.6,

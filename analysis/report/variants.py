@@ -15,7 +15,7 @@ one variant's (the part after the first ``_`` names the family). Per family:
   success rate at least :data:`BAR_SUCCESS`.
 
 A second table gives every condition's mean effort per phase (the learning
-phase per round) with its 95 % Student-t interval over participant means, and
+phase per round, No Assist's too) with its 95 % Student-t interval over participant means, and
 a figure (:func:`analysis.figures.variants_figure`) the effort per round.
 Conditions are named by the variant's ``label`` (else its name).
 """
@@ -36,7 +36,6 @@ from analysis.figures import figure_png, label, mean_ci, round_means, variants_f
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
 from analysis.plan import AnalysisPlan, HypothesisPlan
-from analysis.schema import BASELINE
 
 BAR_RATIO = 1.1
 """Issue 12's bar: round-1 effort at most this many times No Assist's."""
@@ -181,7 +180,7 @@ def _effort_rows(
         in_phase = trials[trials["phase"] == phase]
         for condition in dict.fromkeys(in_phase["condition"].astype(str)):
             h = learning.get(phase)
-            size = h.round_size if h is not None and condition != BASELINE else 0
+            size = h.round_size if h is not None else 0
             means = round_means(trials, phase, condition, size or 10**9)
             rounds = sorted(means["round"].unique()) if size else [1]
             for r in rounds:
