@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 from support.smoke_run import study_trials, write_study_run, write_trials
 
+from analysis.errors import AnalysisError
 from analysis.figures import variants_figure
 from analysis.hypotheses import evaluate
 from analysis.load import load
@@ -146,3 +147,17 @@ def test_the_variants_figure_draws_a_line_per_assistant(variant_run: Path) -> No
     names = [t.get_text() for t in ax.get_legend().get_texts()]
     assert sorted(names) == ["No Assist", "No gate", "Ours"]
     assert len(ax.containers) == 2  # an error-bar line per assisted condition
+
+
+def test_a_table_without_a_column_the_section_reads_is_said_not_to_crash(
+    variant_run: Path,
+) -> None:
+    from analysis.report.variants import variants_html
+
+    run = load(variant_run)
+    broken = replace(run, trials=run.trials.drop(columns=["repetition"]))
+    with pytest.raises(AnalysisError, match="lacks columns \\['repetition'\\]"):
+        variants_record(broken, _variant_plan(), [])
+    assert "Not computed: the trials table lacks columns" in variants_html(
+        broken, _variant_plan(), []
+    )

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from analysis.errors import AnalysisError
 from analysis.hypotheses import HypothesisResult, effort_table, evaluate
 from analysis.load import Run, load
 from analysis.plan import AnalysisPlan
@@ -180,5 +181,8 @@ def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
 
 
 def _variants(run: Run, stats: Statistics) -> dict[str, Any]:
-    record = variants_record(run, stats.plan.plan, stats.results)
+    try:
+        record = variants_record(run, stats.plan.plan, stats.results)
+    except AnalysisError as exc:
+        return {"variants": {"error": str(exc)}}
     return {} if record is None else {"variants": record}

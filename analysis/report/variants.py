@@ -43,6 +43,9 @@ BAR_RATIO = 1.1
 BAR_SUCCESS = 0.95
 """Issue 12's bar: round-1 success rate on the new tasks at least this."""
 
+_COLUMNS = ("participant", "phase", "condition", "repetition", "effort", "success")
+"""Trial columns the section reads."""
+
 _BOOTSTRAP = 2000
 """Bootstrap resamples of the round-1 ratio."""
 
@@ -143,9 +146,15 @@ def variants_record(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisRe
     Returns:
         ``{"bar": {...}, "families": [{family, label, condition, verdicts,
         round1}], "effort": [{condition, label, phase, round, mean, low, high, n}]}``.
+
+    Raises:
+        AnalysisError: If the trials table lacks a column the section reads.
     """
     if not run.protocol.get("assistants"):
         return None
+    missing = sorted(set(_COLUMNS) - set(run.trials.columns))
+    if missing:
+        raise AnalysisError(f"the trials table lacks columns {missing}")
     names = labels_of(run.protocol)
     verdict = {str(r.hypothesis): str(r.verdict) for r in results}
     rows = []
@@ -259,7 +268,13 @@ def _effort_table(record: Mapping[str, Any]) -> str:
 
 def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResult]) -> str:
     """The "Assistant variants" section of the report page ("" for a run without variants)."""
-    record = variants_record(run, plan, results)
+    try:
+        record = variants_record(run, plan, results)
+    except AnalysisError as exc:
+        return (
+            '<h2 id="variants">Assistant variants</h2>'
+            f'<p class="missing">Not computed: {html.escape(str(exc))}</p>'
+        )
     if record is None:
         return ""
     spec = "".join(
