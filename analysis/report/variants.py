@@ -187,7 +187,9 @@ def _effort_rows(
     out = []
     for phase in run.phases:
         in_phase = trials[trials["phase"] == phase]
-        for condition in dict.fromkeys(in_phase["condition"].astype(str)):
+        seen = list(dict.fromkeys(in_phase["condition"].astype(str)))
+        listed = [c for c in names if c in seen]  # the protocol's order
+        for condition in listed + [c for c in seen if c not in listed]:
             h = learning.get(phase)
             size = h.round_size if h is not None else 0
             means = round_means(trials, phase, condition, size or 10**9)
