@@ -27,6 +27,7 @@ from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
 from assist.recipe import Recipe, fit_policy
 from assist.sari.config import FORMAT_VERSION, SariConfig
+from assist.sari.departures import departure_inputs
 from assist.sari.samples import discriminator_samples
 from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
 from assist.steps import Pair, stack
@@ -192,11 +193,23 @@ class SariAssistant(Assistant):
         norm = self.norm
         if norm is None:  # pragma: no cover - fit sets it first
             raise AssistError("fit: no normalizer")
-        pos, neg = discriminator_samples(pairs, norm, self.config, rng, dt, augment)
-        return (
-            discriminator_inputs(self.encoder, self.decoder, pos),
-            discriminator_inputs(self.encoder, self.decoder, neg),
-        )
+        cfg = self.config
+        pos, neg = discriminator_samples(pairs, norm, cfg, rng, dt, augment)
+        xp = discriminator_inputs(self.encoder, self.decoder, pos)
+        xn = discriminator_inputs(self.encoder, self.decoder, neg)
+        if augment and cfg.departures > 0:
+            count = int(round(cfg.departures * len(xn)))
+            xd = departure_inputs(
+                self.encoder,
+                self.decoder,
+                stack(norm, pairs),
+                count,
+                cfg.departure_bound,
+                cfg.departure_mode,
+                rng,
+            )
+            xn = torch.cat([xn, xd])
+        return xp, xn
 
     def _freeze(self) -> None:
         self.encoder.eval()

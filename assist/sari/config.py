@@ -7,6 +7,8 @@ from typing import Any
 
 from assist.arbitration import ArbitrationConfig
 from assist.deform import DeformConfig
+from assist.errors import AssistError
+from assist.sari.departures import MODES
 
 FORMAT_VERSION = 1
 """Version of the checkpoint metadata written by :meth:`SariAssistant.save`."""
@@ -45,6 +47,10 @@ class SariConfig:
         dropout: Dropout probability on the decoder's hidden layers in training (0:
             none; :class:`assist.dropout.DropoutDAgger` trains with it and samples it).
         seed: Seed of every random choice in training.
+        departures: Departure negatives (:mod:`assist.sari.departures`) per deformed
+            negative step (0: none, the paper's negatives only).
+        departure_bound: Largest cosine of a departure to the decoder's proposal.
+        departure_mode: Where a departure's action comes from (``other``, ``random``).
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
     """
@@ -67,8 +73,30 @@ class SariConfig:
     positive_noise: float = 0.1
     dropout: float = 0.0
     seed: int = 0
+    departures: float = 0.0
+    departure_bound: float = 0.3
+    departure_mode: str = "other"
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
+
+    def __post_init__(self) -> None:
+        """Accept plain mappings for ``deform`` and ``arbitration`` (protocol overrides)."""
+        if isinstance(self.deform, dict):
+            fields = {k: tuple(v) if isinstance(v, list) else v for k, v in self.deform.items()}
+            object.__setattr__(self, "deform", DeformConfig(**fields))
+        if isinstance(self.arbitration, dict):
+            object.__setattr__(self, "arbitration", ArbitrationConfig(**self.arbitration))
+        if not self.departures >= 0:
+            raise AssistError(f"SariConfig.departures must be >= 0, got {self.departures}")
+        if not -1.0 < self.departure_bound <= 1.0:
+            raise AssistError(
+                f"SariConfig.departure_bound must be in (-1, 1], got {self.departure_bound}"
+            )
+        if self.departure_mode not in MODES:
+            raise AssistError(
+                f"SariConfig.departure_mode must be one of {', '.join(MODES)}, "
+                f"got {self.departure_mode!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
