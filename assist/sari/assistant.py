@@ -28,6 +28,7 @@ from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_lo
 from assist.recipe import Recipe, fit_policy
 from assist.sari.config import FORMAT_VERSION, SariConfig
 from assist.sari.departures import departure_inputs
+from assist.sari.rollouts import shared_rollouts
 from assist.sari.samples import discriminator_samples
 from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
 from assist.steps import Pair, stack
@@ -197,6 +198,25 @@ class SariAssistant(Assistant):
         pos, neg = discriminator_samples(pairs, norm, cfg, rng, dt, augment)
         xp = discriminator_inputs(self.encoder, self.decoder, pos)
         xn = discriminator_inputs(self.encoder, self.decoder, neg)
+        if augment and cfg.rollouts > 0:
+            seen, unseen = shared_rollouts(
+                pairs,
+                int(round(cfg.rollouts * len(pairs))),
+                NumpyMLP(self.encoder.mlp),
+                NumpyMLP(self.decoder),
+                norm,
+                cfg.latent,
+                cfg.rollout_beta,
+                cfg.correction_gain,
+                cfg.deform,
+                rng,
+                dt,
+            )
+            if seen:
+                more_pos = stack(norm, seen)
+                more_neg = stack(norm, [(q, a) for q, a, _ in unseen], [o for _, _, o in unseen])
+                xp = torch.cat([xp, discriminator_inputs(self.encoder, self.decoder, more_pos)])
+                xn = torch.cat([xn, discriminator_inputs(self.encoder, self.decoder, more_neg)])
         if augment and cfg.departures > 0:
             count = int(round(cfg.departures * len(xn)))
             xd = departure_inputs(

@@ -51,6 +51,9 @@ class SariConfig:
             negative step (0: none, the paper's negatives only).
         departure_bound: Largest cosine of a departure to the decoder's proposal.
         departure_mode: Where a departure's action comes from (``other``, ``random``).
+        rollouts: Shared-control rollouts (:mod:`assist.sari.rollouts`) of each kind,
+            seen and unseen, per recorded interaction (0: none).
+        rollout_beta: The robot's share of control in those rollouts.
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
     """
@@ -76,18 +79,26 @@ class SariConfig:
     departures: float = 0.0
     departure_bound: float = 0.3
     departure_mode: str = "other"
+    rollouts: float = 0.0
+    rollout_beta: float = 0.6
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
 
     def __post_init__(self) -> None:
         """Accept plain mappings for ``deform`` and ``arbitration`` (protocol overrides)."""
         if isinstance(self.deform, dict):
-            fields = {k: tuple(v) if isinstance(v, list) else v for k, v in self.deform.items()}
+            fields: dict[str, Any] = {
+                k: tuple(v) if isinstance(v, list) else v for k, v in self.deform.items()
+            }
             object.__setattr__(self, "deform", DeformConfig(**fields))
         if isinstance(self.arbitration, dict):
             object.__setattr__(self, "arbitration", ArbitrationConfig(**self.arbitration))
         if not self.departures >= 0:
             raise AssistError(f"SariConfig.departures must be >= 0, got {self.departures}")
+        if not self.rollouts >= 0:
+            raise AssistError(f"SariConfig.rollouts must be >= 0, got {self.rollouts}")
+        if not 0.0 <= self.rollout_beta <= 1.0:
+            raise AssistError(f"SariConfig.rollout_beta must be in [0, 1], got {self.rollout_beta}")
         if not -1.0 < self.departure_bound <= 1.0:
             raise AssistError(
                 f"SariConfig.departure_bound must be in (-1, 1], got {self.departure_bound}"
