@@ -52,6 +52,7 @@ class SariAssistant(Assistant):
         self._fast: tuple[NumpyMLP, NumpyMLP, NumpyMLP] | None = None
         self._history: History | None = None
         self.confidence = 0.0
+        self._logit: float | None = None
 
     def _build(self) -> None:
         cfg = self.config
@@ -73,6 +74,7 @@ class SariAssistant(Assistant):
         """Start a new interaction: empty history, no control."""
         self.arbiter.reset()
         self.confidence = 0.0
+        self._logit = None
         if self.norm is not None:
             self._history = History(self.norm)
 
@@ -92,6 +94,12 @@ class SariAssistant(Assistant):
         if active:
             an = norm.a(a_h)
             logit = float(disc(np.concatenate([h, qn, an, an - predicted]))[0])
+            window = self.config.confidence_window
+            if window > 0:  # judge the interaction so far, not this step alone
+                self._logit = (
+                    logit if self._logit is None else self._logit + (logit - self._logit) / window
+                )
+                logit = self._logit
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
             # agreement in the normalized action space the networks work in
             size = float(np.linalg.norm(an) * np.linalg.norm(predicted))

@@ -51,6 +51,9 @@ class SariConfig:
             negative step (0: none, the paper's negatives only).
         departure_bound: Largest cosine of a departure to the decoder's proposal.
         departure_mode: Where a departure's action comes from (``other``, ``random``).
+        confidence_window: Input steps over which the discriminator's logit is
+            averaged (exponentially) before it becomes the confidence C, so C judges
+            the interaction so far rather than one step (0: the current step alone).
         rollouts: Shared-control rollouts (:mod:`assist.sari.rollouts`) of each kind,
             seen and unseen, per recorded interaction (0: none).
         rollout_beta: The robot's share of control in those rollouts.
@@ -79,6 +82,7 @@ class SariConfig:
     departures: float = 0.0
     departure_bound: float = 0.3
     departure_mode: str = "other"
+    confidence_window: int = 0
     rollouts: float = 0.0
     rollout_beta: float = 0.6
     deform: DeformConfig = field(default_factory=DeformConfig)
@@ -95,6 +99,10 @@ class SariConfig:
             object.__setattr__(self, "arbitration", ArbitrationConfig(**self.arbitration))
         if not self.departures >= 0:
             raise AssistError(f"SariConfig.departures must be >= 0, got {self.departures}")
+        if self.confidence_window < 0:
+            raise AssistError(
+                f"SariConfig.confidence_window must be >= 0, got {self.confidence_window}"
+            )
         if not self.rollouts >= 0:
             raise AssistError(f"SariConfig.rollouts must be >= 0, got {self.rollouts}")
         if not 0.0 <= self.rollout_beta <= 1.0:

@@ -39,6 +39,8 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "dep_other": {**GATE_OFF, "departures": 1.0, "departure_mode": "other"},
     "dep_random": {**GATE_OFF, "departures": 1.0, "departure_mode": "random"},
     "rollouts": {**GATE_OFF, "rollouts": 1.0},
+    "window": {**GATE_OFF, "confidence_window": 25},
+    "window_dep": {**GATE_OFF, "confidence_window": 25, "departures": 1.0},
     "rollouts_dep": {**GATE_OFF, "rollouts": 1.0, "departures": 1.0},
 }
 """Named variants of the tuning log (SariConfig overrides)."""
