@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import torch
@@ -13,7 +15,7 @@ from assist.sari import SariAssistant, SariConfig
 from assist.sari.departures import at_cosine, departure_actions
 from assist.steps import stack
 
-QUICK = SariConfig(steps=300, disc_steps=200, warm_steps=50)
+QUICK = SariConfig(steps=200, disc_steps=150, warm_steps=50)
 
 
 def _cos(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -64,7 +66,7 @@ def test_bad_departure_settings_are_refused_naming_the_field() -> None:
 
 def test_a_fit_with_departures_is_deterministic_for_a_seed() -> None:
     data = dataset(per_goal=2, seed=3)
-    cfg = SariConfig(steps=300, disc_steps=200, warm_steps=50, departures=1.0)
+    cfg = SariConfig(steps=100, disc_steps=60, warm_steps=20, departures=1.0)
     a, b = SariAssistant(cfg), SariAssistant(cfg)
     for m in (a, b):
         m.fit(data)
@@ -77,7 +79,7 @@ def test_a_fit_with_departures_is_deterministic_for_a_seed() -> None:
 def test_departures_lower_the_confidence_when_the_person_pushes_against_the_robot() -> None:
     data = dataset(per_goal=3, seed=4)
     plain = SariAssistant(QUICK)
-    with_dep = SariAssistant(SariConfig(steps=300, disc_steps=200, warm_steps=50, departures=1.0))
+    with_dep = SariAssistant(dataclasses.replace(QUICK, departures=1.0))
     scores = []
     for model in (plain, with_dep):
         model.fit(data)
