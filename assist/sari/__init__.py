@@ -14,7 +14,8 @@
   human input as seen behaviour (recorded interactions) or unseen (smooth
   deformations of them, with noise and time warps); beta follows its
   confidence through :class:`assist.arbitration.Arbiter`. On idle steps the
-  last confidence is kept.
+  last confidence is kept. ``SariConfig.confidence_window`` (off by default)
+  judges the interaction so far: the step logits' exponential mean.
 
 At run time the networks are evaluated with numpy copies of their weights and
 the history is carried from step to step, so :meth:`SariAssistant.act` does a
@@ -22,7 +23,9 @@ constant amount of work per control step.
 
 Inside: ``config`` (:class:`SariConfig`, sizes and training settings),
 ``samples`` (training steps stacked from interactions; the discriminator's seen
-and unseen examples), ``training`` (the gradient loops of the encoder-decoder
+and unseen examples), ``departures`` and ``rollouts`` (optional extra negatives:
+the person pushing away from the robot's proposal; shared-control rollouts),
+``training`` (the gradient loops of the encoder-decoder
 and the discriminator) and ``assistant`` (:class:`SariAssistant`: run time,
 fitting rounds, checkpoints).
 """
