@@ -27,6 +27,8 @@ from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
 from assist.recipe import Recipe, fit_policy
 from assist.sari.config import FORMAT_VERSION, SariConfig
+from assist.sari.departures import departure_inputs
+from assist.sari.rollouts import shared_rollouts
 from assist.sari.samples import discriminator_samples
 from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
 from assist.steps import Pair, stack
@@ -50,6 +52,7 @@ class SariAssistant(Assistant):
         self._fast: tuple[NumpyMLP, NumpyMLP, NumpyMLP] | None = None
         self._history: History | None = None
         self.confidence = 0.0
+        self._logit: float | None = None
 
     def _build(self) -> None:
         cfg = self.config
@@ -71,6 +74,7 @@ class SariAssistant(Assistant):
         """Start a new interaction: empty history, no control."""
         self.arbiter.reset()
         self.confidence = 0.0
+        self._logit = None
         if self.norm is not None:
             self._history = History(self.norm)
 
@@ -91,6 +95,12 @@ class SariAssistant(Assistant):
             an = norm.a(a_h)
             gap = an - predicted if self.config.disc_residual else np.zeros_like(an)
             logit = float(disc(np.concatenate([h, qn, an, gap]))[0])
+            window = self.config.confidence_window
+            if window > 0:  # judge the interaction so far, not this step alone
+                self._logit = (
+                    logit if self._logit is None else self._logit + (logit - self._logit) / window
+                )
+                logit = self._logit
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
             # agreement in the normalized action space the networks work in
             size = float(np.linalg.norm(an) * np.linalg.norm(predicted))
@@ -193,11 +203,57 @@ class SariAssistant(Assistant):
         norm = self.norm
         if norm is None:  # pragma: no cover - fit sets it first
             raise AssistError("fit: no normalizer")
-        pos, neg = discriminator_samples(pairs, norm, self.config, rng, dt, augment)
-        return (
-            discriminator_inputs(self.encoder, self.decoder, pos, self.config.disc_residual),
-            discriminator_inputs(self.encoder, self.decoder, neg, self.config.disc_residual),
-        )
+        cfg = self.config
+        pos, neg = discriminator_samples(pairs, norm, cfg, rng, dt, augment)
+        xp = discriminator_inputs(self.encoder, self.decoder, pos, cfg.disc_residual)
+        xn = discriminator_inputs(self.encoder, self.decoder, neg, cfg.disc_residual)
+        if augment and cfg.rollouts > 0:
+            seen, unseen = shared_rollouts(
+                pairs,
+                int(round(cfg.rollouts * len(pairs))),
+                NumpyMLP(self.encoder.mlp),
+                NumpyMLP(self.decoder),
+                norm,
+                cfg.latent,
+                cfg.rollout_beta,
+                cfg.correction_gain,
+                cfg.deform,
+                rng,
+                dt,
+            )
+            if seen:
+                more_pos = stack(norm, seen)
+                more_neg = stack(norm, [(q, a) for q, a, _ in unseen], [o for _, _, o in unseen])
+                xp = torch.cat(
+                    [
+                        xp,
+                        discriminator_inputs(
+                            self.encoder, self.decoder, more_pos, cfg.disc_residual
+                        ),
+                    ]
+                )
+                xn = torch.cat(
+                    [
+                        xn,
+                        discriminator_inputs(
+                            self.encoder, self.decoder, more_neg, cfg.disc_residual
+                        ),
+                    ]
+                )
+        if augment and cfg.departures > 0:
+            count = int(round(cfg.departures * len(xn)))
+            xd = departure_inputs(
+                self.encoder,
+                self.decoder,
+                stack(norm, pairs),
+                count,
+                cfg.departure_bound,
+                cfg.departure_mode,
+                rng,
+                cfg.disc_residual,
+            )
+            xn = torch.cat([xn, xd])
+        return xp, xn
 
     def _freeze(self) -> None:
         self.encoder.eval()

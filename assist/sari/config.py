@@ -7,6 +7,8 @@ from typing import Any
 
 from assist.arbitration import ArbitrationConfig
 from assist.deform import DeformConfig
+from assist.errors import AssistError
+from assist.sari.departures import MODES
 
 FORMAT_VERSION = 1
 """Version of the checkpoint metadata written by :meth:`SariAssistant.save`."""
@@ -48,6 +50,16 @@ class SariConfig:
             and the decoder's prediction (False: that input is zero in training and at
             run time, so the network cannot use it; the ablation's ``sari_noresidual``).
         seed: Seed of every random choice in training.
+        departures: Departure negatives (:mod:`assist.sari.departures`) per deformed
+            negative step (0: none, the paper's negatives only).
+        departure_bound: Largest cosine of a departure to the decoder's proposal.
+        departure_mode: Where a departure's action comes from (``other``, ``random``).
+        confidence_window: Input steps over which the discriminator's logit is
+            averaged (exponentially) before it becomes the confidence C, so C judges
+            the interaction so far rather than one step (0: the current step alone).
+        rollouts: Shared-control rollouts (:mod:`assist.sari.rollouts`) of each kind,
+            seen and unseen, per recorded interaction (0: none).
+        rollout_beta: The robot's share of control in those rollouts.
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
     """
@@ -71,8 +83,43 @@ class SariConfig:
     dropout: float = 0.0
     disc_residual: bool = True
     seed: int = 0
+    departures: float = 0.0
+    departure_bound: float = 0.3
+    departure_mode: str = "other"
+    confidence_window: int = 0
+    rollouts: float = 0.0
+    rollout_beta: float = 0.6
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
+
+    def __post_init__(self) -> None:
+        """Accept plain mappings for ``deform`` and ``arbitration`` (protocol overrides)."""
+        if isinstance(self.deform, dict):
+            fields: dict[str, Any] = {
+                k: tuple(v) if isinstance(v, list) else v for k, v in self.deform.items()
+            }
+            object.__setattr__(self, "deform", DeformConfig(**fields))
+        if isinstance(self.arbitration, dict):
+            object.__setattr__(self, "arbitration", ArbitrationConfig(**self.arbitration))
+        if not self.departures >= 0:
+            raise AssistError(f"SariConfig.departures must be >= 0, got {self.departures}")
+        if self.confidence_window < 0:
+            raise AssistError(
+                f"SariConfig.confidence_window must be >= 0, got {self.confidence_window}"
+            )
+        if not self.rollouts >= 0:
+            raise AssistError(f"SariConfig.rollouts must be >= 0, got {self.rollouts}")
+        if not 0.0 <= self.rollout_beta <= 1.0:
+            raise AssistError(f"SariConfig.rollout_beta must be in [0, 1], got {self.rollout_beta}")
+        if not -1.0 < self.departure_bound <= 1.0:
+            raise AssistError(
+                f"SariConfig.departure_bound must be in (-1, 1], got {self.departure_bound}"
+            )
+        if self.departure_mode not in MODES:
+            raise AssistError(
+                f"SariConfig.departure_mode must be one of {', '.join(MODES)}, "
+                f"got {self.departure_mode!r}"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
