@@ -49,10 +49,12 @@ def test_a_negative_window_is_refused_naming_the_field() -> None:
         SariConfig(confidence_window=-1)
 
 
-def test_the_default_keeps_the_agreement_gate_and_the_papers_negatives() -> None:
-    # The default decision of issue 12 (README, "design of the method"): on the tuning
-    # seeds no learned option alone returned control on round 1 of a new task, so the
-    # gate stays in the default and the new options are off.
+def test_the_default_is_the_papers_rule_with_the_windowed_confidence_and_no_gate() -> None:
+    # The default decision of issue 12 (log: study/experiments/tuned/return_new_log.md):
+    # on the tuning seed the windowed confidence alone returned control on round 1 of a
+    # new task (effort 1.04 x No Assist, success 100 %), so the gate is off by default
+    # (an optional setting) and the negatives that did not help stay off.
     cfg = SariConfig()
-    assert cfg.arbitration.agreement_window > 0
-    assert (cfg.departures, cfg.rollouts, cfg.confidence_window) == (0.0, 0.0, 0)
+    assert cfg.arbitration.agreement_window == 0
+    assert cfg.confidence_window == 25
+    assert (cfg.departures, cfg.rollouts) == (0.0, 0.0)

@@ -133,7 +133,7 @@ def test_the_agreement_gate_scales_the_paper_rule_by_the_mean_cosine(
 
 
 def test_pushing_against_the_robot_returns_control_within_half_a_second() -> None:
-    arb = Arbiter(ArbitrationConfig(warmup=0))
+    arb = Arbiter(ArbitrationConfig(warmup=0, agreement_window=25))  # the named gate setting
     for _ in range(50):  # a second of agreement at full confidence
         assert arb.step(1.0, True, 0.9) == pytest.approx(0.9)
     steps = 0

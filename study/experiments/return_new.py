@@ -30,11 +30,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-GATE_OFF: dict[str, Any] = {"arbitration": {"agreement_window": 0}}
-"""The paper's rule alone: beta from the discriminator's confidence, no agreement gate."""
+GATE_OFF: dict[str, Any] = {"arbitration": {"agreement_window": 0}, "confidence_window": 0}
+"""The paper's rule alone, per step: beta from the discriminator's confidence, no gate."""
 
 VARIANTS: dict[str, dict[str, Any]] = {
-    "shipped": {},
+    "default": {},
+    "shipped": {"arbitration": {"agreement_window": 25}, "confidence_window": 0},
     "gate_off": GATE_OFF,
     "dep_other": {**GATE_OFF, "departures": 1.0, "departure_mode": "other"},
     "dep_random": {**GATE_OFF, "departures": 1.0, "departure_mode": "random"},
@@ -43,7 +44,9 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "window_dep": {**GATE_OFF, "confidence_window": 25, "departures": 1.0},
     "rollouts_dep": {**GATE_OFF, "rollouts": 1.0, "departures": 1.0},
 }
-"""Named variants of the tuning log (SariConfig overrides)."""
+"""Named variants of the tuning log (SariConfig overrides, explicit about the gate and the
+window so that they mean the same whatever the defaults; ``shipped`` is the default before
+issue 12, ``window`` the default after it)."""
 
 PAPER = Path(__file__).resolve().parents[2] / "protocols" / "paper.yaml"
 
