@@ -132,7 +132,8 @@ def fit_policy(
         params = list(encoder.parameters()) + params
         encoder.train()
     decoder.train()
-    opt = torch.optim.Adam(params, lr=recipe.lr)
+    # foreach: the multi-tensor Adam, equal to the per-tensor loop bit for bit, faster
+    opt = torch.optim.Adam(params, lr=recipe.lr, foreach=True)
     sched = annealed(opt, steps, recipe.lr_final)
     batch = recipe.batch
     losses: list[float] = []

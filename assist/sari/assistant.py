@@ -104,6 +104,26 @@ class SariAssistant(Assistant):
         return self._fast[0](self._history.features)[: self.config.latent]
 
     # ------------------------------------------------------------------ training
+    def continue_from(self, previous: SariAssistant) -> None:
+        """Take a trained assistant's weights and normalizer, to warm-start the next fit.
+
+        The networks' sizes must match; the own config (seed, steps) is kept.
+
+        Raises:
+            AssistError: If ``previous`` is not trained or its networks differ in size.
+        """
+        if not previous.trained or previous.norm is None:
+            raise AssistError("continue_from: the previous assistant is not trained")
+        try:
+            self.encoder.load_state_dict(previous.encoder.state_dict())
+            self.decoder.load_state_dict(previous.decoder.state_dict())
+            self.discriminator.load_state_dict(previous.discriminator.state_dict())
+        except RuntimeError as exc:
+            raise AssistError(f"continue_from: the networks differ in size ({exc})") from exc
+        self.norm = previous.norm
+        self.trained_on = previous.trained_on
+        self._freeze()
+
     def fit(
         self, interactions: Sequence[Interaction], warm_start: bool = False, progress: bool = False
     ) -> FitReport:

@@ -35,7 +35,12 @@ class SariConfig:
         earlier_prefix: Share of samples whose latent comes from an earlier prefix.
         negatives_per_interaction: Deformed copies per recorded interaction.
         holdout: Share of interactions held out to measure the discriminator's AUC.
-        warm_steps: Gradient steps of a warm-started round (each network).
+        warm_steps: Gradient steps of a warm-started round (each network), and of the
+            discriminator's continuation on the held-out interactions.
+        warm_start: A study's refit of the same model (the next round of a phase's
+            model) continues from the previous round's weights and normalizer with
+            ``warm_steps`` steps instead of starting afresh (a speed-up; False: every
+            round is fit from scratch, as the paper does).
         state_noise: Std of the perturbation of training states (normalized units) for
             corrective labels; 0 trains on the recorded states only.
         correction_gain: Gain [1/s] of the corrective pull back to the recorded state.
@@ -62,6 +67,7 @@ class SariConfig:
     negatives_per_interaction: int = 3
     holdout: float = 0.2
     warm_steps: int = 400
+    warm_start: bool = False
     state_noise: float = 0.15
     correction_gain: float = 2.0
     positive_noise: float = 0.1

@@ -1,60 +1,172 @@
-"""``sari bench study``: wall time of the paper protocol on one and on two workers."""
+"""``sari bench study``: CPU time per participant of a protocol, and old against new settings.
+
+Runs the protocol's simulated participants twice on the same run seed, once
+with each training profile (:data:`study.run.learners.TRAINING_PROFILES`,
+``paper`` and ``fast`` by default), in this process under a
+:class:`~study.bench.cpu.CpuLedger`, and reports for each:
+
+- per participant, CPU seconds (process time) split into training, simulation
+  (with its physics share), recording and other;
+- the verdict of every hypothesis of the protocol's plan;
+- the mean effort of each phase and condition over participant means, with its
+  95 % t confidence interval.
+
+Side by side, it says whether the verdicts agree and whether each pair of
+effort intervals overlaps: a faster setting must not change what the study
+measures. With fewer participants than the plan's minimum the verdicts are
+"not evaluable" for both; the efforts still compare.
+"""
 
 from __future__ import annotations
 
 import os
-import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
-from analysis.schema import WALL_COLUMNS
+import numpy as np
+
 from study.bench.machine import machine
+
+
+def effort_cells(trials: Any) -> list[dict[str, object]]:
+    """Mean effort of each phase and condition over participant means, with a 95 % t CI."""
+    from scipy import stats
+
+    rows: list[dict[str, object]] = []
+    data = trials.dropna(subset=["effort"])
+    means = data.groupby(["phase", "condition", "participant"], sort=False)["effort"].mean()
+    for (phase, condition), values in means.groupby(level=[0, 1], sort=False):
+        x = values.to_numpy(dtype=float)
+        mean = float(np.mean(x))
+        half = (
+            float(stats.t.ppf(0.975, len(x) - 1) * np.std(x, ddof=1) / np.sqrt(len(x)))
+            if len(x) > 1
+            else float("nan")
+        )
+        rows.append(
+            {
+                "phase": str(phase),
+                "condition": str(condition),
+                "n": len(x),
+                "mean": round(mean, 4),
+                "ci": [round(mean - half, 4), round(mean + half, 4)],
+            }
+        )
+    return rows
+
+
+def _one(path: Path, out: Path, participants: int, seed: int, profile: str) -> dict[str, object]:
+    """Run one setting under the ledger; its CPU split, verdicts and efforts."""
+    from analysis.hypotheses import evaluate
+    from analysis.load import load
+    from study.bench.cpu import CpuLedger
+    from study.protocol import load_protocol
+    from study.run.runner import run
+
+    ledger = CpuLedger()
+    with ledger.active():
+        folder = run(path, out, participants, 1, seed, train={"profile": profile}, progress=False)
+    loaded = load(folder)
+    plan = load_protocol(path).plan
+    results = evaluate(loaded.trials, loaded.survey, plan=plan)
+    rows = ledger.per_participant()
+    keys = ("total", "training", "simulation", "physics", "recording", "other")
+    mean = {k: round(float(np.mean([r[k] for r in rows])), 2) for k in keys}
+    sim, phys = mean["simulation"], mean["physics"]
+    return {
+        "profile": profile,
+        "cpu_s_per_participant": mean,
+        "control_over_physics": round((sim - phys) / phys, 3) if phys > 0 else None,
+        "participants": rows,
+        "verdicts": {r.hypothesis: r.verdict for r in results},
+        "effort": effort_cells(loaded.trials),
+    }
+
+
+def _overlap(a: Sequence[float], b: Sequence[float]) -> bool | None:
+    if any(not np.isfinite(v) for v in (*a, *b)):
+        return None
+    return bool(a[0] <= b[1] and b[0] <= a[1])
+
+
+def compare(old: dict[str, Any], new: dict[str, Any]) -> dict[str, object]:
+    """Verdicts and effort intervals of two settings, side by side."""
+    new_cells = {(c["phase"], c["condition"]): c for c in new["effort"]}
+    cells = []
+    for c in old["effort"]:
+        other = new_cells.get((c["phase"], c["condition"]))
+        if other is None:
+            continue
+        cells.append(
+            {
+                "phase": c["phase"],
+                "condition": c["condition"],
+                "old": c["mean"],
+                "old_ci": c["ci"],
+                "new": other["mean"],
+                "new_ci": other["ci"],
+                "overlap": _overlap(c["ci"], other["ci"]),
+            }
+        )
+    verdicts = {
+        h: {"old": v, "new": new["verdicts"].get(h), "same": v == new["verdicts"].get(h)}
+        for h, v in old["verdicts"].items()
+    }
+    return {
+        "verdicts": verdicts,
+        "effort": cells,
+        "verdicts_agree": all(v["same"] for v in verdicts.values()),
+        "efforts_agree": all(c["overlap"] is not False for c in cells),
+    }
 
 
 def bench_study(
     participants: int = 4,
     seed: int = 1,
     protocol: str | os.PathLike[str] | None = None,
-    backend: str = "process",
+    profiles: Sequence[str] = ("paper", "fast"),
 ) -> dict[str, object]:
-    """Wall time of the paper protocol with ``participants`` simulated people on 1 and 2 workers.
+    """``sari bench study``: each profile's CPU split, verdicts and efforts, and their agreement.
 
-    Both runs go to temporary folders and must record the same trials (apart
-    from the ``wall_*`` columns); the check is part of the result.
+    Args:
+        participants: Simulated participants per setting.
+        seed: The run seed (the same for every setting).
+        protocol: The protocol file (default: ``protocols/paper.yaml``).
+        profiles: Training profiles to run; the first is the reference (old).
+
+    Returns:
+        One entry per profile under ``settings``, the comparison of the first with
+        each other under ``compare``, the CPU ratio and the machine.
     """
     import tempfile
-    from pathlib import Path
 
-    import pandas as pd
-
-    from study.run.runner import run
+    import torch
+    from threadpoolctl import threadpool_limits
 
     path = (
         Path(protocol) if protocol else Path(__file__).resolve().parents[2] / "protocols/paper.yaml"
     )
-    seconds: dict[int, float] = {}
-    tables: dict[int, pd.DataFrame] = {}
-    with tempfile.TemporaryDirectory(prefix="sari-bench-") as tmp:
-        for workers in (1, 2):
-            t0 = time.perf_counter()
-            folder = run(
-                path,
-                Path(tmp) / f"w{workers}",
-                participants,
-                workers,
-                seed,
-                backend=backend,
-                progress=False,
-            )
-            seconds[workers] = time.perf_counter() - t0
-            trials = pd.read_parquet(folder / "trials.parquet")
-            tables[workers] = trials.drop(columns=list(WALL_COLUMNS), errors="ignore")
-    same = tables[1].equals(tables[2])
+    settings: dict[str, dict[str, Any]] = {}
+    before = torch.get_num_threads()
+    with tempfile.TemporaryDirectory(prefix="sari-bench-") as tmp, threadpool_limits(limits=1):
+        torch.set_num_threads(1)
+        try:
+            for profile in profiles:
+                settings[profile] = _one(path, Path(tmp) / profile, participants, seed, profile)
+        finally:
+            torch.set_num_threads(before)
+    ref = settings[profiles[0]]
+    total = float(ref["cpu_s_per_participant"]["total"])
     return {
+        "protocol": str(path),
         "participants": participants,
-        "trials": int(len(tables[1])),
-        "backend": backend,
-        "seconds_1": round(seconds[1], 1),
-        "seconds_2": round(seconds[2], 1),
-        "speedup": round(seconds[1] / seconds[2], 2),
-        "same_trials": same,
+        "seed": seed,
+        "settings": settings,
+        "compare": {p: compare(ref, settings[p]) for p in profiles[1:]},
+        "cpu_ratio": {
+            p: round(float(settings[p]["cpu_s_per_participant"]["total"]) / total, 3)
+            for p in profiles[1:]
+        },
         **machine(),
     }

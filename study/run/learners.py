@@ -1,14 +1,20 @@
 """The assistant of each trial: a learned model of the phase, Bayes over known goals, or none.
 
-Every learned model is fit from scratch with a seed of its own
-(:data:`study.run.seeds.MODEL_TAG` and its round), so a fit depends only on its
-data and its seed, and a resumed run refits exactly what an uninterrupted one fit.
+Every learned model is fit with a seed of its own (:data:`study.run.seeds.MODEL_TAG`
+and its round). By default each round is fit from scratch, so a fit depends only on
+its data and its seed. With ``SariConfig.warm_start`` a round of the learned
+assistant continues from the previous round of the same model (``warm_steps``
+steps), so it depends on every round of that model before it: :class:`Model`
+keeps each round's data and seed, and when the previous round's weights are not
+in memory (a resumed run) it refits the chain from the model's first round.
+Either way a resumed run refits exactly what an uninterrupted one fit.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -18,13 +24,60 @@ from assist.bayes import Bayes, BayesConfig
 from assist.dagger import DAgger, DaggerConfig
 from assist.data import Interaction
 from assist.dropout import DropoutDAgger
+from assist.errors import AssistError
 from assist.sari import SariAssistant, SariConfig
 from robot.scene import Scene
+from study.errors import UsageError
 from study.protocol import Phase
 from study.run.kinematics import PandaKinematics
 
 SARI_CONDITIONS = ("sari", "sari_task", "sari_all")
 """Conditions whose model is the learned assistant."""
+
+FAST_STEPS = {"steps": 1000, "disc_steps": 400, "warm_steps": 300}
+"""Step counts of the ``fast`` profile (``sari bench fit`` compares them with the paper's)."""
+
+TRAINING_PROFILES: Mapping[str, Mapping[str, Mapping[str, Any]]] = MappingProxyType(
+    {
+        "paper": MappingProxyType({}),
+        "fast": MappingProxyType(
+            {
+                "sari": MappingProxyType({"warm_start": True, **FAST_STEPS}),
+                "dagger": MappingProxyType({"steps": FAST_STEPS["steps"]}),
+            }
+        ),
+    }
+)
+"""Named training settings of the learned policies (config overrides by learner).
+
+``paper``: every round from scratch with the full step counts. ``fast``: the
+learned assistant's refits continue from the previous round, and every learner
+takes fewer steps (DAgger as many as the encoder-decoder, the shared recipe).
+``sari bench fit`` measures both on the same held-out interactions, ``sari bench
+study`` the study's results. A run's ``train`` mapping names its profile
+(``{"profile": "fast"}``); its explicit ``train["sari"]`` / ``train["dagger"]``
+fields override the profile's.
+"""
+
+DEFAULT_PROFILE = "fast"
+"""The profile a new run records when its ``train`` names none (a run recorded
+without one, from before profiles existed, trains as ``paper``)."""
+
+
+def with_profile(train: Mapping[str, Any]) -> dict[str, Any]:
+    """``train`` with its profile's overrides under its own fields.
+
+    Raises:
+        UsageError: If the profile is unknown.
+    """
+    name = str(train.get("profile", "paper"))
+    if name not in TRAINING_PROFILES:
+        known = ", ".join(sorted(TRAINING_PROFILES))
+        raise UsageError(f"unknown training profile {name!r} (known: {known})")
+    out = {k: v for k, v in train.items() if k != "profile"}
+    for learner, overrides in TRAINING_PROFILES[name].items():
+        out[learner] = {**overrides, **train.get(learner, {})}
+    return out
 
 
 def new_learner(condition: str, seed: int, train: Mapping[str, Any]) -> Assistant:
@@ -48,11 +101,13 @@ class Model:
     """One learned assistant of a phase: its current round and the data it is fit on.
 
     Attributes:
-        assistant: The model (refit from scratch at each round).
+        assistant: The model (refit at each round).
         round: The training round it is at (None: not trained yet).
         data: The interactions of its current round.
         seed: The seed of its current round's fit.
         fitted: Whether ``assistant`` is fit on ``data`` (False until a trial needs it).
+        rounds: Data and seed of each of this model's rounds so far, oldest first.
+        held: Index in ``rounds`` of the round ``assistant`` holds the fit of (None: none).
     """
 
     assistant: Assistant
@@ -60,11 +115,43 @@ class Model:
     data: list[Interaction] | None = None
     seed: int = 0
     fitted: bool = True
+    rounds: list[tuple[list[Interaction], int]] = field(default_factory=list)
+    held: int | None = None
+
+    def next_round(self, round: int, data: list[Interaction], seed: int) -> None:
+        """Start training round ``round`` on ``data`` with ``seed`` (fit later, by :meth:`fit`)."""
+        self.round, self.data, self.seed, self.fitted = round, data, seed, False
+        self.rounds.append((data, seed))
 
     def fit(self, condition: str, train: Mapping[str, Any]) -> None:
-        """Fit a new model of ``condition`` on this round's data with this round's seed."""
-        self.assistant = new_learner(condition, self.seed, train)
-        self.assistant.fit(self.data or [])
+        """Fit this round's model of ``condition`` on this round's data with this round's seed.
+
+        A warm-started learned assistant (``SariConfig.warm_start``) continues from
+        the previous round; rounds whose fit is not held (after a resume) are
+        refit first, from the model's first round on.
+        """
+        train = with_profile(train)
+        rounds = self.rounds or [(self.data or [], self.seed)]
+        target = len(rounds) - 1
+        first = new_learner(condition, rounds[target][1], train)
+        warm = isinstance(first, SariAssistant) and first.config.warm_start
+        start = target
+        if warm and target > 0:
+            start = 0 if self.held is None or self.held >= target else self.held + 1
+        previous = self.assistant
+        for i in range(start, target + 1):
+            data, seed = rounds[i]
+            learner = first if i == target else new_learner(condition, seed, train)
+            if warm and i > 0 and isinstance(learner, SariAssistant):
+                if not isinstance(previous, SariAssistant):  # pragma: no cover - held above
+                    raise AssistError("warm start: the previous round is not a learned assistant")
+                learner.continue_from(previous)
+                learner.fit(data, warm_start=True)
+            else:
+                learner.fit(data)
+            previous = learner
+        self.assistant = previous
+        self.held = target
         self.fitted = True
 
 

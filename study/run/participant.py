@@ -213,14 +213,12 @@ class ParticipantSession:
             model = Model(new_learner(condition, 0, self.train))
             state.models[key] = model
         if data:
-            model.round = self.next_round
+            round_ = self.next_round
             self.next_round += 1
-            model.data = data
-            model.seed = seed_of(self.run_seed, self.index, MODEL_TAG, model.round)
-            model.fitted = False
-            if model.round not in self.recorded.models:
+            model.next_round(round_, data, seed_of(self.run_seed, self.index, MODEL_TAG, round_))
+            if round_ not in self.recorded.models:
                 model.fit(condition, self.train)
-                self.sink.save_model(participant, model.round, model.assistant)
+                self.sink.save_model(participant, round_, model.assistant)
         return model
 
     def _attempts(

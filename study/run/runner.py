@@ -43,6 +43,7 @@ from study.protocol import (
     with_overrides,
 )
 from study.run.hooks import SessionHooks, check_phases
+from study.run.learners import DEFAULT_PROFILE
 from study.run.messages import Done, StoreSink, TrialRecord, record
 from study.run.participant import ParticipantSession
 from study.run.recorded import recorded_of
@@ -237,7 +238,10 @@ def run(
         address: Ray cluster to join (default: ``RAY_ADDRESS``, else a local
             instance with ``workers`` CPUs).
         phases: Run only these phases (see :func:`run_participant`).
-        train: Learner config overrides (see :func:`run_participant`).
+        train: Learner config overrides (see :func:`run_participant`), and under
+            ``"profile"`` the learned assistant's training profile
+            (:data:`study.run.learners.TRAINING_PROFILES`; default
+            :data:`~study.run.learners.DEFAULT_PROFILE`, recorded in ``meta.json``).
         progress: Show tqdm bars (default: when stderr is a terminal).
 
     Returns:
@@ -262,7 +266,8 @@ def run(
         "protocol": protocol.model_dump(mode="json"),
         "seed": run_seed,
         "participants": protocol.participants.count,
-        "train": dict(train or {}),
+        # the training profile is recorded, so a resume trains as this run did
+        "train": {"profile": DEFAULT_PROFILE, **(train or {})},
     }
     if protocol.analysis is not None:  # the registered plan's identity, read by the report
         meta["plan_sha256"] = plan_sha256(protocol.plan)
