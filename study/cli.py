@@ -137,7 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func="tune:tune")
 
     p = sub.add_parser("bench", help="benchmarks (JSON with --json)")
-    p.add_argument("what", choices=["safety", "sim", "step", "train", "study"])
+    p.add_argument("what", choices=["safety", "sim", "step", "train", "study", "fit"])
     p.add_argument(
         "--participants",
         type=int,
@@ -157,6 +157,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="safety only: adversarial calls per family instead of the latency bench",
     )
+    p.add_argument(
+        "--profiles",
+        default="paper,fast",
+        help="study, fit: training profiles to compare, the reference first (default paper,fast)",
+    )
+    p.add_argument("--run", default=None, help="fit: the run folder whose recordings are fit")
     p.set_defaults(func="bench:bench")
 
     p = sub.add_parser("run", help="run a protocol's simulated participants into a run folder")

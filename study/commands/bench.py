@@ -37,7 +37,11 @@ def bench(args: argparse.Namespace) -> int:
 
         if args.participants < 1:
             raise UsageError(f"--participants must be >= 1, got {args.participants}")
-        result = bench_study(participants=args.participants, seed=args.seed or 1)
+        result = bench_study(
+            participants=args.participants, seed=args.seed or 1, profiles=_profiles(args)
+        )
+    elif args.what == "fit":
+        result = _bench_fit(args)
     else:
         from study.bench.train import bench_train
 
@@ -48,6 +52,34 @@ def bench(args: argparse.Namespace) -> int:
         for key, value in result.items():
             print(f"{key:>16}: {value}")
     return 0
+
+
+def _profiles(args: argparse.Namespace) -> tuple[str, ...]:
+    from study.run.learners import TRAINING_PROFILES
+
+    names = tuple(n.strip() for n in str(args.profiles).split(",") if n.strip())
+    unknown = [n for n in names if n not in TRAINING_PROFILES]
+    if len(names) < 2 or unknown:
+        raise UsageError(
+            f"--profiles needs two or more of {', '.join(sorted(TRAINING_PROFILES))}, "
+            f"got {args.profiles!r}"
+        )
+    return names
+
+
+def _bench_fit(args: argparse.Namespace) -> dict[str, object]:
+    from study.bench.fit_quality import bench_fit
+    from study.run.learners import TRAINING_PROFILES
+
+    if args.run is None or not Path(args.run).is_dir():
+        raise UsageError(f"`sari bench fit` needs --run FOLDER of a recorded run, got {args.run}")
+    old, new = _profiles(args)[:2]
+    return bench_fit(
+        args.run,
+        dict(TRAINING_PROFILES[old].get("sari", {})),
+        dict(TRAINING_PROFILES[new].get("sari", {})),
+        seeds=(args.seed, args.seed + 1),
+    )
 
 
 def experiment(args: argparse.Namespace) -> int:
