@@ -6,7 +6,7 @@
 - :mod:`~study.bench.sim`: control steps per second of physics and filter; ``sari bench sim``.
 - :mod:`~study.bench.train`: one training round of the learned assistant; ``sari bench train``.
 - :mod:`~study.bench.step`: the assisted control step; ``sari bench step``.
-- :mod:`~study.bench.study`: CPU per participant and old-vs-new training settings; ``sari bench study``.
+- :mod:`~study.bench.study`: CPU per participant, old vs new training; ``sari bench study``.
 - :mod:`~study.bench.cpu`: the CPU ledger (training, simulation, physics, recording).
 - :mod:`~study.bench.fit_quality`: held-out quality of two training settings; ``sari bench fit``.
 - :mod:`~study.bench.machine`: what the numbers were measured on.

@@ -34,8 +34,16 @@ from study.run.kinematics import PandaKinematics
 SARI_CONDITIONS = ("sari", "sari_task", "sari_all")
 """Conditions whose model is the learned assistant."""
 
-FAST_STEPS = {"steps": 1000, "disc_steps": 400, "warm_steps": 300}
-"""Step counts of the ``fast`` profile (``sari bench fit`` compares them with the paper's)."""
+FAST_STEPS = {"steps": 1500, "disc_steps": 1400, "warm_steps": 300, "holdout": 0.0}
+"""Step counts of the ``fast`` profile (``sari bench fit`` compares them with the paper's).
+
+A round from scratch takes 1500 encoder-decoder steps (the paper 2500) and trains
+the discriminator 1400 steps on all interactions at once (the paper: 1000 on 80 %,
+its held-out AUC, then 400 on all; the AUC is a diagnostic no analysis reads, and
+measuring it prepares the discriminator's data three times); a warm refit takes 300
+of each. Chosen on held-out action error and AUC (``notes``: bench fit), not tuned
+on any hypothesis.
+"""
 
 TRAINING_PROFILES: Mapping[str, Mapping[str, Mapping[str, Any]]] = MappingProxyType(
     {
