@@ -171,6 +171,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     p.add_argument("--out", default=None, help="run folder (default runs/<study>)")
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
+    p.add_argument(
+        "--training",
+        choices=["fast", "paper"],
+        default=None,
+        help="learned-assistant training profile (default fast: warm-started refits)",
+    )
     _batch_options(p)
     p.set_defaults(func="study:run")
 
