@@ -94,6 +94,9 @@ class Panda:
         self._forces = list(self.limits.tau_max)
         self._zeros9 = [0.0] * len(self._movable)
         self._attachment: int | None = None
+        # the last (arm limits, command limits) pair found equal: limits are immutable,
+        # so a command filtered against the same objects needs no value-by-value check
+        self._matched: tuple[JointLimits, JointLimits] | None = None
         self.reset(HOME_Q)
         self.home_orientation = self.ee_pose()[1]
         """Hand orientation at :data:`HOME_Q` (gripper down), the default to hold."""
@@ -198,8 +201,11 @@ class Panda:
             )
         if abs(command.dt - self.dt) > 1e-12:
             raise RobotError(f"apply: command filtered for dt={command.dt} s, arm at {self.dt} s")
-        if not self.limits.matches(command.limits):
-            raise RobotError("apply: the command was filtered against other joint limits")
+        matched = self._matched
+        if matched is None or matched[0] is not self.limits or matched[1] is not command.limits:
+            if not self.limits.matches(command.limits):
+                raise RobotError("apply: the command was filtered against other joint limits")
+            self._matched = (self.limits, command.limits)
         if dt is not None and abs(dt - self.dt) > 1e-12:
             raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
         check_velocity(np.array(command.velocity, dtype=float), self.limits)
