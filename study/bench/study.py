@@ -2,7 +2,8 @@
 
 Runs the protocol's simulated participants twice on the same run seed, once
 with each training profile (:data:`study.run.learners.TRAINING_PROFILES`,
-``paper`` and ``fast`` by default), in this process under a
+``paper`` and ``fast`` by default), each in a process of its own (its
+participants one after the other, ``workers=1``) under a
 :class:`~study.bench.cpu.CpuLedger`, and reports for each:
 
 - per participant, CPU seconds (process time) split into training, simulation
@@ -56,7 +57,7 @@ def effort_cells(trials: Any) -> list[dict[str, object]]:
     return rows
 
 
-def _one(path: Path, out: Path, participants: int, seed: int, profile: str) -> dict[str, object]:
+def _one(path: Path, out: Path, participants: int, seed: int, profile: str) -> dict[str, Any]:
     """Run one setting under the ledger; its CPU split, verdicts and efforts."""
     from analysis.hypotheses import evaluate
     from analysis.load import load
@@ -82,6 +83,20 @@ def _one(path: Path, out: Path, participants: int, seed: int, profile: str) -> d
         "verdicts": {r.hypothesis: r.verdict for r in results},
         "effort": effort_cells(loaded.trials),
     }
+
+
+def _isolated(path: Path, out: Path, participants: int, seed: int, profile: str) -> dict[str, Any]:
+    """:func:`_one` with one torch and one BLAS thread (a worker of its own, or this process)."""
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with threadpool_limits(limits=1):
+            return _one(path, out, participants, seed, profile)
+    finally:
+        torch.set_num_threads(before)
 
 
 def _overlap(a: Sequence[float], b: Sequence[float]) -> bool | None:
@@ -126,6 +141,7 @@ def bench_study(
     seed: int = 1,
     protocol: str | os.PathLike[str] | None = None,
     profiles: Sequence[str] = ("paper", "fast"),
+    workers: int = 2,
 ) -> dict[str, object]:
     """``sari bench study``: each profile's CPU split, verdicts and efforts, and their agreement.
 
@@ -134,6 +150,8 @@ def bench_study(
         seed: The run seed (the same for every setting).
         protocol: The protocol file (default: ``protocols/paper.yaml``).
         profiles: Training profiles to run; the first is the reference (old).
+        workers: Run the profiles in this many spawned processes at once (1: one
+            after the other in this process); each process measures its own CPU time.
 
     Returns:
         One entry per profile under ``settings``, the comparison of the first with
@@ -141,21 +159,23 @@ def bench_study(
     """
     import tempfile
 
-    import torch
-    from threadpoolctl import threadpool_limits
-
     path = (
         Path(protocol) if protocol else Path(__file__).resolve().parents[2] / "protocols/paper.yaml"
     )
-    settings: dict[str, dict[str, Any]] = {}
-    before = torch.get_num_threads()
-    with tempfile.TemporaryDirectory(prefix="sari-bench-") as tmp, threadpool_limits(limits=1):
-        torch.set_num_threads(1)
-        try:
-            for profile in profiles:
-                settings[profile] = _one(path, Path(tmp) / profile, participants, seed, profile)
-        finally:
-            torch.set_num_threads(before)
+    with tempfile.TemporaryDirectory(prefix="sari-bench-") as tmp:
+        if workers > 1 and len(profiles) > 1:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            ctx = mp.get_context("spawn")
+            with ProcessPoolExecutor(min(workers, len(profiles)), mp_context=ctx) as pool:
+                futures = {
+                    p: pool.submit(_isolated, path, Path(tmp) / p, participants, seed, p)
+                    for p in profiles
+                }
+                settings = {p: f.result() for p, f in futures.items()}
+        else:
+            settings = {p: _isolated(path, Path(tmp) / p, participants, seed, p) for p in profiles}
     ref = settings[profiles[0]]
     total = float(ref["cpu_s_per_participant"]["total"])
     return {
