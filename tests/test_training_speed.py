@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import torch
 from support.assist_data import dataset
+from threadpoolctl import threadpool_limits
 
 from assist.sari import SariAssistant, SariConfig
 from study.bench.fit_quality import held_out_quality
@@ -85,7 +86,8 @@ def test_a_fast_fit_predicts_held_out_reaches_nearly_as_well_as_the_paper_fit(da
     for name, steps in (("paper", {}), ("fast", dict(TRAINING_PROFILES["fast"]["sari"]))):
         steps.pop("warm_start", None)
         model = SariAssistant(SariConfig(**{**steps, "seed": 3}))
-        model.fit(train)
-        errors[name] = held_out_quality(model, hold, seed=0)
+        with threadpool_limits(limits=1):  # as a session runs: one BLAS thread
+            model.fit(train)
+            errors[name] = held_out_quality(model, hold, seed=0)
     assert errors["fast"]["action_error"] <= errors["paper"]["action_error"] + 0.05
     assert errors["fast"]["auc"] >= errors["paper"]["auc"] - 0.05
