@@ -15,7 +15,9 @@ from study.run.runner import run
 
 
 def _trials(folder: Path) -> pd.DataFrame:
-    return pd.read_parquet(folder / "trials.parquet").drop(columns=list(WALL_COLUMNS))
+    return pd.read_parquet(folder / "trials.parquet").drop(
+        columns=list(WALL_COLUMNS), errors="ignore"
+    )
 
 
 def test_a_run_under_the_ledger_records_the_same_trials_and_splits_its_time(
