@@ -55,7 +55,6 @@ def resume(args: argparse.Namespace) -> int:
         backend=args.backend,
         address=args.address,
         phases=_phases(args.phases),
-        train={"profile": args.training} if getattr(args, "training", None) else None,
     )
     print(f"run folder: {folder}")
     return 0
