@@ -5,11 +5,14 @@
 # (section "Assistant variants").
 #
 # Variants (the `assistants:` section; each is the shipped `sari` with one change):
-# - sari_nogate:     the paper's rule alone, no agreement gate (agreement_window 0);
-# - sari_gateonly:   the gate alone: the discriminator's confidence fixed at 1;
+# - sari_perstep:    the paper's rule step by step: beta from each step's confidence
+#                    (confidence_window 0; the shipped sari judges the confidence
+#                    over the last 25 input steps); no agreement gate either;
+# - sari_gateonly:   the agreement gate alone: the discriminator's confidence fixed
+#                    at 1, the gate (agreement_window 25) decides;
 # - sari_noresidual: the discriminator without its decoder-residual input.
 # Participants, survey and analysis plan are paper.yaml's; the plan repeats H1-H3
-# for every variant in the role of "Ours" (H1_nogate, H2_nogate, H3_nogate, ...,
+# for every variant in the role of "Ours" (H1_perstep, H2_perstep, H3_perstep, ...,
 # written with YAML merge keys: `<<: *H1` copies H1 and `conditions` replaces its
 # conditions). Every learned phase has `share_data: false`, so each variant meets
 # the phase with the same data (the earlier phases) and then learns from its own
@@ -51,15 +54,15 @@ participants:
 counterbalance: true
 
 assistants:
-  sari_nogate: &nogate
+  sari_perstep: &perstep
     kind: sari
-    config: {arbitration: {agreement_window: 0}}
-    label: No gate
-  sari_nogate_task: {<<: *nogate, scope: task, label: No gate (task)}
-  sari_nogate_all: {<<: *nogate, scope: all, label: No gate (all)}
+    config: {confidence_window: 0}
+    label: Per-step C
+  sari_perstep_task: {<<: *perstep, scope: task, label: Per-step C (task)}
+  sari_perstep_all: {<<: *perstep, scope: all, label: Per-step C (all)}
   sari_gateonly: &gateonly
     kind: sari
-    config: {arbitration: {confidence: fixed}}
+    config: {arbitration: {confidence: fixed, agreement_window: 25}}
     label: Gate only
   sari_gateonly_task: {<<: *gateonly, scope: task, label: Gate only (task)}
   sari_gateonly_all: {<<: *gateonly, scope: all, label: Gate only (all)}
@@ -83,7 +86,7 @@ phases:
   - name: known
     requires: [known_demos]
     tasks: [notepad, tape]
-    conditions: [bayes, sari, sari_nogate, sari_gateonly, sari_noresidual]
+    conditions: [bayes, sari, sari_perstep, sari_gateonly, sari_noresidual]
     known_goals: [notepad, tape]
     trials_per_task: 3
     order: alternating
@@ -96,7 +99,7 @@ phases:
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
-    conditions: [sari, sari_nogate, sari_gateonly, sari_noresidual, noassist]
+    conditions: [sari, sari_perstep, sari_gateonly, sari_noresidual, noassist]
     counterbalance: false
     trials_per_task: 9
     order: blocked
@@ -113,8 +116,8 @@ phases:
       - noassist
       - sari_task
       - sari_all
-      - sari_nogate_task
-      - sari_nogate_all
+      - sari_perstep_task
+      - sari_perstep_all
       - sari_gateonly_task
       - sari_gateonly_all
       - sari_noresidual_task
@@ -221,16 +224,16 @@ analysis:
         reason: >-
           10 participants are planned; at most 2 may be incomplete, and the sensitivity
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
-    # the paper's rule alone: H1-H3 with sari_nogate in the role of Ours
-    H1_nogate:
+    # the paper's per-step rule: H1-H3 with sari_perstep in the role of Ours
+    H1_perstep:
       <<: *H1
-      conditions: {new: sari_nogate, reference: bayes, noassist: noassist}
-    H2_nogate:
+      conditions: {new: sari_perstep, reference: bayes, noassist: noassist}
+    H2_perstep:
       <<: *H2
-      conditions: {new: sari_nogate, noassist: noassist}
-    H3_nogate:
+      conditions: {new: sari_perstep, noassist: noassist}
+    H3_perstep:
       <<: *H3
-      conditions: {new: sari_nogate_all, reference: sari_nogate_task, noassist: noassist}
+      conditions: {new: sari_perstep_all, reference: sari_perstep_task, noassist: noassist}
     # the gate alone: H1-H3 with sari_gateonly in the role of Ours
     H1_gateonly:
       <<: *H1
