@@ -182,6 +182,11 @@ class SimulatedParticipant(Participant):
         if success and assisted and self.config.trust_rate > 0:
             self.trust += self.config.trust_rate * (self.config.trust_max - self.trust)
 
+    @property
+    def pushing(self) -> bool:
+        """Whether the hand is on the joystick (False while it watches the robot)."""
+        return bool(getattr(self, "_pushing", True))
+
     def _effective(self, value: float, shrink: float) -> float:
         return value * (1.0 - shrink * self.trust)
 

@@ -1,0 +1,38 @@
+"""Calibrating simulated participants to recorded people (issue 18).
+
+- :mod:`~study.calibrate.streams`: a participant's recorded trials as the observations they decided from.
+- :mod:`~study.calibrate.intended`: the model's intended deflection along a recording, vectorized.
+- :mod:`~study.calibrate.motor`: noise, speed, gain, delay, style and deadband by maximum likelihood.
+- :mod:`~study.calibrate.rule`: the intervention rule by replay on the recorded observations.
+- :mod:`~study.calibrate.goodness`: recorded vs. simulated No Assist trials.
+- :mod:`~study.calibrate.estimate`: one parameter's estimate and interval.
+- :mod:`~study.calibrate.fit`: one participant's calibration document.
+- :mod:`~study.calibrate.files`: calibration files and the twin they describe.
+- :mod:`~study.calibrate.population`: a population over calibrated people, and draws from it.
+- :mod:`~study.calibrate.recovery`: parameter recovery on simulated people with known settings.
+"""
+
+from __future__ import annotations
+
+from study.calibrate.estimate import Estimate
+from study.calibrate.files import (
+    FORMAT,
+    CalibrationFileError,
+    read_calibration,
+    twin_config,
+    write_calibration,
+)
+from study.calibrate.fit import calibrate
+from study.calibrate.population import Population, fit_population
+
+__all__ = [
+    "FORMAT",
+    "CalibrationFileError",
+    "Estimate",
+    "Population",
+    "calibrate",
+    "fit_population",
+    "read_calibration",
+    "twin_config",
+    "write_calibration",
+]

@@ -1,0 +1,240 @@
+"""The motor parameters by maximum likelihood: noise, speed, gain, reaction delay, style, deadband.
+
+The participant model deflects the joystick by its intended deflection ``w``
+(:mod:`study.calibrate.intended`) plus Gaussian noise ``N(0, sigma)`` on each
+axis, clipped to [-1, 1]; an input inside the deadband reads as none. On the
+active steps of the No Assist trials that gives the likelihood
+
+``sum_interior log N(u; w, sigma) + sum_clipped log P(w + e beyond the clip)``
+
+(censored at the clip). For each reaction lag (a whole number of control
+steps, :data:`LAGS`) and each style, ``sigma``, ``speed`` and ``gain`` are fitted
+by maximum likelihood (L-BFGS-B); the lag is chosen by its profile likelihood
+and its 95 % interval is the lags within ``chi2_1(0.95) / 2`` of the best (a lag
+that would put input before the reaction time is impossible). Each task's
+style is the one with the highest profile likelihood on that task's trials
+(its share of the likelihoods is reported as the style's probability). With
+the styles and lag fixed, ``sigma``, ``speed`` and ``gain`` are fitted on all
+trials together and their intervals are Wald intervals from the numerical
+Hessian (on log sigma and log gain).
+
+The deadband: an active input is never inside it, so it is at most the
+smallest active input; idle steps between active ones that are too short to be
+a hand taken off (:func:`~study.calibrate.intended.short_idle`) are inputs that
+fell inside it, each with probability ``P(|w + e| < deadband)`` (a noncentral
+chi-square). The likelihood grows up to the smallest active input, which is
+the estimate; the interval is the profile's. Without such drops the data only
+bound it from above, and it is reported as not identifiable.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy import optimize, special, stats
+
+from study.calibrate.estimate import Estimate
+from study.calibrate.intended import Geometry, geometry, intended_at, short_idle
+from study.calibrate.streams import TrialStream
+from study.trial.participants import STYLES, SimulatedConfig
+
+LAGS = tuple(range(0, 26))
+"""Reaction lags tried [control steps]: 0 to 0.5 s at 50 Hz."""
+
+_CHI2_HALF = 0.5 * float(stats.chi2.ppf(0.95, 1))
+_BOUNDS = [(np.log(1e-3), np.log(1.0)), (0.05, 1.0), (np.log(0.2), np.log(30.0))]
+
+
+@dataclass(frozen=True)
+class MotorFit:
+    """The motor parameters of one participant.
+
+    Attributes:
+        estimates: ``sigma``, ``speed``, ``gain``, ``delay``, ``deadband`` by name.
+        styles: Style per task.
+        style_probability: Per task, each style's share of the profile likelihoods.
+        lag: The reaction lag [control steps].
+        loglik: Log-likelihood at the estimate.
+        n_steps: Active steps used.
+        profile: Log-likelihood per lag (None where the lag is impossible).
+    """
+
+    estimates: dict[str, Estimate]
+    styles: dict[str, str]
+    style_probability: dict[str, dict[str, float]]
+    lag: int
+    loglik: float
+    n_steps: int
+    profile: list[float | None]
+
+    def config(self, base: SimulatedConfig) -> SimulatedConfig:
+        """``base`` with the fitted motor parameters and styles."""
+        values = {k: e.value for k, e in self.estimates.items()}
+        return replace(base, styles=dict(self.styles), **values)
+
+
+def _negloglik(x: np.ndarray, geo: Geometry) -> float:
+    sigma, speed, gain = float(np.exp(x[0])), float(x[1]), float(np.exp(x[2]))
+    w = geo.deflection(speed, gain)
+    u = geo.u
+    upper, lower = u >= 1.0, u <= -1.0
+    inner = ~(upper | lower)
+    r = (u - w)[inner] / sigma
+    ll = -0.5 * float(r @ r) - r.size * (np.log(sigma) + 0.5 * np.log(2 * np.pi))
+    ll += float(np.sum(special.log_ndtr((w[upper] - 1.0) / sigma)))
+    ll += float(np.sum(special.log_ndtr((-1.0 - w[lower]) / sigma)))
+    return -ll
+
+
+def _fit(geo: Geometry, start: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """(x, loglik): x = (log sigma, speed, log gain) at the maximum."""
+    x0 = start if start is not None else np.array([np.log(0.1), 0.8, np.log(2.0)])
+    res = optimize.minimize(_negloglik, x0, args=(geo,), method="L-BFGS-B", bounds=_BOUNDS)
+    return np.asarray(res.x, dtype=float), -float(res.fun)
+
+
+def _hessian(x: np.ndarray, geo: Geometry, h: float = 1e-4) -> np.ndarray:
+    n = len(x)
+    hess = np.zeros((n, n))
+    f0 = _negloglik(x, geo)
+    for i in range(n):
+        for j in range(i, n):
+            ei, ej = np.eye(n)[i] * h, np.eye(n)[j] * h
+            if i == j:
+                val = (_negloglik(x + ei, geo) - 2 * f0 + _negloglik(x - ei, geo)) / h**2
+            else:
+                val = (
+                    _negloglik(x + ei + ej, geo)
+                    - _negloglik(x + ei - ej, geo)
+                    - _negloglik(x - ei + ej, geo)
+                    + _negloglik(x - ei - ej, geo)
+                ) / (4 * h**2)
+            hess[i, j] = hess[j, i] = val
+    return hess
+
+
+def _profile(
+    streams: Sequence[TrialStream], style_of: dict[str, str], cfg: SimulatedConfig, vmax: float
+) -> tuple[list[float | None], dict[int, tuple[np.ndarray, Geometry]]]:
+    prof: list[float | None] = []
+    fits: dict[int, tuple[np.ndarray, Geometry]] = {}
+    start = None
+    for lag in LAGS:
+        geos = [geometry([s], style_of[s.task], lag, cfg, vmax) for s in streams]
+        if any(g is None for g in geos) or not streams:
+            prof.append(None)
+            continue
+        geo = Geometry(
+            *(np.concatenate([getattr(g, f) for g in geos if g is not None]) for f in
+              ("direction", "distance", "cruise", "u")),
+            max_speed=vmax,
+        )
+        x, ll = _fit(geo, start)
+        start = x
+        prof.append(ll)
+        fits[lag] = (x, geo)
+    return prof, fits
+
+
+def _style_of_task(
+    streams: Sequence[TrialStream], cfg: SimulatedConfig, vmax: float
+) -> tuple[str, dict[str, float]]:
+    best: dict[str, float] = {}
+    for style in STYLES:
+        prof, _ = _profile(streams, {s.task: style for s in streams}, cfg, vmax)
+        values = [v for v in prof if v is not None]
+        best[style] = max(values) if values else -np.inf
+    top = max(best.values())
+    weights = {k: float(np.exp(v - top)) if np.isfinite(v) else 0.0 for k, v in best.items()}
+    total = sum(weights.values()) or 1.0
+    prob = {k: w / total for k, w in weights.items()}
+    return max(best, key=lambda k: best[k]), prob
+
+
+def _wald(name: str, x: np.ndarray, cov: np.ndarray, i: int, log: bool, hi: float) -> Estimate:
+    se = float(np.sqrt(cov[i, i])) if np.isfinite(cov[i, i]) and cov[i, i] > 0 else np.inf
+    lo_x, hi_x = x[i] - 1.96 * se, x[i] + 1.96 * se
+    value = float(np.exp(x[i])) if log else float(x[i])
+    low = float(np.exp(lo_x)) if log else max(0.0, lo_x)
+    high = min(hi, float(np.exp(hi_x)) if log else hi_x)
+    ok = np.isfinite(se) and high - low < 0.5 * hi
+    note = "" if ok else "flat likelihood: the data do not pin it down"
+    return Estimate(name, value, low, high, "wald", bool(ok), note)
+
+
+def _deadband(
+    streams: Sequence[TrialStream], cfg: SimulatedConfig, lag: int, vmax: float
+) -> Estimate:
+    smallest, drops = np.inf, []
+    for s in streams:
+        active = s.active
+        if np.any(active[lag:]):
+            smallest = min(smallest, float(np.min(np.linalg.norm(s.u[lag:][active[lag:]], axis=1))))
+        steps = np.flatnonzero(short_idle(active, lag))
+        if len(steps):
+            w = intended_at(s, cfg.style_for(s.task), lag, cfg, vmax, steps)
+            drops.append(np.sum(w * w, axis=1))
+    if not np.isfinite(smallest):
+        return Estimate("deadband", cfg.deadband, 0.0, 1.0, "bound", False, "no active input")
+    if not drops or cfg.sigma <= 0:
+        return Estimate(
+            "deadband", min(cfg.deadband, smallest), 0.0, smallest, "bound", False,
+            "no input fell inside it: only bounded above by the smallest active input",
+        )
+    w2 = np.concatenate(drops) / cfg.sigma**2
+    grid = np.linspace(smallest / 200, smallest, 200)
+    ll = np.array(
+        [float(np.sum(np.log(np.maximum(stats.ncx2.cdf(d**2 / cfg.sigma**2, 3, w2), 1e-300))))
+         for d in grid]
+    )
+    inside = grid[ll >= ll.max() - _CHI2_HALF]
+    low = float(inside.min())
+    return Estimate("deadband", smallest, low, smallest, "profile", True,
+                    f"{len(w2)} inputs fell inside it")
+
+
+def fit_motor(
+    streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: float
+) -> MotorFit:
+    """Fit the motor parameters on ``streams`` (the No Assist trials of one participant).
+
+    Args:
+        streams: The trials (No Assist: the arm moves only when the participant pushes).
+        base: Where the parameters not fitted here come from (style shapes).
+        max_speed: The interface's top speed [m/s].
+
+    Returns:
+        The fit.
+    """
+    tasks = sorted({s.task for s in streams})
+    styles, probs = {}, {}
+    for task in tasks:
+        styles[task], probs[task] = _style_of_task([s for s in streams if s.task == task], base,
+                                                   max_speed)
+    prof, fits = _profile(streams, styles, base, max_speed)
+    valid = [(v, lag) for lag, v in zip(LAGS, prof, strict=True) if v is not None]
+    best_ll, lag = max(valid)
+    x, geo = fits[lag]
+    inside = [lg for v, lg in valid if v >= best_ll - _CHI2_HALF]
+    dt = streams[0].dt
+    delay = Estimate(
+        "delay", lag * dt, max(0.0, (min(inside) - 0.5) * dt), (max(inside) + 0.5) * dt,
+        "profile", bool(max(inside) - min(inside) < len(LAGS) // 2),
+        "profile likelihood over whole control steps; the interval adds half a step each side",
+    )
+    try:
+        cov = np.linalg.inv(_hessian(x, geo))
+    except np.linalg.LinAlgError:
+        cov = np.full((3, 3), np.inf)
+    est = {
+        "sigma": _wald("sigma", x, cov, 0, True, 1.0),
+        "speed": _wald("speed", x, cov, 1, False, 1.0),
+        "gain": _wald("gain", x, cov, 2, True, 30.0),
+        "delay": delay,
+    }
+    fitted = replace(base, styles=styles, sigma=est["sigma"].value, speed=est["speed"].value,
+                     gain=est["gain"].value, delay=lag * dt)
+    est["deadband"] = _deadband(streams, fitted, lag, max_speed)
+    return MotorFit(est, styles, probs, lag, best_ll, len(geo.u), prof)

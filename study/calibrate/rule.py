@@ -1,0 +1,223 @@
+"""The intervention rule by replay: when the participant lets go, watches, and pushes again.
+
+The rule (:class:`~study.trial.participants.SimulatedParticipant`'s probes,
+patience, agreement test, impatience and trust) has no likelihood to speak
+of: it is a deterministic function of what the participant saw. What it
+predicts can still be checked step by step: run the model, with the motor
+parameters already fitted and no noise, on the *recorded* observations of
+every trial in the order they ran, and count the steps where it has the hand
+on the joystick and the recording does not, or the other way round (a short
+idle run between inputs is a deadband drop and counts as hand on). With the
+participant's true rule the count is zero.
+
+The search (:func:`fit_rule`) evaluates a seeded random design over
+:data:`RANGES`, one coordinate sweep from its best point and random
+candidates around the best. Intervals: a bootstrap over trials (resampled
+trials' counts summed, the best candidate taken, ties broken at random), 95 %
+percentile, widened to every candidate within one step per trial of the best
+(a switch moved by less than a control step cannot be seen). A parameter is *not
+identifiable* when its interval spans more than :data:`WIDE` of its range or
+its profile over the design (best count per bin of its values) is flat
+within one step per trial; its value is then the base config's, not a guess.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from study.calibrate.estimate import Estimate
+from study.calibrate.intended import short_idle
+from study.calibrate.streams import TrialStream
+from study.errors import StudyError
+from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.trial.tasks import get_task
+from study.trial.teleop import InterfaceConfig, Observation
+
+RANGES: dict[str, tuple[float, float]] = {
+    "probe_after": (0.2, 2.0),
+    "probe_backoff": (1.0, 3.0),
+    "probe_max": (1.0, 6.0),
+    "patience": (0.0, 0.6),
+    "impatience": (0.0, 3.0),
+    "agree_cos": (0.3, 0.98),
+    "agree_speed": (0.1, 1.0),
+    "trust_rate": (0.0, 0.5),
+}
+"""The rule's parameters and the ranges searched (impatience: 0 is off, else 1 to 3)."""
+
+WIDE = 0.6
+"""Share of the range above which an interval says the data do not identify the parameter."""
+
+
+def draw_rule(rng: np.random.Generator) -> dict[str, float]:
+    """One rule drawn uniformly from :data:`RANGES` (impatience off a quarter of the time)."""
+    out = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in RANGES.items()}
+    out["impatience"] = 0.0 if rng.random() < 0.25 else float(rng.uniform(1.0, 3.0))
+    out["probe_max"] = max(out["probe_max"], out["probe_after"])
+    return out
+
+
+@dataclass(frozen=True)
+class RuleFit:
+    """The intervention rule of one participant.
+
+    Attributes:
+        estimates: One estimate per parameter of :data:`RANGES`.
+        mismatch: Steps where the fitted rule and the recording disagree, per trial.
+        hand_off: Per trial, the share of steps the hand was off: (recorded, replayed).
+        evaluated: Candidates evaluated.
+    """
+
+    estimates: dict[str, Estimate]
+    mismatch: list[int]
+    hand_off: list[tuple[float, float]]
+    evaluated: int
+
+    def config(self, base: SimulatedConfig) -> SimulatedConfig:
+        """``base`` with the fitted rule."""
+        return replace(base, **{k: e.value for k, e in self.estimates.items()})
+
+
+def hand_on(stream: TrialStream, lag: int) -> np.ndarray:
+    """Whether the recorded hand was on the joystick at each step (deadband drops count as on)."""
+    active = stream.active
+    return active | short_idle(active, lag)
+
+
+def replay(
+    streams: Sequence[TrialStream],
+    cfg: SimulatedConfig,
+    interface: InterfaceConfig,
+    observations: Sequence[Sequence[Observation]] | None = None,
+) -> list[np.ndarray]:
+    """The model's hand-on state at every step of every trial, run on the recorded observations.
+
+    Args:
+        streams: The trials, in the order they ran.
+        cfg: The participant config (its noise and deadband are ignored).
+        interface: The teleoperation interface.
+        observations: Each stream's observations, if already built.
+    """
+    model = SimulatedParticipant(replace(cfg, sigma=0.0, deadband=0.0), interface)
+    rng = np.random.default_rng(0)
+    obs = observations if observations is not None else [s.observations() for s in streams]
+    out = []
+    for s, seen in zip(streams, obs, strict=True):
+        model.reset(get_task(s.task), rng)
+        out.append(np.array([model.command(o).active for o in seen], dtype=bool))
+        model.end_trial(s.success, assisted=s.assisted)
+    return out
+
+
+def _candidate(base: SimulatedConfig, values: dict[str, float]) -> SimulatedConfig | None:
+    try:
+        return replace(base, **values)
+    except StudyError:
+        return None
+
+
+def fit_rule(
+    streams: Sequence[TrialStream],
+    base: SimulatedConfig,
+    interface: InterfaceConfig,
+    lag: int,
+    *,
+    n_random: int = 160,
+    sweep: int = 6,
+    n_local: int = 60,
+    n_boot: int = 300,
+    seed: int = 0,
+) -> RuleFit:
+    """Fit the rule on all of one participant's trials, in the order they ran.
+
+    Args:
+        streams: The trials.
+        base: The participant's config with the motor parameters fitted.
+        interface: The teleoperation interface of the run.
+        lag: The fitted reaction lag [control steps] (hand-on before it is not counted).
+        n_random: Random candidates.
+        sweep: Values per parameter in the coordinate sweep.
+        n_local: Candidates drawn around the best after the sweep.
+        n_boot: Bootstrap resamples.
+        seed: Seed of the design and the bootstrap.
+
+    Returns:
+        The fit.
+    """
+    rng = np.random.default_rng(seed)
+    on = [hand_on(s, lag) for s in streams]
+    seen = [s.observations() for s in streams]
+    names = list(RANGES)
+    designs: list[dict[str, float]] = [{k: float(getattr(base, k)) for k in names}]
+    designs += [draw_rule(rng) for _ in range(n_random)]
+    rows: list[dict[str, float]] = []
+    counts: list[np.ndarray] = []
+
+    def evaluate(values: dict[str, float]) -> float:
+        cfg = _candidate(base, values)
+        if cfg is None:
+            return np.inf
+        pred = replay(streams, cfg, interface, seen)
+        c = np.array([int(np.sum(p != o)) for p, o in zip(pred, on, strict=True)])
+        rows.append(dict(values))
+        counts.append(c)
+        return float(c.sum())
+
+    totals = [evaluate(v) for v in designs]
+    best = dict(designs[int(np.argmin(totals))])
+    best_total = min(totals)
+    for name in names:
+        lo, hi = RANGES[name]
+        for value in np.linspace(lo, hi, sweep):
+            trial = {**best, name: float(value)}
+            total = evaluate(trial)
+            if total < best_total:
+                best, best_total = trial, total
+    for _ in range(n_local):  # the neighbourhood of the best, for the intervals
+        near = {}
+        for name in names:
+            lo, hi = RANGES[name]
+            near[name] = float(np.clip(best[name] + rng.normal(0, 0.1 * (hi - lo)), lo, hi))
+        if best["impatience"] == 0.0 or 0.0 < near["impatience"] < 1.0:
+            near["impatience"] = 0.0 if best["impatience"] == 0.0 else 1.0
+        near["probe_max"] = max(near["probe_max"], near["probe_after"])
+        total = evaluate(near)
+        if total < best_total:
+            best, best_total = near, total
+    matrix = np.array(counts, dtype=float)  # candidates x trials
+    params = np.array([[r[k] for k in names] for r in rows])
+    boot = np.empty((n_boot, len(names)))
+    n_trials = len(streams)
+    for b in range(n_boot):
+        idx = rng.integers(0, n_trials, n_trials)
+        total = matrix[:, idx].sum(axis=1) + rng.random(len(matrix)) * 1e-3
+        boot[b] = params[int(np.argmin(total))]
+    full = matrix.sum(axis=1)
+    estimates = {}
+    for i, name in enumerate(names):
+        lo, hi = RANGES[name]
+        low, high = (float(v) for v in np.percentile(boot[:, i], [2.5, 97.5]))
+        near_best = params[full <= best_total + n_trials, i]
+        low = min(low, best[name], float(near_best.min()))
+        high = max(high, best[name], float(near_best.max()))
+        bins = np.linspace(lo, hi, 7)
+        which = np.clip(np.digitize(params[:, i], bins) - 1, 0, 5)
+        prof = [full[which == j].min() for j in range(6) if np.any(which == j)]
+        flat = max(prof) - min(prof) <= n_trials
+        wide = high - low > WIDE * (hi - lo)
+        ok = not (flat or wide)
+        note = "" if ok else ("flat profile" if flat else "interval spans most of the range")
+        value = best[name] if ok else float(getattr(base, name))
+        estimates[name] = Estimate(name, value, low, high, "replay-bootstrap", ok, note)
+    final = _candidate(base, {k: e.value for k, e in estimates.items()}) or replace(base, **best)
+    pred = replay(streams, final, interface, seen)
+    mism = [int(np.sum(p != o)) for p, o in zip(pred, on, strict=True)]
+    off = [
+        (float(1 - np.mean(o[lag:])) if len(o) > lag else 0.0,
+         float(1 - np.mean(p[lag:])) if len(p) > lag else 0.0)
+        for p, o in zip(pred, on, strict=True)
+    ]
+    return RuleFit(estimates, mism, off, len(rows))
