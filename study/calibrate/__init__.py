@@ -10,6 +10,9 @@
 - :mod:`~study.calibrate.files`: calibration files and the twin they describe.
 - :mod:`~study.calibrate.population`: a population over calibrated people, and draws from it.
 - :mod:`~study.calibrate.recovery`: parameter recovery on simulated people with known settings.
+
+The package itself exports only what a protocol needs (files, twins,
+populations); the fitting is :func:`study.calibrate.fit.calibrate`.
 """
 
 from __future__ import annotations
@@ -22,7 +25,6 @@ from study.calibrate.files import (
     twin_config,
     write_calibration,
 )
-from study.calibrate.fit import calibrate
 from study.calibrate.population import Population, fit_population
 
 __all__ = [
@@ -30,7 +32,6 @@ __all__ = [
     "CalibrationFileError",
     "Estimate",
     "Population",
-    "calibrate",
     "fit_population",
     "read_calibration",
     "twin_config",

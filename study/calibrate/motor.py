@@ -115,6 +115,15 @@ def _hessian(x: np.ndarray, geo: Geometry, h: float = 1e-4) -> np.ndarray:
     return hess
 
 
+def _covariance(hess: np.ndarray) -> np.ndarray:
+    """Inverse of the Hessian with flat directions (eigenvalues near 0 or below) made infinite."""
+    if not np.all(np.isfinite(hess)):
+        return np.full(hess.shape, np.inf)
+    vals, vecs = np.linalg.eigh(0.5 * (hess + hess.T))
+    inv = np.where(vals > 1e-8 * max(float(vals.max()), 1e-12), 1.0 / np.maximum(vals, 1e-300), 1e12)
+    return (vecs * inv) @ vecs.T
+
+
 def _profile(
     streams: Sequence[TrialStream], style_of: dict[str, str], cfg: SimulatedConfig, vmax: float
 ) -> tuple[list[float | None], dict[int, tuple[np.ndarray, Geometry]]]:
@@ -224,10 +233,7 @@ def fit_motor(
         "profile", bool(max(inside) - min(inside) < len(LAGS) // 2),
         "profile likelihood over whole control steps; the interval adds half a step each side",
     )
-    try:
-        cov = np.linalg.inv(_hessian(x, geo))
-    except np.linalg.LinAlgError:
-        cov = np.full((3, 3), np.inf)
+    cov = _covariance(_hessian(x, geo))
     est = {
         "sigma": _wald("sigma", x, cov, 0, True, 1.0),
         "speed": _wald("speed", x, cov, 1, False, 1.0),

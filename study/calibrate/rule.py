@@ -10,12 +10,16 @@ on the joystick and the recording does not, or the other way round (a short
 idle run between inputs is a deadband drop and counts as hand on). With the
 participant's true rule the count is zero.
 
-The search (:func:`fit_rule`) evaluates a seeded random design over
-:data:`RANGES`, one coordinate sweep from its best point and random
-candidates around the best. Intervals: a bootstrap over trials (resampled
+The count comes from the teacher-forced state machine of
+:mod:`study.calibrate.machine` (it matches the participant model step for
+step). The search (:func:`fit_rule`) evaluates a seeded random design over
+:data:`RANGES`, two coordinate sweeps from its best point, random candidates
+around the best (wide, then narrow: they trace ridges such as ``probe_after``
+times ``probe_backoff``) and a fine scan of each parameter through it. Intervals: a bootstrap over trials (resampled
 trials' counts summed, the best candidate taken, ties broken at random), 95 %
-percentile, widened to every candidate within one step per trial of the best
-(a switch moved by less than a control step cannot be seen). A parameter is *not
+percentile, widened to every candidate within one step per trial of the best,
+and by one control step for the times (a switch moved by less than a step
+cannot be seen). A parameter is *not
 identifiable* when its interval spans more than :data:`WIDE` of its range or
 its profile over the design (best count per bin of its values) is flat
 within one step per trial; its value is then the base config's, not a guess.
@@ -30,6 +34,7 @@ import numpy as np
 
 from study.calibrate.estimate import Estimate
 from study.calibrate.intended import short_idle
+from study.calibrate.machine import count_mismatches, seen_of
 from study.calibrate.streams import TrialStream
 from study.errors import StudyError
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
@@ -47,6 +52,8 @@ RANGES: dict[str, tuple[float, float]] = {
     "trust_rate": (0.0, 0.5),
 }
 """The rule's parameters and the ranges searched (impatience: 0 is off, else 1 to 3)."""
+
+_TIMES = ("probe_after", "probe_max", "patience")
 
 WIDE = 0.6
 """Share of the range above which an interval says the data do not identify the parameter."""
@@ -125,9 +132,10 @@ def fit_rule(
     interface: InterfaceConfig,
     lag: int,
     *,
-    n_random: int = 160,
-    sweep: int = 6,
-    n_local: int = 60,
+    n_random: int = 400,
+    sweep: int = 11,
+    n_local: int = 150,
+    scan: int = 41,
     n_boot: int = 300,
     seed: int = 0,
 ) -> RuleFit:
@@ -139,8 +147,10 @@ def fit_rule(
         interface: The teleoperation interface of the run.
         lag: The fitted reaction lag [control steps] (hand-on before it is not counted).
         n_random: Random candidates.
-        sweep: Values per parameter in the coordinate sweep.
-        n_local: Candidates drawn around the best after the sweep.
+        sweep: Values per parameter in each of the two coordinate sweeps.
+        n_local: Candidates drawn around the best after the sweeps, twice
+            (within 10 %, then 3 % of each range).
+        scan: Values of each parameter in the fine scans through the best.
         n_boot: Bootstrap resamples.
         seed: Seed of the design and the bootstrap.
 
@@ -149,44 +159,50 @@ def fit_rule(
     """
     rng = np.random.default_rng(seed)
     on = [hand_on(s, lag) for s in streams]
-    seen = [s.observations() for s in streams]
+    seen = [seen_of(s, base, interface, lag, o) for s, o in zip(streams, on, strict=True)]
+    dt = streams[0].dt if streams else 0.02
     names = list(RANGES)
-    designs: list[dict[str, float]] = [{k: float(getattr(base, k)) for k in names}]
-    designs += [draw_rule(rng) for _ in range(n_random)]
     rows: list[dict[str, float]] = []
-    counts: list[np.ndarray] = []
+    counts: list[list[int]] = []
 
     def evaluate(values: dict[str, float]) -> float:
         cfg = _candidate(base, values)
         if cfg is None:
             return np.inf
-        pred = replay(streams, cfg, interface, seen)
-        c = np.array([int(np.sum(p != o)) for p, o in zip(pred, on, strict=True)])
+        c, _ = count_mismatches(seen, cfg, dt)
         rows.append(dict(values))
         counts.append(c)
-        return float(c.sum())
+        return float(sum(c))
 
+    designs = [{k: float(getattr(base, k)) for k in names}]
+    designs += [draw_rule(rng) for _ in range(n_random)]
     totals = [evaluate(v) for v in designs]
     best = dict(designs[int(np.argmin(totals))])
     best_total = min(totals)
-    for name in names:
-        lo, hi = RANGES[name]
-        for value in np.linspace(lo, hi, sweep):
-            trial = {**best, name: float(value)}
-            total = evaluate(trial)
-            if total < best_total:
-                best, best_total = trial, total
-    for _ in range(n_local):  # the neighbourhood of the best, for the intervals
+    for _ in range(2):
+        for name in names:
+            lo, hi = RANGES[name]
+            for value in np.linspace(lo, hi, sweep):
+                trial = {**best, name: float(value)}
+                total = evaluate(trial)
+                if total < best_total:
+                    best, best_total = trial, total
+    for j in range(2 * n_local):  # the neighbourhood of the best, for the intervals
+        width = 0.1 if j < n_local else 0.03
         near = {}
         for name in names:
             lo, hi = RANGES[name]
-            near[name] = float(np.clip(best[name] + rng.normal(0, 0.1 * (hi - lo)), lo, hi))
+            near[name] = float(np.clip(best[name] + rng.normal(0, width * (hi - lo)), lo, hi))
         if best["impatience"] == 0.0 or 0.0 < near["impatience"] < 1.0:
             near["impatience"] = 0.0 if best["impatience"] == 0.0 else 1.0
         near["probe_max"] = max(near["probe_max"], near["probe_after"])
         total = evaluate(near)
         if total < best_total:
             best, best_total = near, total
+    for name in names:  # fine scans through the best, one parameter at a time
+        lo, hi = RANGES[name]
+        for value in np.linspace(lo, hi, scan):
+            evaluate({**best, name: float(value)})
     matrix = np.array(counts, dtype=float)  # candidates x trials
     params = np.array([[r[k] for k in names] for r in rows])
     boot = np.empty((n_boot, len(names)))
@@ -201,8 +217,9 @@ def fit_rule(
         lo, hi = RANGES[name]
         low, high = (float(v) for v in np.percentile(boot[:, i], [2.5, 97.5]))
         near_best = params[full <= best_total + n_trials, i]
-        low = min(low, best[name], float(near_best.min()))
-        high = max(high, best[name], float(near_best.max()))
+        pad = dt if name in _TIMES else 0.0  # a count cannot see less than a step
+        low = max(lo, min(low, best[name], float(near_best.min())) - pad)
+        high = min(hi, max(high, best[name], float(near_best.max())) + pad)
         bins = np.linspace(lo, hi, 7)
         which = np.clip(np.digitize(params[:, i], bins) - 1, 0, 5)
         prof = [full[which == j].min() for j in range(6) if np.any(which == j)]
@@ -213,8 +230,8 @@ def fit_rule(
         value = best[name] if ok else float(getattr(base, name))
         estimates[name] = Estimate(name, value, low, high, "replay-bootstrap", ok, note)
     final = _candidate(base, {k: e.value for k, e in estimates.items()}) or replace(base, **best)
-    pred = replay(streams, final, interface, seen)
-    mism = [int(np.sum(p != o)) for p, o in zip(pred, on, strict=True)]
+    mism, _ = count_mismatches(seen, final, dt)
+    _, pred = count_mismatches(seen, final, dt, forced=False)
     off = [
         (float(1 - np.mean(o[lag:])) if len(o) > lag else 0.0,
          float(1 - np.mean(p[lag:])) if len(p) > lag else 0.0)

@@ -6,13 +6,27 @@ the pool as ``pool[np.random.default_rng(seed).integers(len(pool))]`` with
 that participant's seed (:meth:`SimulatedSpec.config`); ``styles`` still wins
 per task. Real participants are listed by pseudonym (:mod:`study.ids`), or
 given at session time.
+
+Calibrated participants (``simulated.calibrated``, :class:`CalibratedSpec`):
+files written by ``sari calibrate`` (paths relative to the protocol file).
+``draw: twins`` makes participant ``i`` the simulated twin of file ``i mod n``;
+``draw: population`` draws every participant from the population fitted over
+the files (:mod:`study.calibrate.population`) with the participant's seed. A
+parameter a file did not identify keeps this section's value. On load the
+files' fitted values are copied into ``people``, so a run's recorded protocol
+holds them and resumes without the files.
 """
 
 from __future__ import annotations
 
-import numpy as np
-from pydantic import Field, model_validator
+from pathlib import Path
+from typing import Any, Literal
 
+import numpy as np
+from pydantic import Field, ValidationInfo, model_serializer, model_validator
+
+from study.calibrate.files import CalibrationFileError, identified, read_calibration, twin_config
+from study.calibrate.population import fit_population
 from study.errors import StudyError, UsageError
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem, ProtocolError
@@ -21,6 +35,64 @@ from study.trial.participants import SimulatedConfig
 from study.trial.teleop import InterfaceConfig
 
 _SIM = SimulatedConfig()
+_SOURCE = "source"  # the validation context's key of the protocol's file (schema.SOURCE)
+
+
+class CalibratedSpec(StrictModel):
+    """Simulated participants calibrated to recorded people.
+
+    Attributes:
+        files: Calibration files (``sari calibrate``), relative to the protocol file.
+        draw: ``twins`` (participant i is file i mod n's twin) or ``population``.
+        people: Per file, what it identified: ``participant``, ``values``
+            (parameter -> value) and ``styles`` (task -> style); filled from the
+            files on load when not given.
+    """
+
+    files: list[str] = Field(min_length=1)
+    draw: Literal["twins", "population"] = "twins"
+    people: list[dict[str, Any]] = []
+
+    @model_validator(mode="before")
+    @classmethod
+    def _read_files(cls, data: Any, info: ValidationInfo) -> Any:
+        if not isinstance(data, dict) or data.get("people") or not isinstance(
+            data.get("files"), list
+        ):
+            return data
+        source = (info.context or {}).get(_SOURCE, "")
+        here = Path(source).parent if source and not str(source).startswith("<") else Path()
+        people = []
+        for i, name in enumerate(data["files"]):
+            if not isinstance(name, str):
+                continue
+            path = Path(name) if Path(name).is_absolute() else here / name
+            try:
+                doc = read_calibration(path)
+            except CalibrationFileError as exc:
+                what = exc.reason if not exc.key else f"{exc.key}: {exc.reason}"
+                raise Problem(f"{what} ({path})", "files", i) from None
+            styles = {str(k): str(v) for k, v in dict(doc.get("styles", {})).items()}
+            people.append(
+                {"participant": str(doc["participant"]), "values": identified(doc),
+                 "styles": styles}
+            )
+        return {**data, "people": people}
+
+    def _documents(self) -> list[dict[str, Any]]:
+        return [
+            {"participant": p["participant"], "styles": p.get("styles", {}),
+             "parameters": {k: {"value": v, "identifiable": True}
+                            for k, v in dict(p["values"]).items()}}
+            for p in self.people
+        ]
+
+    def config(self, base: SimulatedConfig, index: int, seed: int) -> SimulatedConfig:
+        """Participant ``index``'s config (a twin, or a draw with ``seed``) over ``base``."""
+        docs = self._documents()
+        if self.draw == "twins":
+            return twin_config(docs[index % len(docs)], base)
+        return fit_population(docs).draw(np.random.default_rng(seed), base)
 
 
 class InterfaceSpec(StrictModel):
@@ -86,6 +158,15 @@ class SimulatedSpec(StrictModel):
     trust_rate: float = Field(default=_SIM.trust_rate, ge=0, le=1)
     trust_max: float = Field(default=_SIM.trust_max, ge=0, lt=1)
     impatience: float = Field(default=_SIM.impatience, ge=0)
+    calibrated: CalibratedSpec | None = None
+
+    @model_serializer(mode="wrap")
+    def _dump(self, handler: Any) -> Any:
+        """Without ``calibrated`` when it is not given (protocols hash as before it existed)."""
+        data = handler(self)
+        if isinstance(data, dict) and data.get("calibrated") is None:
+            data.pop("calibrated", None)
+        return data
 
     @model_validator(mode="after")
     def _consistent(self) -> SimulatedSpec:
@@ -100,19 +181,21 @@ class SimulatedSpec(StrictModel):
         return self
 
     def _build(self, style: str) -> SimulatedConfig:
-        params = self.model_dump(exclude={"count", "style", "styles", "style_pool"})
+        params = self.model_dump(exclude={"count", "style", "styles", "style_pool", "calibrated"})
         return SimulatedConfig(style=style, styles=dict(self.styles), **params)
 
-    def config(self, seed: int | None = None) -> SimulatedConfig:
+    def config(self, seed: int | None = None, index: int | None = None) -> SimulatedConfig:
         """The participant config of one simulated participant.
 
         Args:
             seed: The participant's seed; required with ``style_pool``, from
-                which it draws the participant's default style.
+                which it draws the participant's default style, and with a
+                calibrated population, from which it draws the participant.
+            index: The participant's 0-based index; required with calibrated twins.
 
         Raises:
             ProtocolError: If :class:`SimulatedConfig` rejects the values.
-            UsageError: With ``style_pool`` but no seed.
+            UsageError: With ``style_pool`` or calibrated participants but no seed or index.
         """
         style = self.style
         if self.style_pool:
@@ -120,7 +203,16 @@ class SimulatedSpec(StrictModel):
                 raise UsageError("participants.simulated.style_pool: pass the participant's seed")
             style = self.style_pool[int(np.random.default_rng(seed).integers(len(self.style_pool)))]
         try:
-            return self._build(style)
+            base = self._build(style)
+            if self.calibrated is None:
+                return base
+            if seed is None or index is None:
+                raise UsageError(
+                    "participants.simulated.calibrated: pass the participant's seed and index"
+                )
+            return self.calibrated.config(base, index, seed)
+        except UsageError:
+            raise
         except StudyError as exc:
             raise ProtocolError(str(exc), path="participants.simulated") from None
 

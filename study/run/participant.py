@@ -150,7 +150,9 @@ class ParticipantSession:
                 raise UsageError("the runner runs simulated participants only (use `sari session`)")
             participant = self.protocol.participants.ids()[self.index]
             human = SimulatedParticipant(
-                spec.config(seed=seed_of(self.run_seed, self.index, PARTICIPANT_TAG)),
+                spec.config(
+                    seed=seed_of(self.run_seed, self.index, PARTICIPANT_TAG), index=self.index
+                ),
                 self.protocol.interface.config(),
             )
         if participant is None:

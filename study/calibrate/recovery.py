@@ -1,0 +1,210 @@
+"""Parameter recovery: simulated people with known settings, recorded, then calibrated.
+
+:func:`recovery` draws ``n`` participants with a seeded generator
+(:func:`draw_truth`: every motor parameter, a style per task, and a rule from
+:func:`~study.calibrate.rule.draw_rule`), writes each as a calibration file
+whose every parameter is "identified", runs them as calibrated twins through a
+small protocol (:func:`recovery_protocol`: No Assist trials, then Bayes-assisted
+trials of two goals), calibrates each from its recordings, and writes the
+truth next to the estimates: ``recovery.csv`` (one row per participant and
+parameter), ``recovery.json`` (the summary per parameter: how many were
+identified, the interval coverage among those, the median absolute error;
+the style classification accuracy), ``recovery.md`` and ``recovery.png``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from study.calibrate.files import FORMAT, write_calibration
+from study.calibrate.fit import calibrate, config_dict
+from study.calibrate.rule import draw_rule
+from study.trial.participants import STYLES, SimulatedConfig
+
+TASKS = ("notepad", "tape")
+"""Tasks of the recovery protocol."""
+
+MOTOR_DRAWS: dict[str, tuple[float, float]] = {
+    "sigma": (0.03, 0.25),
+    "delay": (0.06, 0.4),
+    "deadband": (0.0, 0.15),
+    "speed": (0.5, 1.0),
+    "gain": (1.0, 4.0),
+}
+"""Ranges the motor parameters are drawn from (uniform)."""
+
+
+def draw_truth(rng: np.random.Generator) -> SimulatedConfig:
+    """A participant with every fitted parameter drawn from ``rng``."""
+    motor = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in MOTOR_DRAWS.items()}
+    styles = {t: STYLES[int(rng.integers(len(STYLES)))] for t in TASKS}
+    return SimulatedConfig(styles=styles, **motor, **draw_rule(rng))
+
+
+def truth_document(name: str, config: SimulatedConfig) -> dict[str, Any]:
+    """A calibration document that states ``config`` as known (every parameter identified)."""
+    values = config_dict(config)
+    params = {
+        k: {"name": k, "value": v, "low": v, "high": v, "method": "truth", "identifiable": True}
+        for k, v in values.items()
+        if isinstance(v, float) and k not in ("arc_rise", "cautious_speed", "cautious_height",
+                                               "trust_max")
+    }
+    return {"format": FORMAT, "participant": name, "config": values, "parameters": params,
+            "styles": dict(config.styles)}
+
+
+def recovery_protocol(files: list[str], trials_per_task: int, seed: int) -> dict[str, Any]:
+    """The recorded protocol: the truths as twins; No Assist, then Bayes-assisted trials."""
+    return {
+        "study": "recovery",
+        "version": "1",
+        "seed": seed,
+        "participants": {"simulated": {"count": len(files),
+                                       "calibrated": {"files": files, "draw": "twins"}}},
+        "phases": [
+            {"name": "noassist", "tasks": list(TASKS), "conditions": ["noassist"],
+             "trials_per_task": trials_per_task},
+            {"name": "assisted", "requires": ["noassist"], "tasks": list(TASKS),
+             "conditions": ["bayes"], "known_goals": list(TASKS),
+             "trials_per_task": trials_per_task},
+        ],
+    }
+
+
+def _rows(name: str, truth: SimulatedConfig, doc: dict[str, Any]) -> list[dict[str, Any]]:
+    rows = []
+    for param, est in doc["parameters"].items():
+        true = float(getattr(truth, param))
+        rows.append({
+            "participant": name, "parameter": param, "truth": true,
+            "estimate": est["value"], "low": est["low"], "high": est["high"],
+            "identifiable": bool(est["identifiable"]),
+            "covered": bool(est["low"] <= true <= est["high"]),
+        })
+    for task in TASKS:
+        rows.append({
+            "participant": name, "parameter": f"style:{task}", "truth": truth.style_for(task),
+            "estimate": doc["styles"].get(task), "low": None, "high": None,
+            "identifiable": True, "covered": doc["styles"].get(task) == truth.style_for(task),
+        })
+    return rows
+
+
+def summarize(table: pd.DataFrame) -> pd.DataFrame:
+    """Per parameter: participants, identified, coverage among identified, median |error|."""
+    out = []
+    for param, rows in table.groupby("parameter", sort=False):
+        ident = rows[rows["identifiable"]]
+        numeric = not str(param).startswith("style:")
+        err = (
+            float(np.median(np.abs(ident["estimate"].astype(float) - ident["truth"].astype(float))))
+            if numeric and len(ident) else float("nan")
+        )
+        out.append({
+            "parameter": param, "participants": len(rows), "identified": len(ident),
+            "coverage": float(ident["covered"].mean()) if len(ident) else float("nan"),
+            "median_abs_error": err,
+        })
+    return pd.DataFrame(out)
+
+
+def _figure(table: pd.DataFrame, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    params = [p for p in dict.fromkeys(table["parameter"]) if not str(p).startswith("style:")]
+    cols = 4
+    rows = int(np.ceil(len(params) / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), squeeze=False)
+    for ax, param in zip(axes.flat, params, strict=False):
+        sub = table[table["parameter"] == param]
+        for ident, color in ((True, "tab:blue"), (False, "0.65")):
+            part = sub[sub["identifiable"] == ident]
+            if part.empty:
+                continue
+            x, y = part["truth"].astype(float), part["estimate"].astype(float)
+            err = np.vstack([y - part["low"].astype(float), part["high"].astype(float) - y])
+            ax.errorbar(x, y, yerr=np.clip(err, 0, None), fmt="o", ms=3, color=color, lw=0.8,
+                        label="identified" if ident else "not identifiable")
+        lo = float(min(sub["truth"].min(), sub["estimate"].min()))
+        hi = float(max(sub["truth"].max(), sub["estimate"].max()))
+        ax.plot([lo, hi], [lo, hi], "k--", lw=0.7)
+        ax.set_title(param, fontsize=9)
+        ax.set_xlabel("true", fontsize=8)
+        ax.set_ylabel("recovered (95 % interval)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(params):]:
+        ax.axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def recovery(
+    n: int, out: str | Path, *, seed: int = 0, trials_per_task: int = 3, n_random: int = 160
+) -> pd.DataFrame:
+    """Run the parameter recovery of ``n`` participants into the folder ``out``.
+
+    Args:
+        n: Participants.
+        out: Output folder (the run goes to ``out/run``).
+        seed: Seed of the truths and the run.
+        trials_per_task: Trials per task and phase.
+        n_random: Random candidates of each rule search.
+
+    Returns:
+        The summary per parameter (also written as ``recovery.json`` and ``recovery.md``).
+    """
+    from study.protocol import load_protocol
+    from study.run.runner import run
+
+    folder = Path(out)
+    (folder / "truth").mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    truths = [draw_truth(rng) for _ in range(n)]
+    files = []
+    for i, truth in enumerate(truths):
+        name = f"S{i + 1:02d}"
+        write_calibration(truth_document(name, truth), folder / "truth" / f"{name}.json")
+        files.append(f"truth/{name}.json")
+    proto_path = folder / "recovery.yaml"
+    proto_path.write_text(yaml.safe_dump(recovery_protocol(files, trials_per_task, seed),
+                                         sort_keys=False), encoding="utf-8")
+    run_dir = folder / "run"
+    if not (run_dir / "trials.parquet").exists():
+        run(load_protocol(proto_path), run_dir, progress=False)
+    from analysis.load import load
+
+    loaded = load(run_dir)
+    rows: list[dict[str, Any]] = []
+    for i, truth in enumerate(truths):
+        name = f"S{i + 1:02d}"
+        doc = calibrate(loaded, name, seed=seed, check=False, n_random=n_random)
+        write_calibration(doc, folder / "fitted" / f"{name}.json")
+        rows += _rows(name, truth, doc)
+    table = pd.DataFrame(rows)
+    table.to_csv(folder / "recovery.csv", index=False)
+    summary = summarize(table)
+    summary.to_json(folder / "recovery.json", orient="records", indent=1)
+    (folder / "recovery.md").write_text(_markdown(summary), encoding="utf-8")
+    _figure(table, folder / "recovery.png")
+    return summary
+
+
+def _markdown(summary: pd.DataFrame) -> str:
+    lines = ["| parameter | participants | identified | coverage (identified) | median abs error |",
+             "|---|---|---|---|---|"]
+    for r in summary.itertuples():
+        cov = "n/a" if np.isnan(r.coverage) else f"{r.coverage:.2f}"
+        err = "" if np.isnan(r.median_abs_error) else f"{r.median_abs_error:.3g}"
+        lines.append(f"| {r.parameter} | {r.participants} | {r.identified} | {cov} | {err} |")
+    return "\n".join(lines) + "\n"
