@@ -176,6 +176,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="re-analyse with the analysis plan of this YAML file (a protocol or its "
         "analysis: section); the report marks it as a deviation from the registered plan",
     )
+    p.add_argument(
+        "--twins",
+        default=None,
+        help="a run of the participants' calibrated twins (sari calibrate, then sari run): "
+        "adds their effort next to the participants'",
+    )
     p.set_defaults(func="study:report")
 
     p = sub.add_parser(
@@ -210,6 +216,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=float, default=10.0, help="GIF pictures per second of trial")
     p.add_argument("--speed", type=float, default=1.0, help="--gui: times real time")
     p.set_defaults(func="export:replay")
+
+    p = sub.add_parser(
+        "calibrate",
+        help="fit simulated participants to a run's recorded ones (or --recovery N)",
+    )
+    p.add_argument("run", nargs="?", default=None, help="the run folder")
+    p.add_argument("--participant", default=None, help="one pseudonym (default: every one)")
+    p.add_argument("--out", required=True, help="calibration file (--participant), else a folder")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fits and checks (default 0)")
+    p.add_argument(
+        "--recovery",
+        type=int,
+        default=None,
+        metavar="N",
+        help="parameter recovery: N simulated participants with known settings",
+    )
+    p.add_argument(
+        "--trials-per-task", type=int, default=3, help="--recovery: trials per task and phase"
+    )
+    p.set_defaults(func="calibrate:calibrate")
 
     p = sub.add_parser(
         "session", help="a real participant's session; the experimenter drives it from here"

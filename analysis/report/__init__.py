@@ -9,6 +9,7 @@
 - :mod:`~analysis.report.plan_choice`: the plan used (registered, other, default).
 - :mod:`~analysis.report.page`: the HTML page.
 - :mod:`~analysis.report.writing`: the report folder, atomic writes, the schema.
+- :mod:`~analysis.report.twins`: the participants next to their calibrated twins.
 """
 
 from __future__ import annotations

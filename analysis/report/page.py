@@ -230,12 +230,13 @@ _SYNTHETIC_NOTE = (
 )
 
 
-def render_html(run: Run, stats: Statistics) -> str:
+def render_html(run: Run, stats: Statistics, extra: str = "") -> str:
     """The report page of a run.
 
     Args:
         run: The run.
         stats: Its statistics (:func:`statistics`).
+        extra: HTML sections put before the trials (e.g. the twins' agreement).
 
     Returns:
         A self-contained HTML document.
@@ -275,6 +276,6 @@ def render_html(run: Run, stats: Statistics) -> str:
         "correction, all must pass), by resampling the observed participants:</p>"
         f"{_frame_table(stats.rule_power)}<p>Of each single test (closed form):</p>"
         f"{_frame_table(stats.power)}"
-        f"<h2>Trials</h2>{_trials_section(run)}"
+        f"{extra}<h2>Trials</h2>{_trials_section(run)}"
         "</body></html>\n"
     )

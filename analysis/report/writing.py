@@ -62,6 +62,7 @@ def write_report(
     out_dir: str | Path | None = None,
     *,
     plan: AnalysisPlan | str | Path | None = None,
+    twins: str | Path | None = None,
 ) -> Path:
     """Write ``index.html`` and ``stats.json`` of a run (``sari report RUN_DIR``).
 
@@ -71,6 +72,8 @@ def write_report(
             the run folder or one of its recording folders.
         plan: Another analysis plan than the registered one, or a YAML file of one
             (``sari report --plan``); the report marks it as a deviation.
+        twins: A run of the participants' calibrated twins (``sari report --twins``):
+            adds the agreement section (:mod:`analysis.report.twins`) and ``twins.csv``.
 
     Returns:
         The path of ``index.html``.
@@ -84,7 +87,14 @@ def write_report(
     out = _report_folder(run, out_dir)
     stats = statistics(run, plan)
     document = stats_document(run, stats)
-    page = render_html(run, stats)
+    extra = ""
+    if twins is not None:
+        from analysis.report.twins import agreement_section, agreement_table
+
+        twin_run = load(twins)
+        extra = agreement_section(run, twin_run)
+        agreement_table(run, twin_run).to_csv(out / "twins.csv", index=False)
+    page = render_html(run, stats, extra)
     _atomic_write_text(out / "stats.json", json.dumps(document, indent=2, allow_nan=False) + "\n")
     index = out / "index.html"
     _atomic_write_text(index, page)

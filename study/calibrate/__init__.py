@@ -1,9 +1,10 @@
 """Calibrating simulated participants to recorded people (issue 18).
 
-- :mod:`~study.calibrate.streams`: a participant's recorded trials as the observations they decided from.
-- :mod:`~study.calibrate.intended`: the model's intended deflection along a recording, vectorized.
-- :mod:`~study.calibrate.motor`: noise, speed, gain, delay, style and deadband by maximum likelihood.
-- :mod:`~study.calibrate.rule`: the intervention rule by replay on the recorded observations.
+- :mod:`~study.calibrate.streams`: recorded trials as the observations decided from.
+- :mod:`~study.calibrate.intended`: the model's intended deflection along a recording.
+- :mod:`~study.calibrate.motor`: noise, speed, gain, delay, style, deadband by likelihood.
+- :mod:`~study.calibrate.machine`: the intervention rule as a state machine on a recording.
+- :mod:`~study.calibrate.rule`: the intervention rule fitted by replay.
 - :mod:`~study.calibrate.goodness`: recorded vs. simulated No Assist trials.
 - :mod:`~study.calibrate.estimate`: one parameter's estimate and interval.
 - :mod:`~study.calibrate.fit`: one participant's calibration document.

@@ -35,8 +35,10 @@ class Estimate:
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready mapping."""
-        return {k: (float(v) if isinstance(v, float | int) and k != "identifiable" else v)
-                for k, v in asdict(self).items()}
+        return {
+            k: (float(v) if isinstance(v, float | int) and k != "identifiable" else v)
+            for k, v in asdict(self).items()
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Estimate:

@@ -79,7 +79,9 @@ def read_calibration(path: str | Path) -> dict[str, Any]:
     if not isinstance(doc, dict):
         raise CalibrationFileError(file, "expected a JSON object")
     if doc.get("format") != FORMAT:
-        raise CalibrationFileError(file, f"expected {FORMAT!r}, got {doc.get('format')!r}", "format")
+        raise CalibrationFileError(
+            file, f"expected {FORMAT!r}, got {doc.get('format')!r}", "format"
+        )
     for key in ("participant", "config", "parameters"):
         if key not in doc:
             raise CalibrationFileError(file, "missing required key", key)
@@ -121,10 +123,10 @@ def twin_config(doc: dict[str, Any], base: SimulatedConfig) -> SimulatedConfig:
         ``base`` with the identified parameters and the fitted styles; ``probe_max``
         is raised to ``probe_after`` if a kept value would fall below it.
     """
-    values = identified(doc)
+    values: dict[str, Any] = dict(identified(doc))
+    values["probe_max"] = max(
+        values.get("probe_max", base.probe_max), values.get("probe_after", base.probe_after)
+    )
     styles = {str(k): str(v) for k, v in dict(doc.get("styles", {})).items()}
-    cfg = replace(base, styles={**dict(base.styles), **styles}, **{
-        k: v for k, v in values.items() if k != "probe_max"
-    } | {"probe_max": max(values.get("probe_max", base.probe_max),
-                          values.get("probe_after", base.probe_after))})
-    return cfg
+    values["styles"] = {**dict(base.styles), **styles}
+    return replace(base, **values)

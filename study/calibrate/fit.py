@@ -26,6 +26,7 @@ from study.store.provenance import code_revision
 from study.trial.participants import SimulatedConfig
 from study.trial.teleop import InterfaceConfig
 
+
 def config_dict(config: SimulatedConfig) -> dict[str, Any]:
     """A participant config as plain JSON-ready values."""
     out = asdict(config)
@@ -88,13 +89,18 @@ def calibrate(
         "styles": dict(motor.styles),
         "style_probability": motor.style_probability,
         "fixed": sorted(
-            f.name for f in fields(SimulatedConfig)
+            f.name
+            for f in fields(SimulatedConfig)
             if f.name not in estimates and f.name not in ("style", "styles")
         ),
         "config": config_dict(fitted),
         "fit": {
-            "motor": {"loglik": motor.loglik, "active_steps": motor.n_steps, "lag": motor.lag,
-                      "profile": motor.profile},
+            "motor": {
+                "loglik": motor.loglik,
+                "active_steps": motor.n_steps,
+                "lag": motor.lag,
+                "profile": motor.profile,
+            },
             "rule": {
                 "mismatch_steps": rule.mismatch,
                 "hand_off_recorded_replayed": [list(p) for p in rule.hand_off],

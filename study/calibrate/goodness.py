@@ -81,8 +81,13 @@ def goodness_of_fit(
         for i, s in enumerate(trials):
             person = SimulatedParticipant(config, interface)
             result = run_trial(
-                scene, get_task(s.task), person, NoAssist(), SafetyFilter(),
-                rng=np.random.default_rng([seed, i]), interface=interface,
+                scene,
+                get_task(s.task),
+                person,
+                NoAssist(),
+                SafetyFilter(),
+                rng=np.random.default_rng([seed, i]),
+                interface=interface,
             )
             steps = result.steps
             sim_active = np.any(steps["u_h"] != 0.0, axis=1)
@@ -96,7 +101,8 @@ def goodness_of_fit(
         gaps = [_shape_gap(r[1], m[1]) for r, m in zip(rec, sim, strict=True)]
         between = [
             _shape_gap(rec[i][1], rec[j][1])
-            for i in range(len(rec)) for j in range(i + 1, len(rec))
+            for i in range(len(rec))
+            for j in range(i + 1, len(rec))
         ]
         out[task] = {
             "trials": len(rec),

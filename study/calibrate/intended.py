@@ -113,7 +113,8 @@ def geometry(
         parts.append((unit, dist, factor[keep], s.u[lag:][keep]))
     if not parts:
         return Geometry(np.zeros((0, 3)), np.zeros(0), np.zeros(0), np.zeros((0, 3)), max_speed)
-    return Geometry(*(np.concatenate(p) for p in zip(*parts, strict=True)), max_speed=max_speed)
+    d, r, c, u = (np.concatenate(p) for p in zip(*parts, strict=True))
+    return Geometry(d, r, c, u, max_speed)
 
 
 def short_idle(active: np.ndarray, lag: int, longest: int = 2) -> np.ndarray:

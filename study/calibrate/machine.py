@@ -68,7 +68,10 @@ class Seen:
 
 
 def seen_of(
-    stream: TrialStream, cfg: SimulatedConfig, interface: InterfaceConfig, lag: int,
+    stream: TrialStream,
+    cfg: SimulatedConfig,
+    interface: InterfaceConfig,
+    lag: int,
     on: np.ndarray,
 ) -> Seen:
     """Precompute what the rule sees in ``stream`` for the motor parameters of ``cfg``."""

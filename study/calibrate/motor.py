@@ -31,6 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy import optimize, special, stats
@@ -71,7 +72,7 @@ class MotorFit:
 
     def config(self, base: SimulatedConfig) -> SimulatedConfig:
         """``base`` with the fitted motor parameters and styles."""
-        values = {k: e.value for k, e in self.estimates.items()}
+        values: dict[str, Any] = {k: e.value for k, e in self.estimates.items()}
         return replace(base, styles=dict(self.styles), **values)
 
 
@@ -120,7 +121,9 @@ def _covariance(hess: np.ndarray) -> np.ndarray:
     if not np.all(np.isfinite(hess)):
         return np.full(hess.shape, np.inf)
     vals, vecs = np.linalg.eigh(0.5 * (hess + hess.T))
-    inv = np.where(vals > 1e-8 * max(float(vals.max()), 1e-12), 1.0 / np.maximum(vals, 1e-300), 1e12)
+    inv = np.where(
+        vals > 1e-8 * max(float(vals.max()), 1e-12), 1.0 / np.maximum(vals, 1e-300), 1e12
+    )
     return (vecs * inv) @ vecs.T
 
 
@@ -135,11 +138,11 @@ def _profile(
         if any(g is None for g in geos) or not streams:
             prof.append(None)
             continue
-        geo = Geometry(
-            *(np.concatenate([getattr(g, f) for g in geos if g is not None]) for f in
-              ("direction", "distance", "cruise", "u")),
-            max_speed=vmax,
+        d, r, c, u = (
+            np.concatenate([getattr(g, f) for g in geos if g is not None])
+            for f in ("direction", "distance", "cruise", "u")
         )
+        geo = Geometry(d, r, c, u, vmax)
         x, ll = _fit(geo, start)
         start = x
         prof.append(ll)
@@ -189,24 +192,30 @@ def _deadband(
         return Estimate("deadband", cfg.deadband, 0.0, 1.0, "bound", False, "no active input")
     if not drops or cfg.sigma <= 0:
         return Estimate(
-            "deadband", min(cfg.deadband, smallest), 0.0, smallest, "bound", False,
+            "deadband",
+            min(cfg.deadband, smallest),
+            0.0,
+            smallest,
+            "bound",
+            False,
             "no input fell inside it: only bounded above by the smallest active input",
         )
     w2 = np.concatenate(drops) / cfg.sigma**2
     grid = np.linspace(smallest / 200, smallest, 200)
     ll = np.array(
-        [float(np.sum(np.log(np.maximum(stats.ncx2.cdf(d**2 / cfg.sigma**2, 3, w2), 1e-300))))
-         for d in grid]
+        [
+            float(np.sum(np.log(np.maximum(stats.ncx2.cdf(d**2 / cfg.sigma**2, 3, w2), 1e-300))))
+            for d in grid
+        ]
     )
     inside = grid[ll >= ll.max() - _CHI2_HALF]
     low = float(inside.min())
-    return Estimate("deadband", smallest, low, smallest, "profile", True,
-                    f"{len(w2)} inputs fell inside it")
+    return Estimate(
+        "deadband", smallest, low, smallest, "profile", True, f"{len(w2)} inputs fell inside it"
+    )
 
 
-def fit_motor(
-    streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: float
-) -> MotorFit:
+def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: float) -> MotorFit:
     """Fit the motor parameters on ``streams`` (the No Assist trials of one participant).
 
     Args:
@@ -220,8 +229,9 @@ def fit_motor(
     tasks = sorted({s.task for s in streams})
     styles, probs = {}, {}
     for task in tasks:
-        styles[task], probs[task] = _style_of_task([s for s in streams if s.task == task], base,
-                                                   max_speed)
+        styles[task], probs[task] = _style_of_task(
+            [s for s in streams if s.task == task], base, max_speed
+        )
     prof, fits = _profile(streams, styles, base, max_speed)
     valid = [(v, lag) for lag, v in zip(LAGS, prof, strict=True) if v is not None]
     best_ll, lag = max(valid)
@@ -229,8 +239,12 @@ def fit_motor(
     inside = [lg for v, lg in valid if v >= best_ll - _CHI2_HALF]
     dt = streams[0].dt
     delay = Estimate(
-        "delay", lag * dt, max(0.0, (min(inside) - 0.5) * dt), (max(inside) + 0.5) * dt,
-        "profile", bool(max(inside) - min(inside) < len(LAGS) // 2),
+        "delay",
+        lag * dt,
+        max(0.0, (min(inside) - 0.5) * dt),
+        (max(inside) + 0.5) * dt,
+        "profile",
+        bool(max(inside) - min(inside) < len(LAGS) // 2),
         "profile likelihood over whole control steps; the interval adds half a step each side",
     )
     cov = _covariance(_hessian(x, geo))
@@ -240,7 +254,13 @@ def fit_motor(
         "gain": _wald("gain", x, cov, 2, True, 30.0),
         "delay": delay,
     }
-    fitted = replace(base, styles=styles, sigma=est["sigma"].value, speed=est["speed"].value,
-                     gain=est["gain"].value, delay=lag * dt)
+    fitted = replace(
+        base,
+        styles=styles,
+        sigma=est["sigma"].value,
+        speed=est["speed"].value,
+        gain=est["gain"].value,
+        delay=lag * dt,
+    )
     est["deadband"] = _deadband(streams, fitted, lag, max_speed)
     return MotorFit(est, styles, probs, lag, best_ll, len(geo.u), prof)

@@ -67,7 +67,7 @@ class Population:
 
 
 def fit_population(docs: Sequence[dict[str, Any]]) -> Population:
-    """The population of the calibration documents ``docs`` (:func:`~study.calibrate.files.read_calibration`)."""
+    """The population of calibration documents (:func:`~study.calibrate.files.read_calibration`)."""
     values: dict[str, list[float]] = {}
     styles: dict[str, dict[str, int]] = {}
     for doc in docs:

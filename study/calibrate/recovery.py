@@ -41,9 +41,10 @@ MOTOR_DRAWS: dict[str, tuple[float, float]] = {
 
 def draw_truth(rng: np.random.Generator) -> SimulatedConfig:
     """A participant with every fitted parameter drawn from ``rng``."""
-    motor = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in MOTOR_DRAWS.items()}
-    styles = {t: STYLES[int(rng.integers(len(STYLES)))] for t in TASKS}
-    return SimulatedConfig(styles=styles, **motor, **draw_rule(rng))
+    values: dict[str, Any] = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in MOTOR_DRAWS.items()}
+    values["styles"] = {t: STYLES[int(rng.integers(len(STYLES)))] for t in TASKS}
+    values.update(draw_rule(rng))
+    return SimulatedConfig(**values)
 
 
 def truth_document(name: str, config: SimulatedConfig) -> dict[str, Any]:
@@ -52,11 +53,16 @@ def truth_document(name: str, config: SimulatedConfig) -> dict[str, Any]:
     params = {
         k: {"name": k, "value": v, "low": v, "high": v, "method": "truth", "identifiable": True}
         for k, v in values.items()
-        if isinstance(v, float) and k not in ("arc_rise", "cautious_speed", "cautious_height",
-                                               "trust_max")
+        if isinstance(v, float)
+        and k not in ("arc_rise", "cautious_speed", "cautious_height", "trust_max")
     }
-    return {"format": FORMAT, "participant": name, "config": values, "parameters": params,
-            "styles": dict(config.styles)}
+    return {
+        "format": FORMAT,
+        "participant": name,
+        "config": values,
+        "parameters": params,
+        "styles": dict(config.styles),
+    }
 
 
 def recovery_protocol(files: list[str], trials_per_task: int, seed: int) -> dict[str, Any]:
@@ -65,14 +71,24 @@ def recovery_protocol(files: list[str], trials_per_task: int, seed: int) -> dict
         "study": "recovery",
         "version": "1",
         "seed": seed,
-        "participants": {"simulated": {"count": len(files),
-                                       "calibrated": {"files": files, "draw": "twins"}}},
+        "participants": {
+            "simulated": {"count": len(files), "calibrated": {"files": files, "draw": "twins"}}
+        },
         "phases": [
-            {"name": "noassist", "tasks": list(TASKS), "conditions": ["noassist"],
-             "trials_per_task": trials_per_task},
-            {"name": "assisted", "requires": ["noassist"], "tasks": list(TASKS),
-             "conditions": ["bayes"], "known_goals": list(TASKS),
-             "trials_per_task": trials_per_task},
+            {
+                "name": "noassist",
+                "tasks": list(TASKS),
+                "conditions": ["noassist"],
+                "trials_per_task": trials_per_task,
+            },
+            {
+                "name": "assisted",
+                "requires": ["noassist"],
+                "tasks": list(TASKS),
+                "conditions": ["bayes"],
+                "known_goals": list(TASKS),
+                "trials_per_task": trials_per_task,
+            },
         ],
     }
 
@@ -81,18 +97,31 @@ def _rows(name: str, truth: SimulatedConfig, doc: dict[str, Any]) -> list[dict[s
     rows = []
     for param, est in doc["parameters"].items():
         true = float(getattr(truth, param))
-        rows.append({
-            "participant": name, "parameter": param, "truth": true,
-            "estimate": est["value"], "low": est["low"], "high": est["high"],
-            "identifiable": bool(est["identifiable"]),
-            "covered": bool(est["low"] <= true <= est["high"]),
-        })
+        rows.append(
+            {
+                "participant": name,
+                "parameter": param,
+                "truth": true,
+                "estimate": est["value"],
+                "low": est["low"],
+                "high": est["high"],
+                "identifiable": bool(est["identifiable"]),
+                "covered": bool(est["low"] <= true <= est["high"]),
+            }
+        )
     for task in TASKS:
-        rows.append({
-            "participant": name, "parameter": f"style:{task}", "truth": truth.style_for(task),
-            "estimate": doc["styles"].get(task), "low": None, "high": None,
-            "identifiable": True, "covered": doc["styles"].get(task) == truth.style_for(task),
-        })
+        rows.append(
+            {
+                "participant": name,
+                "parameter": f"style:{task}",
+                "truth": truth.style_for(task),
+                "estimate": doc["styles"].get(task),
+                "low": None,
+                "high": None,
+                "identifiable": True,
+                "covered": doc["styles"].get(task) == truth.style_for(task),
+            }
+        )
     return rows
 
 
@@ -104,13 +133,18 @@ def summarize(table: pd.DataFrame) -> pd.DataFrame:
         numeric = not str(param).startswith("style:")
         err = (
             float(np.median(np.abs(ident["estimate"].astype(float) - ident["truth"].astype(float))))
-            if numeric and len(ident) else float("nan")
+            if numeric and len(ident)
+            else float("nan")
         )
-        out.append({
-            "parameter": param, "participants": len(rows), "identified": len(ident),
-            "coverage": float(ident["covered"].mean()) if len(ident) else float("nan"),
-            "median_abs_error": err,
-        })
+        out.append(
+            {
+                "parameter": param,
+                "participants": len(rows),
+                "identified": len(ident),
+                "coverage": float(ident["covered"].mean()) if len(ident) else float("nan"),
+                "median_abs_error": err,
+            }
+        )
     return pd.DataFrame(out)
 
 
@@ -132,8 +166,16 @@ def _figure(table: pd.DataFrame, path: Path) -> None:
                 continue
             x, y = part["truth"].astype(float), part["estimate"].astype(float)
             err = np.vstack([y - part["low"].astype(float), part["high"].astype(float) - y])
-            ax.errorbar(x, y, yerr=np.clip(err, 0, None), fmt="o", ms=3, color=color, lw=0.8,
-                        label="identified" if ident else "not identifiable")
+            ax.errorbar(
+                x,
+                y,
+                yerr=np.clip(err, 0, None),
+                fmt="o",
+                ms=3,
+                color=color,
+                lw=0.8,
+                label="identified" if ident else "not identifiable",
+            )
         lo = float(min(sub["truth"].min(), sub["estimate"].min()))
         hi = float(max(sub["truth"].max(), sub["estimate"].max()))
         ax.plot([lo, hi], [lo, hi], "k--", lw=0.7)
@@ -141,7 +183,7 @@ def _figure(table: pd.DataFrame, path: Path) -> None:
         ax.set_xlabel("true", fontsize=8)
         ax.set_ylabel("recovered (95 % interval)", fontsize=8)
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(params):]:
+    for ax in list(axes.flat)[len(params) :]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7)
     fig.tight_layout()
@@ -177,8 +219,10 @@ def recovery(
         write_calibration(truth_document(name, truth), folder / "truth" / f"{name}.json")
         files.append(f"truth/{name}.json")
     proto_path = folder / "recovery.yaml"
-    proto_path.write_text(yaml.safe_dump(recovery_protocol(files, trials_per_task, seed),
-                                         sort_keys=False), encoding="utf-8")
+    proto_path.write_text(
+        yaml.safe_dump(recovery_protocol(files, trials_per_task, seed), sort_keys=False),
+        encoding="utf-8",
+    )
     run_dir = folder / "run"
     if not (run_dir / "trials.parquet").exists():
         run(load_protocol(proto_path), run_dir, progress=False)
@@ -201,10 +245,15 @@ def recovery(
 
 
 def _markdown(summary: pd.DataFrame) -> str:
-    lines = ["| parameter | participants | identified | coverage (identified) | median abs error |",
-             "|---|---|---|---|---|"]
-    for r in summary.itertuples():
-        cov = "n/a" if np.isnan(r.coverage) else f"{r.coverage:.2f}"
-        err = "" if np.isnan(r.median_abs_error) else f"{r.median_abs_error:.3g}"
-        lines.append(f"| {r.parameter} | {r.participants} | {r.identified} | {cov} | {err} |")
+    lines = [
+        "| parameter | participants | identified | coverage (identified) | median abs error |",
+        "|---|---|---|---|---|",
+    ]
+    for r in summary.to_dict(orient="records"):
+        coverage, error = float(r["coverage"]), float(r["median_abs_error"])
+        cov = "n/a" if np.isnan(coverage) else f"{coverage:.2f}"
+        err = "" if np.isnan(error) else f"{error:.3g}"
+        lines.append(
+            f"| {r['parameter']} | {r['participants']} | {r['identified']} | {cov} | {err} |"
+        )
     return "\n".join(lines) + "\n"

@@ -10,25 +10,25 @@ on the joystick and the recording does not, or the other way round (a short
 idle run between inputs is a deadband drop and counts as hand on). With the
 participant's true rule the count is zero.
 
-The count comes from the teacher-forced state machine of
-:mod:`study.calibrate.machine` (it matches the participant model step for
-step). The search (:func:`fit_rule`) evaluates a seeded random design over
-:data:`RANGES`, two coordinate sweeps from its best point, random candidates
-around the best (wide, then narrow: they trace ridges such as ``probe_after``
-times ``probe_backoff``) and a fine scan of each parameter through it. Intervals: a bootstrap over trials (resampled
-trials' counts summed, the best candidate taken, ties broken at random), 95 %
-percentile, widened to every candidate within one step per trial of the best,
-and by one control step for the times (a switch moved by less than a step
-cannot be seen). A parameter is *not
-identifiable* when its interval spans more than :data:`WIDE` of its range or
-its profile over the design (best count per bin of its values) is flat
-within one step per trial; its value is then the base config's, not a guess.
+The count comes from the teacher-forced state machine of :mod:`study.calibrate.machine`
+(it matches the participant model step for step). The search (:func:`fit_rule`)
+evaluates a seeded random design over :data:`RANGES`, two coordinate sweeps from its
+best point, random candidates around the best (wide, then narrow: they trace ridges such
+as ``probe_after`` times ``probe_backoff``) and a fine scan of each parameter through
+it. Intervals: a bootstrap over trials (resampled trials' counts summed, the best
+candidate taken, ties broken at random), 95 % percentile, widened to every candidate
+within one step per trial of the best, and by one control step for the times (a switch
+moved by less than a step cannot be seen). A parameter is *not identifiable* when its
+interval spans more than :data:`WIDE` of its range or its profile over the design (best
+count per bin of its values) is flat within one step per trial; its value is then the
+base config's, not a guess.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -85,7 +85,8 @@ class RuleFit:
 
     def config(self, base: SimulatedConfig) -> SimulatedConfig:
         """``base`` with the fitted rule."""
-        return replace(base, **{k: e.value for k, e in self.estimates.items()})
+        values: dict[str, Any] = {k: e.value for k, e in self.estimates.items()}
+        return replace(base, **values)
 
 
 def hand_on(stream: TrialStream, lag: int) -> np.ndarray:
@@ -119,9 +120,9 @@ def replay(
     return out
 
 
-def _candidate(base: SimulatedConfig, values: dict[str, float]) -> SimulatedConfig | None:
+def _candidate(base: SimulatedConfig, values: Mapping[str, Any]) -> SimulatedConfig | None:
     try:
-        return replace(base, **values)
+        return replace(base, **dict(values))
     except StudyError:
         return None
 
@@ -229,12 +230,15 @@ def fit_rule(
         note = "" if ok else ("flat profile" if flat else "interval spans most of the range")
         value = best[name] if ok else float(getattr(base, name))
         estimates[name] = Estimate(name, value, low, high, "replay-bootstrap", ok, note)
-    final = _candidate(base, {k: e.value for k, e in estimates.items()}) or replace(base, **best)
+    final = _candidate(base, {k: e.value for k, e in estimates.items()}) or _candidate(base, best)
+    assert final is not None  # best was evaluated, so it is a valid config
     mism, _ = count_mismatches(seen, final, dt)
     _, pred = count_mismatches(seen, final, dt, forced=False)
     off = [
-        (float(1 - np.mean(o[lag:])) if len(o) > lag else 0.0,
-         float(1 - np.mean(p[lag:])) if len(p) > lag else 0.0)
+        (
+            float(1 - np.mean(o[lag:])) if len(o) > lag else 0.0,
+            float(1 - np.mean(p[lag:])) if len(p) > lag else 0.0,
+        )
         for p, o in zip(pred, on, strict=True)
     ]
     return RuleFit(estimates, mism, off, len(rows))

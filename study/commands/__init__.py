@@ -5,6 +5,7 @@
   ``report``, ``power`` (protocols, runs and their analysis).
 - :mod:`~study.commands.bench`: ``bench``, ``experiment``.
 - :mod:`~study.commands.tune`: ``tune`` (hyperparameter search on the tuning seeds).
+- :mod:`~study.commands.calibrate`: ``calibrate`` (participants fitted to recordings, recovery).
 
 Each handler takes the parsed arguments and returns the exit status.
 """

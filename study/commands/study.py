@@ -94,17 +94,19 @@ def demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _write_report(folder: Path, plan: str | None = None) -> Path:
+def _write_report(folder: Path, plan: str | None = None, twins: str | None = None) -> Path:
     from analysis.report import write_report
 
-    return write_report(folder, plan=plan)
+    return write_report(folder, plan=plan, twins=twins)
 
 
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
     import json as json_module
 
-    path = _write_report(Path(args.folder), getattr(args, "plan", None))
+    path = _write_report(
+        Path(args.folder), getattr(args, "plan", None), getattr(args, "twins", None)
+    )
     stats = json_module.loads((path.parent / "stats.json").read_text())
     plan = stats["plan"]
     print(f"plan sha256 {plan['sha256']}: {plan['note']}")

@@ -56,8 +56,10 @@ class CalibratedSpec(StrictModel):
     @model_validator(mode="before")
     @classmethod
     def _read_files(cls, data: Any, info: ValidationInfo) -> Any:
-        if not isinstance(data, dict) or data.get("people") or not isinstance(
-            data.get("files"), list
+        if (
+            not isinstance(data, dict)
+            or data.get("people")
+            or not isinstance(data.get("files"), list)
         ):
             return data
         source = (info.context or {}).get(_SOURCE, "")
@@ -74,16 +76,23 @@ class CalibratedSpec(StrictModel):
                 raise Problem(f"{what} ({path})", "files", i) from None
             styles = {str(k): str(v) for k, v in dict(doc.get("styles", {})).items()}
             people.append(
-                {"participant": str(doc["participant"]), "values": identified(doc),
-                 "styles": styles}
+                {
+                    "participant": str(doc["participant"]),
+                    "values": identified(doc),
+                    "styles": styles,
+                }
             )
         return {**data, "people": people}
 
     def _documents(self) -> list[dict[str, Any]]:
         return [
-            {"participant": p["participant"], "styles": p.get("styles", {}),
-             "parameters": {k: {"value": v, "identifiable": True}
-                            for k, v in dict(p["values"]).items()}}
+            {
+                "participant": p["participant"],
+                "styles": p.get("styles", {}),
+                "parameters": {
+                    k: {"value": v, "identifiable": True} for k, v in dict(p["values"]).items()
+                },
+            }
             for p in self.people
         ]
 
