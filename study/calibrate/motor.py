@@ -71,8 +71,11 @@ class MotorFit:
     profile: list[float | None]
 
     def config(self, base: SimulatedConfig) -> SimulatedConfig:
-        """``base`` with the fitted motor parameters and styles."""
-        values: dict[str, Any] = {k: e.value for k, e in self.estimates.items()}
+        """``base`` with the fitted motor parameters and styles (``base``'s if not identified)."""
+        values: dict[str, Any] = {
+            k: e.value if e.identifiable or k == "deadband" else getattr(base, k)
+            for k, e in self.estimates.items()
+        }
         return replace(base, styles=dict(self.styles), **values)
 
 
@@ -170,7 +173,7 @@ def _wald(name: str, x: np.ndarray, cov: np.ndarray, i: int, log: bool, hi: floa
     lo_x, hi_x = x[i] - 1.96 * se, x[i] + 1.96 * se
     value = float(np.exp(x[i])) if log else float(x[i])
     low = float(np.exp(lo_x)) if log else max(0.0, lo_x)
-    high = min(hi, float(np.exp(hi_x)) if log else hi_x)
+    high = min(hi, float(np.exp(min(hi_x, 50.0))) if log else hi_x)
     ok = np.isfinite(se) and high - low < 0.5 * hi
     note = "" if ok else "flat likelihood: the data do not pin it down"
     return Estimate(name, value, low, high, "wald", bool(ok), note)
@@ -236,6 +239,15 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
     valid = [(v, lag) for lag, v in zip(LAGS, prof, strict=True) if v is not None]
     best_ll, lag = max(valid)
     x, geo = fits[lag]
+    for gain in (
+        1.0,
+        2.0,
+        4.0,
+        8.0,
+    ):  # several starts at the chosen lag: the gain's surface has kinks
+        x2, ll2 = _fit(geo, np.array([x[0], x[1], np.log(gain)]))
+        if ll2 > best_ll:
+            x, best_ll = x2, ll2
     inside = [lg for v, lg in valid if v >= best_ll - _CHI2_HALF]
     dt = streams[0].dt
     delay = Estimate(
@@ -254,7 +266,7 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         "gain": _wald("gain", x, cov, 2, True, 30.0),
         "delay": delay,
     }
-    fitted = replace(
+    fitted = replace(  # the deadband's drops are judged with the fitted noise and path
         base,
         styles=styles,
         sigma=est["sigma"].value,

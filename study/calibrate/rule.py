@@ -12,21 +12,21 @@ participant's true rule the count is zero.
 
 The count comes from the teacher-forced state machine of :mod:`study.calibrate.machine`
 (it matches the participant model step for step). The search (:func:`fit_rule`)
-evaluates a seeded random design over :data:`RANGES`, two coordinate sweeps from its
-best point, random candidates around the best (wide, then narrow: they trace ridges such
-as ``probe_after`` times ``probe_backoff``) and a fine scan of each parameter through
-it. Intervals: a bootstrap over trials (resampled trials' counts summed, the best
-candidate taken, ties broken at random), 95 % percentile, widened to every candidate
-within one step per trial of the best, and by one control step for the times (a switch
-moved by less than a step cannot be seen). A parameter is *not identifiable* when its
-interval spans more than :data:`WIDE` of its range or its profile over the design (best
-count per bin of its values) is flat within one step per trial; its value is then the
-base config's, not a guess.
+evaluates a seeded random design over :data:`RANGES`, a compass (pattern) search from
+each of its best few points, random candidates around the best (wide, then narrow: they
+trace ridges such as ``probe_after`` times ``probe_backoff``) and a fine scan of each
+parameter through it. Intervals: a bootstrap over trials (resampled trials' counts
+summed, the best candidate taken, ties broken at random), 95 % percentile, widened to
+every candidate within one step per trial of the best, and by one control step for the
+times (a switch moved by less than a step cannot be seen). A parameter is *not
+identifiable* when its interval spans more than :data:`WIDE` of its range or its profile
+over the design (best count per bin of its values) is flat within one step per trial;
+its value is then the base config's, not a guess.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -127,6 +127,30 @@ def _candidate(base: SimulatedConfig, values: Mapping[str, Any]) -> SimulatedCon
         return None
 
 
+def _pattern_search(
+    evaluate: Callable[[dict[str, float]], float], here: dict[str, float], total: float
+) -> tuple[dict[str, float], float]:
+    """Compass search: each parameter up and down by its step; halve the steps when stuck."""
+    step = {k: 0.1 * (hi - lo) for k, (lo, hi) in RANGES.items()}
+    while any(step[k] > 0.004 * (hi - lo) for k, (lo, hi) in RANGES.items()):
+        improved = False
+        for name, (lo, hi) in RANGES.items():
+            for sign in (1.0, -1.0):
+                value = float(np.clip(here[name] + sign * step[name], lo, hi))
+                if value == here[name]:
+                    continue
+                trial = {**here, name: value}
+                if name == "impatience" and 0.0 < value < 1.0:
+                    trial[name] = 1.0 if sign > 0 else 0.0
+                t = evaluate(trial)
+                if t < total:
+                    here, total, improved = trial, t, True
+                    break
+        if not improved:
+            step = {k: 0.5 * v for k, v in step.items()}
+    return here, total
+
+
 def fit_rule(
     streams: Sequence[TrialStream],
     base: SimulatedConfig,
@@ -134,7 +158,7 @@ def fit_rule(
     lag: int,
     *,
     n_random: int = 400,
-    sweep: int = 11,
+    restarts: int = 5,
     n_local: int = 150,
     scan: int = 41,
     n_boot: int = 300,
@@ -148,8 +172,8 @@ def fit_rule(
         interface: The teleoperation interface of the run.
         lag: The fitted reaction lag [control steps] (hand-on before it is not counted).
         n_random: Random candidates.
-        sweep: Values per parameter in each of the two coordinate sweeps.
-        n_local: Candidates drawn around the best after the sweeps, twice
+        restarts: Designs the pattern search starts from (the best ones).
+        n_local: Candidates drawn around the best after the search, twice
             (within 10 %, then 3 % of each range).
         scan: Values of each parameter in the fine scans through the best.
         n_boot: Bootstrap resamples.
@@ -178,16 +202,11 @@ def fit_rule(
     designs = [{k: float(getattr(base, k)) for k in names}]
     designs += [draw_rule(rng) for _ in range(n_random)]
     totals = [evaluate(v) for v in designs]
-    best = dict(designs[int(np.argmin(totals))])
-    best_total = min(totals)
-    for _ in range(2):
-        for name in names:
-            lo, hi = RANGES[name]
-            for value in np.linspace(lo, hi, sweep):
-                trial = {**best, name: float(value)}
-                total = evaluate(trial)
-                if total < best_total:
-                    best, best_total = trial, total
+    best, best_total = dict(designs[int(np.argmin(totals))]), min(totals)
+    for start in np.argsort(totals)[:restarts]:  # a pattern search from the best few designs
+        here, here_total = _pattern_search(evaluate, dict(designs[int(start)]), totals[int(start)])
+        if here_total < best_total:
+            best, best_total = here, here_total
     for j in range(2 * n_local):  # the neighbourhood of the best, for the intervals
         width = 0.1 if j < n_local else 0.03
         near = {}
