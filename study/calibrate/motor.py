@@ -9,7 +9,9 @@ active steps of the No Assist trials that gives the likelihood
 
 (censored at the clip). For each reaction lag (a whole number of control
 steps, :data:`LAGS`) and each style, ``sigma``, ``speed`` and ``gain`` are fitted
-by maximum likelihood (L-BFGS-B); the lag is chosen by its profile likelihood
+by maximum likelihood (L-BFGS-B); the idle steps between the lag and a trial's
+first input add the log-probability that the intended input fell inside the
+deadband (at most the smallest active input); the lag is chosen by its profile likelihood
 and its 95 % interval is the lags within ``chi2_1(0.95) / 2`` of the best (a lag
 that would put input before the reaction time is impossible). Each task's
 style is the one with the highest profile likelihood on that task's trials
@@ -148,9 +150,40 @@ def _profile(
         geo = Geometry(d, r, c, u, vmax)
         x, ll = _fit(geo, start)
         start = x
-        prof.append(ll)
+        prof.append(ll + _late_start(streams, style_of, lag, cfg, vmax, x))
         fits[lag] = (x, geo)
     return prof, fits
+
+
+def _late_start(
+    streams: Sequence[TrialStream],
+    style_of: dict[str, str],
+    lag: int,
+    cfg: SimulatedConfig,
+    vmax: float,
+    x: np.ndarray,
+) -> float:
+    """Log-likelihood of the idle steps between the lag and each trial's first input.
+
+    Under the model the hand pushes from the lag on, so those steps fell inside
+    the deadband; it is taken at its largest possible value (the smallest active
+    input), which makes this an upper bound of their likelihood.
+    """
+    sigma = float(np.exp(x[0]))
+    fitted = replace(cfg, speed=float(x[1]), gain=float(np.exp(x[2])))
+    smallest = min(
+        (float(np.min(np.linalg.norm(s.u[s.active], axis=1))) for s in streams if s.active.any()),
+        default=1.0,
+    )
+    total = 0.0
+    for s in streams:
+        first = int(np.argmax(s.active)) if s.active.any() else s.n
+        if first <= lag:
+            continue
+        w = intended_at(s, style_of[s.task], lag, fitted, vmax, np.arange(lag, first))
+        cdf = stats.ncx2.cdf(smallest**2 / sigma**2, 3, np.sum(w * w, axis=1) / sigma**2)
+        total += float(np.sum(np.log(np.maximum(cdf, 1e-300))))
+    return total
 
 
 def _style_of_task(
@@ -239,15 +272,14 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
     valid = [(v, lag) for lag, v in zip(LAGS, prof, strict=True) if v is not None]
     best_ll, lag = max(valid)
     x, geo = fits[lag]
-    for gain in (
-        1.0,
-        2.0,
-        4.0,
-        8.0,
-    ):  # several starts at the chosen lag: the gain's surface has kinks
+    # Several starts at the chosen lag: the likelihood of the gain has kinks.
+    for gain in (1.0, 2.0, 4.0, 8.0):
         x2, ll2 = _fit(geo, np.array([x[0], x[1], np.log(gain)]))
-        if ll2 > best_ll:
-            x, best_ll = x2, ll2
+        total = ll2 + _late_start(streams, styles, lag, base, max_speed, x2)
+        if total > best_ll:
+            x, best_ll = x2, total
+    prof[LAGS.index(lag)] = best_ll
+    valid = [(v, lg) for lg, v in zip(LAGS, prof, strict=True) if v is not None]
     inside = [lg for v, lg in valid if v >= best_ll - _CHI2_HALF]
     dt = streams[0].dt
     delay = Estimate(
