@@ -134,9 +134,13 @@ def _covariance(hess: np.ndarray) -> np.ndarray:
 
 def _profile(
     streams: Sequence[TrialStream], style_of: dict[str, str], cfg: SimulatedConfig, vmax: float
-) -> tuple[list[float | None], dict[int, tuple[np.ndarray, Geometry]]]:
+) -> tuple[
+    list[float | None], dict[int, tuple[np.ndarray, Geometry]], dict[tuple[int, int], float]
+]:
+    """Profile log-likelihood per lag, the fit at each lag, and per (lag, first step - lag)."""
     prof: list[float | None] = []
     fits: dict[int, tuple[np.ndarray, Geometry]] = {}
+    classes: dict[tuple[int, int], float] = {}
     start = None
     for lag in LAGS:
         geos = [geometry([s], style_of[s.task], lag, cfg, vmax) for s in streams]
@@ -150,24 +154,29 @@ def _profile(
         geo = Geometry(d, r, c, u, vmax)
         x, ll = _fit(geo, start)
         start = x
-        prof.append(ll + _late_start(streams, style_of, lag, cfg, vmax, x))
+        for half in (0, 1):
+            classes[lag, half] = ll + _late_start(streams, style_of, lag, lag + half, cfg, vmax, x)
+        prof.append(max(classes[lag, 0], classes[lag, 1]))
         fits[lag] = (x, geo)
-    return prof, fits
+    return prof, fits, classes
 
 
 def _late_start(
     streams: Sequence[TrialStream],
     style_of: dict[str, str],
     lag: int,
+    first_step: int,
     cfg: SimulatedConfig,
     vmax: float,
     x: np.ndarray,
 ) -> float:
-    """Log-likelihood of the idle steps between the lag and each trial's first input.
+    """Log-likelihood of the idle steps between the first reacting step and each first input.
 
-    Under the model the hand pushes from the lag on, so those steps fell inside
-    the deadband; it is taken at its largest possible value (the smallest active
-    input), which makes this an upper bound of their likelihood.
+    Under the model the hand pushes from ``first_step`` on (the first step at or
+    after the delay; the lag is the delay rounded to steps, so it is
+    ``first_step`` or one less), so those steps fell inside the deadband; it is
+    taken at its largest possible value (the smallest active input), which makes
+    this an upper bound of their likelihood. Input before ``first_step``: impossible.
     """
     sigma = float(np.exp(x[0]))
     fitted = replace(cfg, speed=float(x[1]), gain=float(np.exp(x[2])))
@@ -178,9 +187,11 @@ def _late_start(
     total = 0.0
     for s in streams:
         first = int(np.argmax(s.active)) if s.active.any() else s.n
-        if first <= lag:
+        if first < first_step:
+            return -np.inf
+        if first == first_step:
             continue
-        w = intended_at(s, style_of[s.task], lag, fitted, vmax, np.arange(lag, first))
+        w = intended_at(s, style_of[s.task], lag, fitted, vmax, np.arange(first_step, first))
         cdf = stats.ncx2.cdf(smallest**2 / sigma**2, 3, np.sum(w * w, axis=1) / sigma**2)
         total += float(np.sum(np.log(np.maximum(cdf, 1e-300))))
     return total
@@ -191,7 +202,7 @@ def _style_of_task(
 ) -> tuple[str, dict[str, float]]:
     best: dict[str, float] = {}
     for style in STYLES:
-        prof, _ = _profile(streams, {s.task: style for s in streams}, cfg, vmax)
+        prof, _, _ = _profile(streams, {s.task: style for s in streams}, cfg, vmax)
         values = [v for v in prof if v is not None]
         best[style] = max(values) if values else -np.inf
     top = max(best.values())
@@ -268,28 +279,29 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         styles[task], probs[task] = _style_of_task(
             [s for s in streams if s.task == task], base, max_speed
         )
-    prof, fits = _profile(streams, styles, base, max_speed)
-    valid = [(v, lag) for lag, v in zip(LAGS, prof, strict=True) if v is not None]
-    best_ll, lag = max(valid)
+    prof, fits, classes = _profile(streams, styles, base, max_speed)
+    best_ll, (lag, half) = max((v, k) for k, v in classes.items())
     x, geo = fits[lag]
     # Several starts at the chosen lag: the likelihood of the gain has kinks.
     for gain in (1.0, 2.0, 4.0, 8.0):
         x2, ll2 = _fit(geo, np.array([x[0], x[1], np.log(gain)]))
-        total = ll2 + _late_start(streams, styles, lag, base, max_speed, x2)
+        total = ll2 + _late_start(streams, styles, lag, lag + half, base, max_speed, x2)
         if total > best_ll:
             x, best_ll = x2, total
-    prof[LAGS.index(lag)] = best_ll
-    valid = [(v, lg) for lg, v in zip(LAGS, prof, strict=True) if v is not None]
-    inside = [lg for v, lg in valid if v >= best_ll - _CHI2_HALF]
+    classes[lag, half] = best_ll
+    prof[LAGS.index(lag)] = max(best_ll, prof[LAGS.index(lag)] or -np.inf)
     dt = streams[0].dt
+    # A class (lag L, first step L + h) holds the delays in ((L - 0.5 + h/2), L + h/2] steps.
+    inside = [lg + 0.5 * h for (lg, h), v in classes.items() if v >= best_ll - _CHI2_HALF]
     delay = Estimate(
         "delay",
-        lag * dt,
+        max(0.0, (lag + 0.5 * half - 0.25) * dt),
         max(0.0, (min(inside) - 0.5) * dt),
-        (max(inside) + 0.5) * dt,
+        max(inside) * dt,
         "profile",
         bool(max(inside) - min(inside) < len(LAGS) // 2),
-        "profile likelihood over whole control steps; the interval adds half a step each side",
+        "profile likelihood over half control steps (the delay rounded to steps is the lag, "
+        "the first step at or after it the first input)",
     )
     cov = _covariance(_hessian(x, geo))
     est = {
@@ -304,7 +316,7 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         sigma=est["sigma"].value,
         speed=est["speed"].value,
         gain=est["gain"].value,
-        delay=lag * dt,
+        delay=delay.value,
     )
     est["deadband"] = _deadband(streams, fitted, lag, max_speed)
     return MotorFit(est, styles, probs, lag, best_ll, len(geo.u), prof)
