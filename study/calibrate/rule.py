@@ -14,14 +14,15 @@ The count comes from the teacher-forced state machine of :mod:`study.calibrate.m
 (it matches the participant model step for step). The search (:func:`fit_rule`)
 evaluates a seeded random design over :data:`RANGES`, a compass (pattern) search from
 each of its best few points, random candidates around the best (wide, then narrow: they
-trace ridges such as ``probe_after`` times ``probe_backoff``) and a fine scan of each
-parameter through it. Intervals: a bootstrap over trials (resampled trials' counts
-summed, the best candidate taken, ties broken at random), 95 % percentile, widened to
-every candidate within one step per trial of the best, and by one control step for the
-times (a switch moved by less than a step cannot be seen). A parameter is *not
-identifiable* when its interval spans more than :data:`WIDE` of its range or its profile
-over the design (best count per bin of its values) is flat within one step per trial;
-its value is then the base config's, not a guess.
+trace ridges such as ``probe_after`` times ``probe_backoff``), a fine scan of each
+parameter through it and grids over pairs that can trade off (:data:`_PAIRS`).
+Intervals: a bootstrap over trials (resampled trials' counts summed, the best candidate
+taken, ties broken at random), 95 % percentile, widened to every candidate within one
+step per trial of the best, and by one control step for the times (a switch moved by
+less than a step cannot be seen). A parameter is *not identifiable* when its interval
+spans more than :data:`WIDE` of its range or its profile over the design (best count per
+bin of its values) is flat within one step per trial; its value is then the base
+config's, not a guess.
 """
 
 from __future__ import annotations
@@ -54,6 +55,13 @@ RANGES: dict[str, tuple[float, float]] = {
 """The rule's parameters and the ranges searched (impatience: 0 is off, else 1 to 3)."""
 
 _TIMES = ("probe_after", "probe_max", "patience")
+
+_PAIRS = (
+    ("probe_backoff", "probe_max"),
+    ("agree_cos", "agree_speed"),
+    ("probe_after", "trust_rate"),
+)
+"""Parameters that can trade off against each other (e.g. only min(after x backoff, max) seen)."""
 
 WIDE = 0.6
 """Share of the range above which an interval says the data do not identify the parameter."""
@@ -161,6 +169,7 @@ def fit_rule(
     restarts: int = 5,
     n_local: int = 150,
     scan: int = 41,
+    pair_grid: int = 15,
     n_boot: int = 300,
     seed: int = 0,
 ) -> RuleFit:
@@ -176,6 +185,7 @@ def fit_rule(
         n_local: Candidates drawn around the best after the search, twice
             (within 10 %, then 3 % of each range).
         scan: Values of each parameter in the fine scans through the best.
+        pair_grid: Values per parameter of the grids over pairs through the best.
         n_boot: Bootstrap resamples.
         seed: Seed of the design and the bootstrap.
 
@@ -223,6 +233,10 @@ def fit_rule(
         lo, hi = RANGES[name]
         for value in np.linspace(lo, hi, scan):
             evaluate({**best, name: float(value)})
+    for first, second in _PAIRS:  # grids through the best over pairs told only jointly
+        for va in np.linspace(*RANGES[first], pair_grid):
+            for vb in np.linspace(*RANGES[second], pair_grid):
+                evaluate({**best, first: float(va), second: float(vb)})
     matrix = np.array(counts, dtype=float)  # candidates x trials
     params = np.array([[r[k] for k in names] for r in rows])
     boot = np.empty((n_boot, len(names)))
