@@ -11,6 +11,7 @@
 - :mod:`~analysis.report.variants`: the "Assistant variants" section (a run with
   ``assistants:`` in its protocol).
 - :mod:`~analysis.report.writing`: the report folder, atomic writes, the schema.
+- :mod:`~analysis.report.twins`: the participants next to their calibrated twins.
 """
 
 from __future__ import annotations
