@@ -108,6 +108,19 @@ survey:
   low: 1
   high: 7
   synthetic: true   # simulated participants answer through a synthetic responder (flagged)
+  # Their answers follow what each of them experienced (study/trial/survey.py:
+  # effort against working alone, pushing against the robot, waiting for slow
+  # help, improvement over the rounds), with a person-level bias and ordinal
+  # noise. The gains are illustrative, not fitted to people: the Likert verdict
+  # stays "not evidence"; `model: uniform` draws independent uniform answers.
+  responder:
+    model: experience
+    bias_sd: 0.5        # person-level bias [Likert points]
+    noise_sd: 0.7       # item noise [Likert points]
+    effort_gain: 3.0    # points per unit effort saved against No Assist
+    conflict_gain: 4.0  # points per unit share of input spent pushing against the robot
+    wait_gain: 2.0      # points per unit extra time against No Assist
+    improve_gain: 3.0   # points per unit effort taken off from the first round to the last
 
 # The registered analysis plan (DESIGN.md §7), fixed before any data exist. Its
 # sha256 is stored with every run (meta.json: plan_sha256) and printed in the

@@ -44,7 +44,7 @@ def describe(protocol: Protocol) -> str:
         s = protocol.survey
         lines.append(
             f"  survey: {len(s.scales)} scales, {s.items} items, {s.low}-{s.high}"
-            + (" (synthetic responder)" if s.synthetic else "")
+            + (f" (synthetic responder: {s.responder.model})" if s.synthetic else "")
         )
     per = protocol.trials_per_participant
     total = f"{per * parts.count}" if parts.count else "per participant only"

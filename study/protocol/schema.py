@@ -79,6 +79,7 @@ from study.protocol.names import (
     TaskName,
 )
 from study.protocol.participants import InterfaceSpec, Participants
+from study.protocol.responder import EXPERIENCE_SCALES, Responder
 from study.protocol.scene import resolve_scene
 
 SOURCE = "source"
@@ -164,17 +165,28 @@ class Survey(StrictModel):
         high: Highest answer.
         synthetic: Simulated participants answer with a synthetic responder
             (answers flagged synthetic); without it they skip the survey.
+        responder: How the synthetic responder answers (:mod:`study.trial.survey`).
     """
 
     scales: dict[Name, Annotated[int, Field(ge=1)]] = Field(min_length=1)
     low: int = 1
     high: int = 7
     synthetic: bool = False
+    responder: Responder = Responder()
 
     @model_validator(mode="after")
     def _range(self) -> Survey:
         if self.low >= self.high:
             raise Problem(f"must be greater than low ({self.low}), got {self.high}", "high")
+        if self.responder.model == "experience":
+            for scale in self.scales:
+                if scale not in EXPERIENCE_SCALES:
+                    raise Problem(
+                        f"the experience responder has no model of scale {scale!r} "
+                        f"(known: {', '.join(EXPERIENCE_SCALES)}; or responder model: uniform)",
+                        "scales",
+                        scale,
+                    )
         return self
 
     @property

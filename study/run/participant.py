@@ -46,6 +46,7 @@ from study.run.recorded import Recorded, interaction_from_record
 from study.run.seeds import MODEL_TAG, PARTICIPANT_TAG, SURVEY_TAG, rng_of, seed_of, trial_id
 from study.trial.loop import TrialResult, run_trial
 from study.trial.participants import SimulatedParticipant
+from study.trial.survey import experience_row, recorded_metrics, synthetic_answers
 from study.trial.tasks import get_task
 from study.trial.teleop import Participant
 
@@ -122,6 +123,7 @@ class ParticipantSession:
         self.ran: set[str] = set()  # phases with a trial that ran (not skipped)
         self.started: set[str] = set()
         self.next_round = 0
+        self.experienced: dict[tuple[int, int], dict[str, Any]] = {}  # (phase, trial) -> last
 
     def run(self) -> None:
         """Run the session.
@@ -241,7 +243,7 @@ class ParticipantSession:
             extra = (attempt,) if attempt else ()
             seed = seed_of(self.run_seed, self.index, p, first.index, *extra)
             if tid in self.recorded.rows:
-                replayed = self._replayed(human, tid)
+                replayed = self._replayed(human, tid, p)
                 if replayed is not None:
                     last = replayed
                 attempt += 1
@@ -290,6 +292,8 @@ class ParticipantSession:
             self.sink.record_trial(
                 info.participant, tid, seed, result.step_frame(trial=first.index), row
             )
+            if self._reads_experience:
+                self._experience(p, row, result.metrics())
             last = result.interaction()
             if not self.hooks.after(info, row):
                 return last
@@ -299,12 +303,24 @@ class ParticipantSession:
         """The ``practice`` column, in runs whose protocol has a practice phase only."""
         return {"practice": phase.practice} if self.protocol.has_practice else {}
 
-    def _replayed(self, human: Participant, tid: str) -> Interaction | None:
+    @property
+    def _reads_experience(self) -> bool:
+        survey = self.protocol.survey
+        return survey is not None and survey.synthetic and survey.responder.model == "experience"
+
+    def _experience(self, p: int, row: dict[str, Any], metrics: dict[str, Any]) -> None:
+        """Remember what a trial was like for the survey (a redo replaces its trial)."""
+        round_ = int(row.get("model_round", -1))
+        self.experienced[p, int(row["trial"])] = experience_row(p, row, metrics, round_)
+
+    def _replayed(self, human: Participant, tid: str, p: int) -> Interaction | None:
         """A recorded attempt as it ran (None: it was skipped)."""
         row = self.recorded.rows[tid]
         if row.get("outcome") == "skipped":
             return None
         steps = self.recorded.steps.get(tid, pd.DataFrame())
+        if self._reads_experience and len(steps):
+            self._experience(p, row, recorded_metrics(row, steps))
         beta = float(np.mean(steps["beta"])) if len(steps) else 0.0
         human.end_trial(bool(row["success"]), assisted=beta > _ASSISTED_BETA)
         return interaction_from_record(row, steps)
@@ -318,18 +334,13 @@ class ParticipantSession:
         ):
             return
         if survey.synthetic:
-            rng = rng_of(self.run_seed, self.index, SURVEY_TAG)
-            answers: pd.DataFrame | None = pd.DataFrame(
-                [
-                    {
-                        "scale": scale,
-                        "item": f"{scale}_{i + 1}",
-                        "value": float(rng.integers(survey.low, survey.high + 1)),
-                        "synthetic": True,
-                    }
-                    for scale, n in survey.scales.items()
-                    for i in range(n)
-                ]
+            answers: pd.DataFrame | None = synthetic_answers(
+                survey.scales,
+                survey.low,
+                survey.high,
+                survey.responder.config(),
+                list(self.experienced.values()),
+                rng_of(self.run_seed, self.index, SURVEY_TAG),
             )
         else:
             answers = self.hooks.survey(participant, survey)
