@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser(
-        "demo", help="a short simulated study end to end (protocols/smoke.yaml), then its report"
+        "demo", help="a short simulated study end to end (protocols/demo.yaml), then its report"
     )
     p.add_argument("--out", default="runs/demo", help="run folder (default: runs/demo)")
     p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")

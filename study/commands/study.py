@@ -75,13 +75,13 @@ def session(args: argparse.Namespace) -> int:
 
 
 def demo(args: argparse.Namespace) -> int:
-    """The smoke study end to end, then its report."""
+    """The demo study (protocols/demo.yaml) end to end, then its report and verdicts."""
     import time
 
     from study.run.runner import resume, run
 
     out = Path(args.out)
-    protocol = Path(__file__).resolve().parents[2] / "protocols" / "smoke.yaml"
+    protocol = Path(__file__).resolve().parents[2] / "protocols" / "demo.yaml"
     t0 = time.perf_counter()
     if (out / "meta.json").is_file():
         print(f"{out} holds a run: resuming it (remove the folder for a fresh one)")
@@ -90,8 +90,22 @@ def demo(args: argparse.Namespace) -> int:
         print(f"running {protocol.name} with simulated participants into {out}")
         folder = run(protocol, out, workers=args.workers, seed=args.seed)
     print(f"run folder: {folder} ({time.perf_counter() - t0:.0f} s)")
-    print(f"report: {_write_report(folder)}")
+    path = _write_report(folder)
+    _print_verdicts(path)
+    print(f"report: {path} ({time.perf_counter() - t0:.0f} s in all)")
     return 0
+
+
+def _print_verdicts(path: Path) -> None:
+    """Each hypothesis' verdict (and its reason) from the report's stats.json."""
+    import json as json_module
+
+    stats = json_module.loads((path.parent / "stats.json").read_text())
+    plan = stats["plan"]
+    print(f"plan sha256 {plan['sha256']}: {plan['note']}")
+    for record in stats["hypotheses"]:
+        reason = f" ({record['reason']})" if record.get("reason") else ""
+        print(f"{record['hypothesis']:>7}: {record['verdict']}{reason}")
 
 
 def _write_report(folder: Path, plan: str | None = None) -> Path:
@@ -102,15 +116,8 @@ def _write_report(folder: Path, plan: str | None = None) -> Path:
 
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
-    import json as json_module
-
     path = _write_report(Path(args.folder), getattr(args, "plan", None))
-    stats = json_module.loads((path.parent / "stats.json").read_text())
-    plan = stats["plan"]
-    print(f"plan sha256 {plan['sha256']}: {plan['note']}")
-    for record in stats["hypotheses"]:
-        reason = f" ({record['reason']})" if record.get("reason") else ""
-        print(f"{record['hypothesis']:>7}: {record['verdict']}{reason}")
+    _print_verdicts(path)
     print(f"report: {path}")
     print(f"statistics: {path.parent / 'stats.json'}")
     return 0

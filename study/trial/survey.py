@@ -265,6 +265,26 @@ def ordinal(latent: float, low: int, high: int) -> int:
     return int(low + np.searchsorted(cuts, latent, side="left"))
 
 
+def experience_answers(
+    felt: Experience,
+    scales: Mapping[str, int],
+    low: int,
+    high: int,
+    config: ResponderConfig,
+    rng: np.random.Generator,
+) -> list[int]:
+    """The experience responder's answer to every item, scale by scale, in order.
+
+    Raises:
+        StudyError: For a scale the experience responder does not know.
+    """
+    mid = 0.5 * (low + high)
+    bias = config.bias_sd * rng.standard_normal()
+    noise = config.noise_sd * rng.standard_normal(sum(scales.values()))
+    latent = [felt.latent(scale, config) for scale, n in scales.items() for _ in range(n)]
+    return [ordinal(mid + x + bias + e, low, high) for x, e in zip(latent, noise, strict=True)]
+
+
 def synthetic_answers(
     scales: Mapping[str, int],
     low: int,
@@ -295,13 +315,7 @@ def synthetic_answers(
         values = [float(rng.integers(low, high + 1)) for _ in items]
     else:
         felt = experience_of(trials)
-        mid = 0.5 * (low + high)
-        bias = config.bias_sd * rng.standard_normal()
-        noise = config.noise_sd * rng.standard_normal(len(items))
-        values = [
-            float(ordinal(mid + felt.latent(scale, config) + bias + e, low, high))
-            for (scale, _), e in zip(items, noise, strict=True)
-        ]
+        values = [float(v) for v in experience_answers(felt, scales, low, high, config, rng)]
     return pd.DataFrame(
         {
             "scale": [s for s, _ in items],
