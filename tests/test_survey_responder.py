@@ -219,7 +219,7 @@ def test_the_likert_pipeline_recovers_help_that_saves_effort_and_help_that_costs
 def test_with_no_experience_difference_the_likert_test_rejects_at_about_alpha() -> None:
     alpha, studies, n = 0.05, 400, 60  # n > 50: the normal approximation, fast
     rng = np.random.default_rng(7)
-    rejected = 0
+    rejected = above = 0
     for _ in range(studies):
         scores = []
         for _ in range(n):  # each person's experience varies around "no difference"
@@ -232,6 +232,28 @@ def test_with_no_experience_difference_the_likert_test_rejects_at_about_alpha() 
         except DegenerateDataError:
             continue
         rejected += result.p < alpha
+        above += result.p < alpha and result.effect_size > 0
     rate = rejected / studies
     se = np.sqrt(alpha * (1 - alpha) / studies)
     assert abs(rate - alpha) < 3.5 * se, rate
+    assert min(above, rejected - above) >= rejected // 4  # both sides, not one
+
+
+def test_scores_equally_far_above_and_below_neutral_tie_in_the_signed_rank_test() -> None:
+    # item means in thirds: 13/3 - 4 and 4 - 11/3 differ in their last bits in floating point
+    answers = np.random.default_rng(3).integers(1, 8, size=(30, 3))
+    scores = answers.mean(axis=1)
+    up = one_sample_wilcoxon(scores, mu=4.0, comparison="x", alternative="greater")
+    # ranks do not change with the unit: the sums of the answers are exact integers
+    exact = one_sample_wilcoxon(answers.sum(axis=1), mu=12.0, comparison="x", alternative="greater")
+    assert up.p == pytest.approx(exact.p, rel=1e-12)
+    survey = pd.DataFrame(
+        {
+            "participant": np.repeat([f"S{i:02d}" for i in range(30)], 3),
+            "scale": "prefer",
+            "item": np.tile(["prefer_1", "prefer_2", "prefer_3"], 30),
+            "value": answers.ravel().astype(float),
+        }
+    )
+    result = likert(survey, LIKERT, sorted(survey["participant"].unique()))
+    assert result.tests[0].p == pytest.approx(up.p, rel=1e-12)  # the plan's test, same p

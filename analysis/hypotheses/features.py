@@ -17,7 +17,7 @@ import pandas as pd
 from analysis.hypotheses.decision import margin_contrast
 from analysis.hypotheses.tables import check_trials, complete_table, means, rows_of
 from analysis.plan import HypothesisPlan
-from analysis.stats import participant_slopes
+from analysis.stats import likert_differences, participant_slopes
 
 
 @dataclass(frozen=True)
@@ -69,7 +69,7 @@ def rule_features(
             survey["synthetic"].astype("boolean").fillna(False).any()
         )
         return RuleFeatures(
-            wide.to_numpy(dtype=float) - h.neutral,
+            likert_differences(wide.to_numpy(dtype=float), h.neutral),
             _alternative(h, claim_below=False),
             None,
             tuple(f"{s} above neutral" for s in wide.columns),

@@ -11,7 +11,7 @@ from analysis.hypotheses.spec import HypothesisError, HypothesisResult, guard
 from analysis.hypotheses.wording import coefficient, verdicts
 from analysis.plan import HypothesisPlan, decision_rule
 from analysis.schema import SURVEY_COLUMNS
-from analysis.stats import StatsError, contrast_test, cronbach_alpha
+from analysis.stats import StatsError, contrast_test, cronbach_alpha, likert_differences
 
 SURVEY_NEEDS: tuple[str, ...] = tuple(c for c in SURVEY_COLUMNS if c != "synthetic")
 """Columns of the survey table the Likert test needs (``synthetic`` optional)."""
@@ -51,7 +51,7 @@ def likert(survey: pd.DataFrame | None, h: HypothesisPlan, everyone: list[str]) 
             scores = complete[scale].to_numpy()
             tests.append(
                 contrast_test(
-                    scores - h.neutral,
+                    likert_differences(scores, h.neutral),
                     comparison=f"Likert {scale} vs neutral {h.neutral:g}",
                     contrast=f"{scale} - {h.neutral:g}",
                     claim=f"{scale} above neutral",

@@ -18,7 +18,7 @@ the result.
 - :mod:`~analysis.stats.omnibus`: repeated-measures ANOVA, Friedman, the choice.
 - :mod:`~analysis.stats.posthoc`: the Holm correction, pairwise post hoc tests.
 - :mod:`~analysis.stats.trend`: the mixed-model trend, per-participant slopes.
-- :mod:`~analysis.stats.survey`: one-sample Wilcoxon, Cronbach's α.
+- :mod:`~analysis.stats.survey`: Likert differences, one-sample Wilcoxon, Cronbach's α.
 - :mod:`~analysis.stats.wording`: the sentences (APA numbers, verdicts).
 """
 
@@ -54,7 +54,7 @@ from analysis.stats.omnibus import friedman, repeated_measures, rm_anova
 from analysis.stats.paired import paired_comparison
 from analysis.stats.posthoc import holm, posthoc_wilcoxon
 from analysis.stats.results import Details, TestResult
-from analysis.stats.survey import cronbach_alpha, one_sample_wilcoxon
+from analysis.stats.survey import cronbach_alpha, likert_differences, one_sample_wilcoxon
 from analysis.stats.tost import equivalence, non_inferiority
 from analysis.stats.trend import mixed_model_trend, participant_slopes
 from analysis.stats.wording import apa_report, format_p
@@ -91,6 +91,7 @@ __all__ = [
     "format_p",
     "friedman",
     "holm",
+    "likert_differences",
     "mixed_model_trend",
     "non_inferiority",
     "one_sample_wilcoxon",

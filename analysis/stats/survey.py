@@ -21,6 +21,24 @@ from analysis.stats.paired import wilcoxon
 from analysis.stats.results import TestResult
 from analysis.stats.wording import apa_report, one_sample_verdict
 
+LIKERT_DECIMALS = 9
+"""Decimals the differences from the reference keep (:func:`likert_differences`)."""
+
+
+def likert_differences(values: Any, mu: float) -> np.ndarray:
+    """``values - mu``, rounded to :data:`LIKERT_DECIMALS` decimals [scale points].
+
+    A participant's score is the mean of a scale's integer answers, so scores lie
+    on a grid (thirds for three items) and equal distances above and below the
+    neutral point must tie in the signed-rank test. In floating point they do
+    not (``13/3 - 4`` is ``0.33333333333333304``, ``4 - 11/3`` is
+    ``0.3333333333333335``): every tie would be broken by its sign, the answers
+    below neutral ranked higher, and a one-sided test "above neutral" would
+    reject too rarely (about 1.3 % instead of 2.5 % at alpha .025 in
+    tests/test_survey_responder.py's null). Rounding restores the ties.
+    """
+    return np.round(np.asarray(values, dtype=float) - float(mu), LIKERT_DECIMALS)
+
 
 def one_sample_wilcoxon(
     values: Any,
@@ -54,7 +72,7 @@ def one_sample_wilcoxon(
     check_alternative(alternative, name)
     check_alpha(alpha, name)
     x, n_dropped = single(values, name)
-    d = x - mu
+    d = likert_differences(x, mu)
     if not np.any(d != 0.0):
         raise DegenerateDataError(f"{name}: every value equals mu = {mu:g}; the test is undefined")
     w, p, rbc = wilcoxon(d, alternative)
