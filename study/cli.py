@@ -50,6 +50,32 @@ def _batch_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
+    """Options of the studies of studies (``power --simulate``, ``sweep``)."""
+    if simulate:
+        p.add_argument(
+            "--simulate", metavar="PROTOCOL", default=None, help="simulate studies of PROTOCOL"
+        )
+        p.add_argument(
+            "--n", default="4,6,8,10,12", help="participant numbers (default 4,6,8,10,12)"
+        )
+    else:
+        p.add_argument("--n", type=int, required=True, help="participants of every study")
+    p.add_argument("--studies", type=int, default=10, help="studies per cell (default 10)")
+    p.add_argument("--seed", type=int, default=None, help="base seed (default: the protocol's)")
+    p.add_argument("--workers", type=int, default=1, help="studies at once (default 1)")
+    p.add_argument(
+        "--out", default=None, help="results folder (default runs/power-STUDY, runs/sweep-STUDY)"
+    )
+    p.add_argument(
+        "--drop-recordings",
+        action="store_true",
+        help="delete each study's run folder once it is analysed",
+    )
+    p.add_argument("--backend", choices=["process", "ray"], default="process")
+    p.add_argument("--address", default=None, help="Ray cluster to join (default: local)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``sari`` (exposed for tests and docs)."""
     parser = argparse.ArgumentParser(
@@ -180,12 +206,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "power",
-        help="participants each hypothesis' decision rule needs for 80%% power, from a run",
+        help="participants each hypothesis' decision rule needs for 80%% power, from a run "
+        "(RUN) or from simulated studies (--simulate PROTOCOL)",
     )
-    p.add_argument("folder", help="the run folder")
+    p.add_argument("folder", nargs="?", default=None, help="the run folder (without --simulate)")
     p.add_argument("--json", action="store_true", help="print JSON records")
     p.add_argument("--plan", default=None, help="another analysis plan's YAML file (a deviation)")
-    p.set_defaults(func="study:power")
+    _studies_options(p, simulate=True)
+    p.set_defaults(func="studies:power")
+
+    p = sub.add_parser(
+        "sweep", help="P(verdict = supported) over a grid of protocol overrides (simulated)"
+    )
+    p.add_argument("protocol", help="protocol file, e.g. protocols/paper.yaml")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="KEY=V1,V2",
+        help="a protocol override path (a bare name: participants.simulated.NAME) and its "
+        "values; repeat for a grid",
+    )
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    _studies_options(p, simulate=False)
+    p.set_defaults(func="studies:sweep")
 
     p = sub.add_parser("resume", help="continue a stopped run")
     p.add_argument("folder", help="the run folder")

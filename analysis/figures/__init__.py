@@ -16,6 +16,8 @@ carry units.
 - :mod:`~analysis.figures.trajectory`: end-effector paths from above.
 - :mod:`~analysis.figures.likert`: diverging bars of the questionnaire.
 - :mod:`~analysis.figures.study`: every study figure of a run.
+- :mod:`~analysis.figures.power_curve`: P(supported) against n of simulated studies.
+- :mod:`~analysis.figures.verdict_map`: P(supported) over a sweep's varied assumptions.
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ from analysis.figures.learning import learning_curve_figure
 from analysis.figures.likert import likert_counts, likert_figure
 from analysis.figures.marks import SignificanceMark, SignificanceTest, significance_marks
 from analysis.figures.output import figure_png, save
+from analysis.figures.power_curve import power_curve_figure
 from analysis.figures.study import study_figures
 from analysis.figures.style import (
     COLOURS,
@@ -46,6 +49,7 @@ from analysis.figures.style import (
 )
 from analysis.figures.tables import mean_ci, participant_means
 from analysis.figures.trajectory import trajectory_figure
+from analysis.figures.verdict_map import verdict_map_figure
 
 __all__ = [
     "COLOURS",
@@ -69,10 +73,12 @@ __all__ = [
     "new_tasks_figure",
     "participant_means",
     "phase_title",
+    "power_curve_figure",
     "recognition_figure",
     "return_figure",
     "save",
     "significance_marks",
     "study_figures",
     "trajectory_figure",
+    "verdict_map_figure",
 ]

@@ -5,10 +5,22 @@
 - :mod:`~analysis.power.rules`: the power of each hypothesis' whole decision
   rule (every test, the correction, all must pass, the magnitude criterion) by
   resampling the observed participants (:func:`rule_power`).
+- :mod:`~analysis.power.binomial`: confidence intervals of a proportion (Wilson,
+  Clopper-Pearson).
+- :mod:`~analysis.power.simulated`: power from whole simulated studies
+  (``sari power --simulate``, ``sari sweep``): the verdict table with intervals
+  (:func:`verdict_table`) and the smallest n reaching a target (:func:`smallest_n`).
 """
 
 from __future__ import annotations
 
+from analysis.power.binomial import (
+    METHODS,
+    BinomialError,
+    clopper_pearson_interval,
+    proportion_interval,
+    wilson_interval,
+)
 from analysis.power.per_test import (
     COLUMNS,
     N_MAX,
@@ -22,20 +34,41 @@ from analysis.power.per_test import (
     wilcoxon_min_n,
 )
 from analysis.power.rules import N_GRID, RULE_COLUMNS, rule_power, simulate
+from analysis.power.simulated import (
+    COUNT_COLUMNS,
+    SMALLEST_COLUMNS,
+    TABLE_COLUMNS,
+    SimulatedPowerError,
+    first_settled,
+    smallest_n,
+    verdict_table,
+)
 
 __all__ = [
     "COLUMNS",
+    "COUNT_COLUMNS",
+    "METHODS",
     "N_GRID",
     "N_MAX",
     "N_MIN",
     "RULE_COLUMNS",
+    "SMALLEST_COLUMNS",
+    "TABLE_COLUMNS",
     "WILCOXON_ARE",
+    "BinomialError",
     "PowerError",
+    "SimulatedPowerError",
+    "clopper_pearson_interval",
     "f_power",
+    "first_settled",
     "power_analysis",
+    "proportion_interval",
     "rule_power",
     "simulate",
+    "smallest_n",
     "t_power",
     "t_sample_size",
+    "verdict_table",
     "wilcoxon_min_n",
+    "wilson_interval",
 ]

@@ -5,6 +5,8 @@
   ``report``, ``power`` (protocols, runs and their analysis).
 - :mod:`~study.commands.bench`: ``bench``, ``experiment``.
 - :mod:`~study.commands.tune`: ``tune`` (hyperparameter search on the tuning seeds).
+- :mod:`~study.commands.studies`: ``power`` (``--simulate``; a run's goes to ``study``),
+  ``sweep`` (studies of studies).
 
 Each handler takes the parsed arguments and returns the exit status.
 """

@@ -1,0 +1,153 @@
+"""What a study of studies shows: the verdict table, the smallest n, the figure, the text.
+
+:func:`summarize` turns the journaled records of a plan into the verdict table
+(:func:`analysis.power.verdict_table`, Wilson 95 % intervals) and the
+smallest-n table (:func:`analysis.power.smallest_n`), and writes them into the
+results folder as ``table.csv`` and ``table.json`` with the figure:
+``power.png`` (the power curve of a power run) or ``verdict_map.png`` (a
+sweep over one or two keys; more keys get the table only). Every file is
+written atomically, so a rerun of a finished plan rewrites them identically.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from study.store import atomic_write_bytes, atomic_write_json
+from study.studies.plan import StudiesPlan
+
+TARGET = 0.8
+"""The target power of the smallest-n rule."""
+
+NESTING_NOTE = (
+    "each study ran once with max(n) participants and was analysed on its first n: "
+    "the curve's points share participants (common random numbers)"
+)
+"""What the output says about the nested design."""
+
+
+@dataclass(frozen=True)
+class Summary:
+    """The tables of a plan's records and the files written.
+
+    Attributes:
+        table: The verdict table.
+        needs: The smallest n reaching :data:`TARGET` per point and hypothesis.
+        files: The files written (tables, figure).
+        note: Why there is no figure, or "".
+    """
+
+    table: pd.DataFrame
+    needs: pd.DataFrame
+    files: tuple[Path, ...]
+    note: str = ""
+
+
+def _figure(plan: StudiesPlan, table: pd.DataFrame, out: Path) -> tuple[Path | None, str]:
+    from analysis.figures import figure_png, power_curve_figure, verdict_map_figure
+
+    keys = plan.keys
+    title = f"{Path(plan.source).name}: {plan.studies} simulated studies per cell, seed {plan.seed}"
+    if plan.kind == "power" or not keys:
+        fig, name = power_curve_figure(table, TARGET, title=title), "power.png"
+    elif len(keys) <= 2:
+        fig, name = verdict_map_figure(table, keys, title=title), "verdict_map.png"
+    else:
+        return None, f"{len(keys)} varied keys: the verdict map draws at most 2 (see the table)"
+    path = out / name
+    atomic_write_bytes(path, figure_png(fig, dpi=120))
+    return path, ""
+
+
+def summarize(
+    plan: StudiesPlan, records: Sequence[dict[str, Any]], out: str | Path, figure: bool = True
+) -> Summary:
+    """The tables of ``records``, written into the results folder ``out`` with the figure.
+
+    Raises:
+        analysis.power.SimulatedPowerError: For no records or a malformed one.
+    """
+    from analysis.power import smallest_n, verdict_table
+
+    out = Path(out)
+    table = verdict_table(records, labels=plan.labels() if plan.keys else None)
+    needs = smallest_n(table, TARGET)
+    csv = io.StringIO()
+    table.to_csv(csv, index=False, float_format="%.4f")
+    atomic_write_bytes(out / "table.csv", csv.getvalue().encode())
+    document = {
+        "kind": plan.kind,
+        "protocol": plan.source,
+        "studies": plan.studies,
+        "seed": plan.seed,
+        "ns": list(plan.ns),
+        "points": [dict(p) for p in plan.points],
+        "interval": "Wilson 95 %",
+        "target": TARGET,
+        "nesting": NESTING_NOTE,
+        "table": json.loads(table.to_json(orient="records")),
+        "smallest_n": json.loads(needs.to_json(orient="records")),
+    }
+    atomic_write_json(out / "table.json", document)
+    files = [out / "table.csv", out / "table.json"]
+    note = ""
+    if figure:
+        path, note = _figure(plan, table, out)
+        if path is not None:
+            files.append(path)
+    return Summary(table, needs, tuple(files), note)
+
+
+def render_text(plan: StudiesPlan, summary: Summary) -> str:
+    """The tables in words, as the commands print them."""
+    table, keys = summary.table, plan.keys
+    lines = []
+    for point, rows in table.groupby("point", sort=True):
+        if keys:
+            label = ", ".join(f"{k}={rows[k].iloc[0]}" for k in keys)
+            lines.append(f"point {point}: {label}")
+        for _, r in rows.iterrows():
+            counts = ", ".join(
+                f"{int(r[c])} {c.replace('_', ' ')}"
+                for c in ("supported", "not_supported", "not_evaluable", "not_evidence")
+                if r[c]
+            )
+            lines.append(
+                f"  n = {int(r['n']):>3} {r['hypothesis']:>7}: P(supported) = "
+                f"{r['p_supported']:.2f} [{r['ci_low']:.2f}, {r['ci_high']:.2f}] "
+                f"({counts} of {int(r['studies'])})"
+            )
+        if plan.kind == "power":
+            for _, r in summary.needs[summary.needs["point"] == point].iterrows():
+                reached = (
+                    f"n = {r['n_target']}"
+                    if r["n_target"] is not None
+                    else f"none up to n = {r['n_max']}"
+                )
+                sure = (
+                    f"n = {r['n_target_low']}"
+                    if r["n_target_low"] is not None
+                    else f"none up to n = {r['n_max']}"
+                )
+                lines.append(
+                    f"  {r['hypothesis']:>7}: {TARGET:.0%} power from {reached} "
+                    f"(interval's lower bound: {sure})"
+                )
+    if plan.kind == "power" and len(plan.ns) > 1:
+        lines.append(f"note: {NESTING_NOTE}")
+    if plan.kind == "sweep":
+        lines.append(
+            "note: every point ran the same study seeds (common random numbers across points)"
+        )
+    lines.append("intervals: Wilson 95 %; not evaluable and not evidence count as not supported")
+    if summary.note:
+        lines.append(f"figure: {summary.note}")
+    lines.extend(f"wrote {path}" for path in summary.files)
+    return "\n".join(lines)
