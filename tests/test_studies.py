@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 from scipy.stats import binomtest
+from support.smoke_run import write_study_run
 
 from analysis.figures import FigureError, figure_png, power_curve_figure, verdict_map_figure
 from analysis.power import (
@@ -250,6 +251,13 @@ def test_power_needs_a_run_folder_or_a_protocol_to_simulate(capsys) -> None:
     assert "give a run folder, or --simulate PROTOCOL" in capsys.readouterr().err
     assert main(["power", "runs/x", "--simulate", str(SMOKE)]) == 2
     assert "not both" in capsys.readouterr().err
+
+
+def test_power_of_a_recorded_run_still_answers_without_simulate(tmp_path, capsys) -> None:
+    folder = write_study_run(tmp_path / "run", plan=True)
+    assert main(["power", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert "plan sha256" in out and "H1: n required" in out
 
 
 def test_a_sweep_over_an_unknown_key_fails_before_anything_runs(tmp_path, capsys) -> None:
