@@ -228,8 +228,8 @@ def test_the_power_curve_draws_one_panel_per_hypothesis() -> None:
     ]
     fig = power_curve_figure(verdict_table(records), title="test")
     assert isinstance(fig, Figure) and len(fig.axes) == 2
-    assert fig.axes[0].get_title() == "H1: 80% from n = 8"
-    assert fig.axes[1].get_title() == "H2: 80%: none up to n = 8"
+    assert fig.axes[0].get_title() == "H1: 80% power from n = 8"
+    assert fig.axes[1].get_title() == "H2: 80% power: none up to n = 8"
     assert figure_png(fig)[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -47,7 +47,9 @@ def power_curve_figure(
         raise FigureError(f"no rows of point {point} in the verdict table")
     names = list(dict.fromkeys(rows["hypothesis"]))
     needs = smallest_n(rows, target).set_index("hypothesis")
-    fig, axes = subplots(1, len(names), figsize=(2.8 * len(names) + 0.6, 3.0), squeeze=False)
+    fig, axes = subplots(
+        1, len(names), figsize=(max(4.8, 2.8 * len(names) + 0.6), 3.0), squeeze=False
+    )
     ns = sorted(rows["n"].unique())
     for ax, name in zip(axes[0], names, strict=True):
         h = rows[rows["hypothesis"] == name].sort_values("n")
@@ -57,9 +59,9 @@ def power_curve_figure(
         ax.errorbar(h["n"], p, yerr=err, color=_BLUE, marker="o", capsize=3, linewidth=1.5)
         n_needed = needs.loc[name, "n_target"]
         reached = (
-            f"{target:.0%} from n = {n_needed}"
+            f"{target:.0%} power from n = {n_needed}"
             if n_needed is not None
-            else f"{target:.0%}: none up to n = {max(ns)}"
+            else f"{target:.0%} power: none up to n = {max(ns)}"
         )
         ax.set_title(f"{name}: {reached}", fontsize=9)
         if (h["not_evidence"] == h["studies"]).all():

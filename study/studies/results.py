@@ -54,7 +54,10 @@ def _figure(plan: StudiesPlan, table: pd.DataFrame, out: Path) -> tuple[Path | N
     from analysis.figures import figure_png, power_curve_figure, verdict_map_figure
 
     keys = plan.keys
-    title = f"{Path(plan.source).name}: {plan.studies} simulated studies per cell, seed {plan.seed}"
+    per = "n" if plan.kind == "power" else "grid point"
+    title = (
+        f"{Path(plan.source).name}: {plan.studies} simulated studies per {per}, seed {plan.seed}"
+    )
     if plan.kind == "power" or not keys:
         fig, name = power_curve_figure(table, TARGET, title=title), "power.png"
     elif len(keys) <= 2:
@@ -105,6 +108,10 @@ def summarize(
     return Summary(table, needs, tuple(files), note)
 
 
+def _reached(n: int | None, row: pd.Series) -> str:
+    return f"from n = {n}" if n is not None else f"not reached up to n = {row['n_max']}"
+
+
 def render_text(plan: StudiesPlan, summary: Summary) -> str:
     """The tables in words, as the commands print them."""
     table, keys = summary.table, plan.keys
@@ -126,19 +133,9 @@ def render_text(plan: StudiesPlan, summary: Summary) -> str:
             )
         if plan.kind == "power":
             for _, r in summary.needs[summary.needs["point"] == point].iterrows():
-                reached = (
-                    f"n = {r['n_target']}"
-                    if r["n_target"] is not None
-                    else f"none up to n = {r['n_max']}"
-                )
-                sure = (
-                    f"n = {r['n_target_low']}"
-                    if r["n_target_low"] is not None
-                    else f"none up to n = {r['n_max']}"
-                )
                 lines.append(
-                    f"  {r['hypothesis']:>7}: {TARGET:.0%} power from {reached} "
-                    f"(interval's lower bound: {sure})"
+                    f"  {r['hypothesis']:>7}: {TARGET:.0%} power {_reached(r['n_target'], r)} "
+                    f"(by the interval's lower bound: {_reached(r['n_target_low'], r)})"
                 )
     if plan.kind == "power" and len(plan.ns) > 1:
         lines.append(f"note: {NESTING_NOTE}")
