@@ -62,6 +62,12 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
     else:
         p.add_argument("--n", type=int, required=True, help="participants of every study")
     p.add_argument("--studies", type=int, default=10, help="studies per cell (default 10)")
+    p.add_argument(
+        "--training",
+        choices=["fast", "paper"],
+        default=None,
+        help="learned-assistant training profile of every study (default fast)",
+    )
     p.add_argument("--seed", type=int, default=None, help="base seed (default: the protocol's)")
     p.add_argument("--workers", type=int, default=1, help="studies at once (default 1)")
     p.add_argument(

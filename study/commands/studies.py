@@ -24,6 +24,10 @@ def _ns(text: str) -> list[int]:
         raise UsageError(f"--n: expected integers separated by commas, got {text!r}") from None
 
 
+def _train(args: argparse.Namespace) -> dict[str, str]:
+    return {"profile": args.training} if args.training else {}
+
+
 def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
     from study.studies import execute, render_text, summarize
 
@@ -60,7 +64,9 @@ def power(args: argparse.Namespace) -> int:
     from study.studies import new_plan
 
     protocol = load_protocol(args.simulate)
-    plan = new_plan("power", protocol, ns=_ns(args.n), studies=args.studies, seed=args.seed)
+    plan = new_plan(
+        "power", protocol, ns=_ns(args.n), studies=args.studies, seed=args.seed, train=_train(args)
+    )
     out = Path(args.out) if args.out else Path("runs") / f"power-{protocol.study}"
     return _execute(args, plan, out)
 
@@ -73,7 +79,13 @@ def sweep(args: argparse.Namespace) -> int:
     protocol = load_protocol(args.protocol)
     points = expand_grid(args.vary or [])
     plan = new_plan(
-        "sweep", protocol, ns=[args.n], studies=args.studies, seed=args.seed, points=points
+        "sweep",
+        protocol,
+        ns=[args.n],
+        studies=args.studies,
+        seed=args.seed,
+        points=points,
+        train=_train(args),
     )
     print(f"{len(points)} grid points x {args.studies} studies x {args.n} participants")
     out = Path(args.out) if args.out else Path("runs") / f"sweep-{protocol.study}"

@@ -30,6 +30,7 @@ from typing import Any
 
 from study.errors import UsageError
 from study.protocol import Protocol, parse_protocol, with_overrides
+from study.run.learners import DEFAULT_PROFILE
 from study.run.seeds import seed_of
 
 STUDY_TAG = 1_000_101
@@ -64,7 +65,8 @@ class StudiesPlan:
         ns: Participant numbers at which every study is analysed, increasing.
         studies: Studies per point (K).
         seed: The base seed (S).
-        train: Learner config overrides handed to the runner (tests: fewer steps).
+        train: Learner config overrides handed to the runner, with the training
+            profile under ``"profile"`` (:data:`study.run.learners.TRAINING_PROFILES`).
     """
 
     kind: str
@@ -140,7 +142,7 @@ class StudiesPlan:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> StudiesPlan:
-        """The plan of :meth:`to_dict`'s data.
+        """The plan of :meth:`to_dict`'s data (one naming no profile trained as ``paper``).
 
         Raises:
             UsageError: If a key is missing.
@@ -154,7 +156,7 @@ class StudiesPlan:
                 ns=tuple(int(n) for n in data["ns"]),
                 studies=int(data["studies"]),
                 seed=int(data["seed"]),
-                train=dict(data.get("train") or {}),
+                train={"profile": "paper", **(data.get("train") or {})},
             )
         except KeyError as exc:
             raise UsageError(f"a studies plan lacks {exc.args[0]!r}") from None
@@ -189,7 +191,8 @@ def new_plan(
         studies: Studies per point.
         seed: Base seed (default: the protocol's seed).
         points: Overrides of each grid point.
-        train: Learner config overrides handed to the runner.
+        train: Learner config overrides handed to the runner; its ``"profile"``
+            is the training profile (default :data:`study.run.learners.DEFAULT_PROFILE`).
 
     Raises:
         UsageError: For bad numbers or a protocol without simulated participants.
@@ -205,7 +208,7 @@ def new_plan(
         ns=tuple(sorted(int(n) for n in ns)),
         studies=int(studies),
         seed=protocol.seed if seed is None else int(seed),
-        train=dict(train or {}),
+        train={"profile": DEFAULT_PROFILE, **(train or {})},
     )
     for i in range(len(plan.points)):
         plan.protocol_of(i)
