@@ -70,7 +70,10 @@ def verdict_map_figure(table: pd.DataFrame, keys: Sequence[str], title: str = ""
     names = list(dict.fromkeys(rows["hypothesis"]))
     width = max(2.6, 1.0 + 1.05 * len(xs))
     fig, axes = subplots(
-        1, len(names), figsize=(width * len(names) + 0.8, 1.2 + 0.8 * len(ys)), squeeze=False
+        1,
+        len(names),
+        figsize=(max(5.6, width * len(names) + 0.8), 1.2 + 0.8 * len(ys)),
+        squeeze=False,
     )
     image = None
     for ax, name in zip(axes[0], names, strict=True):
