@@ -8,6 +8,7 @@ without ``--simulate``.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -31,7 +32,7 @@ def _train(args: argparse.Namespace) -> dict[str, str]:
 def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
     from study.studies import execute, render_text, summarize
 
-    print(f"results folder: {out} (the same command again resumes it)")
+    print(f"results folder: {out} (the same command again resumes it)", file=sys.stderr)
     records = execute(
         plan,
         out,
@@ -87,6 +88,9 @@ def sweep(args: argparse.Namespace) -> int:
         points=points,
         train=_train(args),
     )
-    print(f"{len(points)} grid points x {args.studies} studies x {args.n} participants")
+    print(
+        f"{len(points)} grid points x {args.studies} studies x {args.n} participants",
+        file=sys.stderr,
+    )
     out = Path(args.out) if args.out else Path("runs") / f"sweep-{protocol.study}"
     return _execute(args, plan, out)
