@@ -17,6 +17,8 @@ carry units.
 - :mod:`~analysis.figures.likert`: diverging bars of the questionnaire.
 - :mod:`~analysis.figures.variants`: effort per round of every assistant (the ablation).
 - :mod:`~analysis.figures.study`: every study figure of a run.
+- :mod:`~analysis.figures.power_curve`: P(supported) against n of simulated studies.
+- :mod:`~analysis.figures.verdict_map`: P(supported) over a sweep's varied assumptions.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from analysis.figures.learning import learning_curve_figure
 from analysis.figures.likert import likert_counts, likert_figure
 from analysis.figures.marks import SignificanceMark, SignificanceTest, significance_marks
 from analysis.figures.output import figure_png, save
+from analysis.figures.power_curve import power_curve_figure
 from analysis.figures.study import study_figures
 from analysis.figures.style import (
     COLOURS,
@@ -48,6 +51,7 @@ from analysis.figures.style import (
 from analysis.figures.tables import mean_ci, participant_means
 from analysis.figures.trajectory import trajectory_figure
 from analysis.figures.variants import round_means, variants_figure
+from analysis.figures.verdict_map import verdict_map_figure
 
 __all__ = [
     "COLOURS",
@@ -71,6 +75,7 @@ __all__ = [
     "new_tasks_figure",
     "participant_means",
     "phase_title",
+    "power_curve_figure",
     "recognition_figure",
     "return_figure",
     "round_means",
@@ -79,4 +84,5 @@ __all__ = [
     "study_figures",
     "trajectory_figure",
     "variants_figure",
+    "verdict_map_figure",
 ]

@@ -6,6 +6,8 @@
 - :mod:`~study.commands.bench`: ``bench``, ``experiment``.
 - :mod:`~study.commands.tune`: ``tune`` (hyperparameter search on the tuning seeds).
 - :mod:`~study.commands.calibrate`: ``calibrate`` (participants fitted to recordings, recovery).
+- :mod:`~study.commands.studies`: ``power`` (``--simulate``; a run's goes to ``study``),
+  ``sweep`` (studies of studies).
 
 Each handler takes the parsed arguments and returns the exit status.
 """
