@@ -111,6 +111,7 @@ def departure_inputs(
     bound: float,
     mode: str,
     rng: np.random.Generator,
+    residual: bool = True,
 ) -> torch.Tensor:
     """Discriminator inputs (as :func:`assist.sari.training.discriminator_inputs`) of departures.
 
@@ -122,6 +123,8 @@ def departure_inputs(
         bound: Largest cosine of a departure to the proposal.
         mode: One of :data:`MODES`.
         rng: Every random draw.
+        residual: Include the gap to the proposal (False: zeros, as
+            ``SariConfig.disc_residual`` False does for every input).
 
     Returns:
         (count, F + 21) inputs.
@@ -138,4 +141,5 @@ def departure_inputs(
     proposal = predicted.numpy().astype(np.float64)
     a = departure_actions(data, rows, proposal, bound, mode, rng)
     a_t = torch.as_tensor(a, dtype=torch.float32)
-    return torch.cat([feats, q, a_t, a_t - predicted], dim=1)
+    gap = a_t - predicted if residual else torch.zeros_like(a_t)
+    return torch.cat([feats, q, a_t, gap], dim=1)
