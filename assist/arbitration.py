@@ -19,9 +19,8 @@ class ArbitrationConfig:
             human-only start, while the history is too short to judge).
         smoothing: Factor s in [0, 1) of ``beta_t = s * beta_{t-1} + (1 - s) * target``.
         agreement_window: Input steps over which the agreement between the human's
-            and the robot's actions is averaged (exponentially; 0, the default, turns
-            the gate off: the paper's rule; 25 is the named ``gate`` setting that was
-            the default before issue 12).
+            and the robot's actions is averaged (exponentially; 0 turns the gate off:
+            the paper's rule alone, issue 12's ``sari_nogate`` variant).
         agreement_full: Mean cosine of agreement at and above which the gate is open.
         agreement_zero: Mean cosine at and below which the gate is shut (beta 0).
     """
@@ -31,7 +30,7 @@ class ArbitrationConfig:
     beta_max: float = 0.9
     warmup: int = 10
     smoothing: float = 0.0
-    agreement_window: int = 0
+    agreement_window: int = 25
     agreement_full: float = 0.5
     agreement_zero: float = 0.0
 
@@ -62,10 +61,11 @@ class Arbiter:
     second. The discriminator is a classifier trained near the recorded
     interactions; where a new task leads the arm back through seen states with
     the person working against the robot, it can be confidently wrong, and the
-    gate is what still returned control before the discriminator's confidence
-    was judged over the interaction (``SariConfig.confidence_window``); it is now
-    an optional setting (``agreement_window = 25``), off by default: the
-    paper's rule alone.
+    gate is what still returns control. ``agreement_window = 0`` gives the
+    paper's rule alone; on issue 12's tuning seeds it did not return control on
+    every participant's first encounter with a new task, even with the
+    confidence judged over the interaction (``SariConfig.confidence_window``),
+    so the gate stays in the default.
     """
 
     def __init__(self, config: ArbitrationConfig | None = None) -> None:

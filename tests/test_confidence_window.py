@@ -49,12 +49,12 @@ def test_a_negative_window_is_refused_naming_the_field() -> None:
         SariConfig(confidence_window=-1)
 
 
-def test_the_default_is_the_papers_rule_with_the_windowed_confidence_and_no_gate() -> None:
+def test_the_default_keeps_the_agreement_gate_and_leaves_the_new_options_off() -> None:
     # The default decision of issue 12 (log: study/experiments/tuned/return_new_log.md):
-    # on the tuning seed the windowed confidence alone returned control on round 1 of a
-    # new task (effort 1.04 x No Assist, success 100 %), so the gate is off by default
-    # (an optional setting) and the negatives that did not help stay off.
+    # with the gate off, no learned option returned control on round 1 of a new task on
+    # every tuning seed (the windowed confidence: 1.07 x No Assist and 100 % on seed 20,
+    # a participant at 1.45 x and 50 % on seed 21), so the gate stays in the default and
+    # the new options are named settings, off.
     cfg = SariConfig()
-    assert cfg.arbitration.agreement_window == 0
-    assert cfg.confidence_window == 25
-    assert (cfg.departures, cfg.rollouts) == (0.0, 0.0)
+    assert cfg.arbitration.agreement_window == 25
+    assert (cfg.confidence_window, cfg.departures, cfg.rollouts) == (0, 0.0, 0.0)

@@ -54,8 +54,9 @@ class SariConfig:
         confidence_window: Input steps over which the discriminator's logit is
             averaged (exponentially) before it becomes the confidence C, so C judges
             the interaction so far rather than one step (0: the current step alone).
-            25 input steps (the gate's window, not searched); with it the paper's
-            rule alone met issue 12's round-1 bar on the tuning seed (log:
+            With the gate off, 25 (the gate's window, not searched) took round-1
+            effort from 1.73 to 1.07 x No Assist on tuning seed 20 but failed a
+            participant on seed 21, so it is off by default (log:
             ``study/experiments/tuned/return_new_log.md``).
         rollouts: Shared-control rollouts (:mod:`assist.sari.rollouts`) of each kind,
             seen and unseen, per recorded interaction (0: none).
@@ -85,7 +86,7 @@ class SariConfig:
     departures: float = 0.0
     departure_bound: float = 0.3
     departure_mode: str = "other"
-    confidence_window: int = 25
+    confidence_window: int = 0
     rollouts: float = 0.0
     rollout_beta: float = 0.6
     deform: DeformConfig = field(default_factory=DeformConfig)

@@ -45,8 +45,8 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "rollouts_dep": {**GATE_OFF, "rollouts": 1.0, "departures": 1.0},
 }
 """Named variants of the tuning log (SariConfig overrides, explicit about the gate and the
-window so that they mean the same whatever the defaults; ``shipped`` is the default before
-issue 12, ``window`` the default after it)."""
+window so that they mean the same whatever the defaults; ``shipped`` is the default, kept
+by issue 12's decision; ``window`` was the default at DISC-READY)."""
 
 PAPER = Path(__file__).resolve().parents[2] / "protocols" / "paper.yaml"
 
