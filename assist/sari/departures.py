@@ -123,7 +123,8 @@ def departure_inputs(
         bound: Largest cosine of a departure to the proposal.
         mode: One of :data:`MODES`.
         rng: Every random draw.
-        residual: False zeroes the residual part (``SariConfig.disc_residual``).
+        residual: Include the gap to the proposal (False: zeros, as
+            ``SariConfig.disc_residual`` False does for every input).
 
     Returns:
         (count, F + 21) inputs.
