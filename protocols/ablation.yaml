@@ -1,18 +1,20 @@
 # The ablation of the learned assistant (issue 12): the paper's study (paper.yaml)
-# with three variants of the shipped assistant run side by side in every phase
+# with four variants of the shipped assistant run side by side in every phase
 # that has it. Check it with `sari validate protocols/ablation.yaml`; run it with
 # `sari run protocols/ablation.yaml --participants 10 --seed 1`, then `sari report RUN`
 # (section "Assistant variants").
 #
 # Variants (the `assistants:` section; each is the shipped `sari` with one change):
-# - sari_perstep:    the paper's rule step by step: beta from each step's confidence
-#                    (confidence_window 0; the shipped sari judges the confidence
-#                    over the last 25 input steps); no agreement gate either;
+# - sari_nogate:     the paper's rule alone: beta from each step's confidence, no
+#                    agreement gate (agreement_window 0);
+# - sari_window:     the learned part alone, judged over the interaction: the
+#                    discriminator's logit averaged over the last 25 input steps
+#                    (confidence_window 25), no agreement gate;
 # - sari_gateonly:   the agreement gate alone: the discriminator's confidence fixed
-#                    at 1, the gate (agreement_window 25) decides;
+#                    at 1, the gate (the shipped agreement_window 25) decides;
 # - sari_noresidual: the discriminator without its decoder-residual input.
 # Participants, survey and analysis plan are paper.yaml's; the plan repeats H1-H3
-# for every variant in the role of "Ours" (H1_perstep, H2_perstep, H3_perstep, ...,
+# for every variant in the role of "Ours" (H1_nogate, H2_nogate, H3_nogate, ...,
 # written with YAML merge keys: `<<: *H1` copies H1 and `conditions` replaces its
 # conditions). Every learned phase has `share_data: false`, so each variant meets
 # the phase with the same data (the earlier phases) and then learns from its own
@@ -54,15 +56,21 @@ participants:
 counterbalance: true
 
 assistants:
-  sari_perstep: &perstep
+  sari_nogate: &nogate
     kind: sari
-    config: {confidence_window: 0}
-    label: Per-step C
-  sari_perstep_task: {<<: *perstep, scope: task, label: Per-step C (task)}
-  sari_perstep_all: {<<: *perstep, scope: all, label: Per-step C (all)}
+    config: {arbitration: {agreement_window: 0}}
+    label: No gate
+  sari_nogate_task: {<<: *nogate, scope: task, label: No gate (task)}
+  sari_nogate_all: {<<: *nogate, scope: all, label: No gate (all)}
+  sari_window: &window
+    kind: sari
+    config: {confidence_window: 25, arbitration: {agreement_window: 0}}
+    label: Windowed C
+  sari_window_task: {<<: *window, scope: task, label: Windowed C (task)}
+  sari_window_all: {<<: *window, scope: all, label: Windowed C (all)}
   sari_gateonly: &gateonly
     kind: sari
-    config: {arbitration: {confidence: fixed, agreement_window: 25}}
+    config: {arbitration: {confidence: fixed}}
     label: Gate only
   sari_gateonly_task: {<<: *gateonly, scope: task, label: Gate only (task)}
   sari_gateonly_all: {<<: *gateonly, scope: all, label: Gate only (all)}
@@ -86,7 +94,7 @@ phases:
   - name: known
     requires: [known_demos]
     tasks: [notepad, tape]
-    conditions: [bayes, sari, sari_perstep, sari_gateonly, sari_noresidual]
+    conditions: [bayes, sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual]
     known_goals: [notepad, tape]
     trials_per_task: 3
     order: alternating
@@ -99,7 +107,7 @@ phases:
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
-    conditions: [sari, sari_perstep, sari_gateonly, sari_noresidual, noassist]
+    conditions: [sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual, noassist]
     counterbalance: false
     trials_per_task: 9
     order: blocked
@@ -116,8 +124,10 @@ phases:
       - noassist
       - sari_task
       - sari_all
-      - sari_perstep_task
-      - sari_perstep_all
+      - sari_nogate_task
+      - sari_nogate_all
+      - sari_window_task
+      - sari_window_all
       - sari_gateonly_task
       - sari_gateonly_all
       - sari_noresidual_task
@@ -224,16 +234,26 @@ analysis:
         reason: >-
           10 participants are planned; at most 2 may be incomplete, and the sensitivity
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
-    # the paper's per-step rule: H1-H3 with sari_perstep in the role of Ours
-    H1_perstep:
+    # the paper's rule alone: H1-H3 with sari_nogate in the role of Ours
+    H1_nogate:
       <<: *H1
-      conditions: {new: sari_perstep, reference: bayes, noassist: noassist}
-    H2_perstep:
+      conditions: {new: sari_nogate, reference: bayes, noassist: noassist}
+    H2_nogate:
       <<: *H2
-      conditions: {new: sari_perstep, noassist: noassist}
-    H3_perstep:
+      conditions: {new: sari_nogate, noassist: noassist}
+    H3_nogate:
       <<: *H3
-      conditions: {new: sari_perstep_all, reference: sari_perstep_task, noassist: noassist}
+      conditions: {new: sari_nogate_all, reference: sari_nogate_task, noassist: noassist}
+    # the learned part alone, windowed: H1-H3 with sari_window in the role of Ours
+    H1_window:
+      <<: *H1
+      conditions: {new: sari_window, reference: bayes, noassist: noassist}
+    H2_window:
+      <<: *H2
+      conditions: {new: sari_window, noassist: noassist}
+    H3_window:
+      <<: *H3
+      conditions: {new: sari_window_all, reference: sari_window_task, noassist: noassist}
     # the gate alone: H1-H3 with sari_gateonly in the role of Ours
     H1_gateonly:
       <<: *H1
