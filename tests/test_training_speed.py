@@ -11,6 +11,7 @@ from threadpoolctl import threadpool_limits
 from assist.sari import SariAssistant, SariConfig
 from study.bench.fit_quality import held_out_quality
 from study.errors import UsageError
+from study.protocol.assistants import BUILTIN
 from study.run.learners import TRAINING_PROFILES, Model, with_profile
 
 TINY = {"sari": {"steps": 60, "disc_steps": 30, "warm_steps": 20}}
@@ -37,7 +38,7 @@ def _model_over_rounds(data: list, sizes: list[int], fit_each: bool, train: dict
     for k, n in enumerate(sizes):
         model.next_round(k, data[:n], 10 + k)
         if fit_each or k == len(sizes) - 1:
-            model.fit("sari", train)
+            model.fit(BUILTIN["sari"], train)
     return model
 
 
