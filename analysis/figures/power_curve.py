@@ -13,7 +13,6 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from analysis.figures.style import FigureError, subplots
-from analysis.power import TABLE_COLUMNS, smallest_n
 
 _BLUE = "#0072B2"
 _GREY = "#999999"
@@ -36,6 +35,12 @@ def power_curve_figure(
     Raises:
         FigureError: If the table lacks columns or has no rows for the point.
     """
+    # lazy: analysis.power loads pingouin, which loads pyplot
+    from analysis.power.simulated import (
+        TABLE_COLUMNS,
+        smallest_n,
+    )
+
     missing = [c for c in TABLE_COLUMNS if c not in table.columns]
     if missing:
         raise FigureError(f"the verdict table lacks {', '.join(missing)}")

@@ -16,7 +16,6 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from analysis.figures.style import FigureError, subplots
-from analysis.power import TABLE_COLUMNS
 
 MAX_KEYS = 2
 """Most varied keys a verdict map draws."""
@@ -59,6 +58,10 @@ def verdict_map_figure(table: pd.DataFrame, keys: Sequence[str], title: str = ""
     """
     if not 1 <= len(keys) <= MAX_KEYS:
         raise FigureError(f"a verdict map draws 1 or {MAX_KEYS} varied keys, got {len(keys)}")
+    from analysis.power.simulated import (
+        TABLE_COLUMNS,  # lazy: analysis.power loads pingouin, which loads pyplot
+    )
+
     missing = [c for c in (*TABLE_COLUMNS, *keys) if c not in table.columns]
     if missing:
         raise FigureError(f"the verdict table lacks {', '.join(missing)}")
