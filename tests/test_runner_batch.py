@@ -16,6 +16,7 @@ from typing import Any
 
 import pandas as pd
 import pytest
+from support.recorded import IN_CI, measured_trials
 from support.runner_writer import TRAIN, tiny_protocol  # noqa: E402
 
 from study.errors import UsageError
@@ -33,16 +34,10 @@ from study.run import (
 from study.store import RunStore
 
 WRITER = Path(__file__).resolve().parent / "support" / "runner_writer.py"
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-
-
-def _trials(folder: Path) -> pd.DataFrame:
-    trials = pd.read_parquet(folder / "trials.parquet")
-    return trials.drop(columns=[c for c in trials.columns if c.startswith("wall_")])
 
 
 def _assert_same_run(a: Path, b: Path, participants: tuple[str, ...] = ("S01", "S02")) -> None:
-    pd.testing.assert_frame_equal(_trials(a), _trials(b))
+    pd.testing.assert_frame_equal(measured_trials(a), measured_trials(b))
     for who in participants:
         pd.testing.assert_frame_equal(
             pd.read_parquet(a / "steps" / f"{who}.parquet"),
@@ -222,7 +217,7 @@ def test_a_participant_that_raises_is_reported_and_the_others_are_recorded(
         store.record_trial("S02", "known_demos-000", 1, pd.DataFrame({"beta": [0.0]}), row)
         with pytest.raises(RunFailed, match=r"1 participant\(s\) failed(.|\n)*S02(.|\n)*q_start"):
             resume(target, workers=workers, progress=False)
-        trials = _trials(target)
+        trials = measured_trials(target)
         s01 = trials[trials["participant"] == "S01"]
         assert len(s01) == 5 and s01["success"].notna().all()
         assert list(trials[trials["participant"] == "S02"]["trial_id"]) == ["known_demos-000"]
@@ -239,7 +234,7 @@ def test_a_phase_whose_prerequisite_did_not_run_is_refused(tmp_path: Path) -> No
 
 def test_phases_can_run_on_different_days_in_order(reference: Path, tmp_path: Path) -> None:
     folder = run(tiny_protocol(), tmp_path / "b", phases=["known_demos"], train=TRAIN)
-    assert set(_trials(folder)["phase"]) == {"known_demos"}
+    assert set(measured_trials(folder)["phase"]) == {"known_demos"}
     assert len(pd.read_parquet(folder / "survey.parquet")) == 0  # the survey comes at the end
     resume(folder, phases=["learn"], progress=False)
     _assert_same_run(reference, folder)

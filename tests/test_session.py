@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
+from support.recorded import IN_CI
 from support.xvfb import start_xvfb, stop_xvfb
 
 from assist.base import NoAssist
@@ -39,7 +40,6 @@ from study.trial.teleop import InterfaceConfig, Participant
 
 REPO = Path(__file__).resolve().parents[1]
 TRAIN = {"sari": {"steps": 20, "disc_steps": 5, "warm_steps": 5}}
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 PROTOCOL = """\
 study: session-test

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.recorded import IN_CI, measured_trials
 from support.studies_writer import TRAIN, tiny_plan, tiny_studies_protocol
 
 from analysis.power import verdict_table
@@ -31,12 +32,6 @@ from study.studies import (
 )
 
 WRITER = Path(__file__).resolve().parent / "support" / "studies_writer.py"
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
-
-
-def _trials(folder: Path) -> pd.DataFrame:
-    trials = pd.read_parquet(folder / "trials.parquet")
-    return trials.drop(columns=[c for c in trials.columns if c.startswith("wall_")])
 
 
 def _table(records: list[dict]) -> pd.DataFrame:
@@ -69,10 +64,10 @@ def test_the_first_n_participants_of_a_study_are_a_study_of_n(reference, tmp_pat
     nested = study_folder(out, 0, 0)
     small = with_overrides(tiny_studies_protocol(), **{"participants.simulated.count": 3})
     alone = run(small, tmp_path / "n3", seed=study_seed(5, 0), train=TRAIN, progress=False)
-    first = _trials(nested)
+    first = measured_trials(nested)
     pd.testing.assert_frame_equal(
         first[first["participant"].isin(["S01", "S02", "S03"])].reset_index(drop=True),
-        _trials(alone),
+        measured_trials(alone),
     )
     for who in ("S01", "S02", "S03"):
         pd.testing.assert_frame_equal(

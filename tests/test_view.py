@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from support.recorded import IN_CI
 from support.xvfb import start_xvfb, stop_xvfb
 
 from analysis.load import load
@@ -28,7 +29,6 @@ from study.trial.display import instruction
 from study.trial.tasks import get_task
 
 REPO = Path(__file__).resolve().parents[1]
-IN_CI = os.environ.get("CI", "").lower() in ("1", "true", "yes")
 
 
 @pytest.mark.parametrize("depth", [0.3, 1.0, 2.5])
