@@ -8,6 +8,8 @@ or other limits, and checks again that it is finite and within the velocity limi
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -63,14 +65,27 @@ class SafeCommand(NamedTuple):
         return cls(tuple(v.tolist()), float(arm.dt), arm.limits)
 
 
-def check_velocity(v: np.ndarray, limits: JointLimits) -> None:
-    """Raise :class:`RobotError` unless ``v`` is finite and within ``limits.v_max`` (1e-9 slack)."""
+def check_velocity(v: Sequence[float] | np.ndarray, limits: JointLimits) -> None:
+    """Raise :class:`RobotError` unless ``v`` is finite and within ``limits.v_max`` (1e-9 slack).
+
+    Args:
+        v: Joint velocity, 7 values [rad/s] (an array or the tuple of a :class:`SafeCommand`).
+        limits: The limits to check against.
+    """
+    values = v.tolist() if isinstance(v, np.ndarray) else [float(x) for x in v]
+    # Python floats: a NaN fails both comparisons below, an infinity the first.
+    for x, top in zip(values, limits.v_max_list, strict=True):
+        if not (math.isfinite(x) and abs(x) - top <= 1e-9):
+            _refuse(np.array(values), limits)
+
+
+def _refuse(v: np.ndarray, limits: JointLimits) -> None:
+    """The error of :func:`check_velocity` for a command that failed it."""
     if not np.all(np.isfinite(v)):
         raise RobotError(f"command: non-finite joint velocity {v}")
     excess = np.abs(v) - limits.v_max
-    if np.any(excess > 1e-9):
-        joint = int(np.argmax(excess))
-        raise RobotError(
-            f"command: joint {joint} at {v[joint]:.6g} rad/s exceeds v_max = "
-            f"{limits.v_max[joint]:.6g} rad/s"
-        )
+    joint = int(np.argmax(excess))
+    raise RobotError(
+        f"command: joint {joint} at {v[joint]:.6g} rad/s exceeds v_max = "
+        f"{limits.v_max[joint]:.6g} rad/s"
+    )

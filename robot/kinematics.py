@@ -43,6 +43,17 @@ def frame_from_com(
     return np.asarray(com_pos, dtype=float) + rotate(com_orn, origin_in_com)
 
 
+def com_height(
+    com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
+) -> float:
+    """The z of :func:`frame_from_com` (bit for bit: the same operations on Python floats)."""
+    x, y, z, w = com_orn
+    vx, vy, vz = origin_in_com
+    tx, ty = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz)
+    tz = 2.0 * (x * vy - y * vx)
+    return float(com_pos[2]) + (vz + w * tz + (x * ty - y * tx))
+
+
 def rotation_error(
     current: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray
 ) -> np.ndarray:

@@ -18,6 +18,7 @@ a velocity command may change its acceleration faster than the arm accepts.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -114,6 +115,11 @@ class JointLimits:
             v_max, a_max = v_max - epsilon, a_max - epsilon
             j_max = None if j_max is None else j_max - epsilon
         return cls(v_max=v_max, a_max=a_max, j_max=j_max)
+
+    @cached_property
+    def v_max_list(self) -> list[float]:
+        """:attr:`v_max` as Python floats, for checks on the hot path (do not mutate)."""
+        return [float(v) for v in self.v_max]
 
     def matches(self, other: JointLimits) -> bool:
         """Whether ``other`` holds the same limits, value for value."""

@@ -28,7 +28,13 @@ from robot.checks import real_array
 from robot.command import SafeCommand, check_velocity
 from robot.errors import RobotError, SimulationError
 from robot.grasp import attach_fixed
-from robot.kinematics import as_vector, damped_least_squares, frame_from_com, rotation_error
+from robot.kinematics import (
+    as_vector,
+    com_height,
+    damped_least_squares,
+    frame_from_com,
+    rotation_error,
+)
 from robot.limits import N_JOINTS, JointLimits
 from robot.model import (
     ARM_JOINTS,
@@ -162,6 +168,17 @@ class Panda:
         """PyBullet's link state at the current joint state (cached until the state changes)."""
         state = self._link_states.get(link)
         if state is None:
+            if link in self._guarded_links:
+                # Every step reads both guarded links: one call, one forward-kinematics pass,
+                # the same numbers as two getLinkState calls (checked in tests/test_panda_cache.py).
+                both = pb.getLinkStates(
+                    self.body,
+                    self._guarded_links,
+                    computeForwardKinematics=True,
+                    physicsClientId=self.client,
+                )
+                self._link_states.update(zip(self._guarded_links, both, strict=True))
+                return self._link_states[link]
             state = pb.getLinkState(
                 self.body, link, computeForwardKinematics=True, physicsClientId=self.client
             )
@@ -208,7 +225,7 @@ class Panda:
             self._matched = (self.limits, command.limits)
         if dt is not None and abs(dt - self.dt) > 1e-12:
             raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
-        check_velocity(np.array(command.velocity, dtype=float), self.limits)
+        check_velocity(command.velocity, self.limits)
         pb.setJointMotorControlArray(
             self.body,
             ARM_JOINTS,
@@ -283,7 +300,9 @@ class Panda:
                 self._zeros9,
                 physicsClientId=self.client,
             )
-            cached = np.vstack([np.array(lin)[:, :N_JOINTS], np.array(ang)[:, :N_JOINTS]])
+            # one (6, 9) array, the finger columns dropped: the same values as stacking the
+            # two (3, 7) blocks, in one allocation
+            cached = np.array((*lin, *ang))[:, :N_JOINTS].copy()
             cached.setflags(write=False)
             self._jacobians[name] = cached
         return cached
@@ -309,20 +328,16 @@ class Panda:
             a_prev: The command executed during the previous control period [rad/s]; None lets
                 the filter use its own previous output.
         """
-        states = [self._link_state(link) for link in self._guarded_links]
-        heights = np.empty(2)
-        jac_z = np.empty((2, N_JOINTS))
-        for k, name in enumerate(("ee", "wrist")):
-            heights[k] = (
-                frame_from_com(states[k][0], states[k][1], self._com_offsets[name])[2]
-                - self.table_z
-            )
-            jac_z[k] = self.jacobian(name)[2]
+        heights = []
+        for link, name in zip(self._guarded_links, ("ee", "wrist"), strict=True):
+            state = self._link_state(link)
+            # the z of frame_from_com(...), in the same floating-point operations
+            heights.append(com_height(state[0], state[1], self._com_offsets[name]) - self.table_z)
         return FilterState(
             q=self._q.copy(),
             a_prev=None if a_prev is None else real_array(a_prev, "a_prev", (N_JOINTS,)),
-            heights=heights,
-            jac_z=jac_z,
+            heights=np.array(heights),
+            jac_z=np.array((self.jacobian("ee")[2], self.jacobian("wrist")[2])),
         )
 
     def orientation_error(self, target: Sequence[float] | np.ndarray) -> np.ndarray:
