@@ -125,18 +125,27 @@ class History:
     def __init__(self, norm: Normalizer) -> None:
         self.norm = norm
         self._decay = np.repeat(np.array(DECAYS), 2 * N_JOINTS)
+        self._rate = 1.0 - self._decay
         self.reset()
 
     def reset(self) -> None:
         """Start an empty history."""
         self._state = np.zeros(2 * N_JOINTS * len(DECAYS))
         self.count = 0
+        self._features: np.ndarray | None = None
 
     @property
     def features(self) -> np.ndarray:
-        """The summary of every input step seen so far (:data:`FEATURES`,)."""
-        tail = np.log1p(self.count) / 5.0 if self.count else 0.0
-        return np.append(self._state, tail)
+        """The summary of every input step seen so far (:data:`FEATURES`,), read-only.
+
+        Kept until the next input step changes it (idle steps leave it as it is).
+        """
+        if self._features is None:
+            tail = np.log1p(self.count) / 5.0 if self.count else 0.0
+            features = np.append(self._state, tail)
+            features.setflags(write=False)
+            self._features = features
+        return self._features
 
     def update(self, q: np.ndarray, a_h: np.ndarray) -> bool:
         """Add one step; idle steps (``a_h`` all zero) leave the summary unchanged.
@@ -146,7 +155,12 @@ class History:
         """
         if not np.any(a_h != 0.0):
             return False
-        x = np.tile(_inputs(self.norm, q, a_h), len(DECAYS))
-        self._state = self._decay * self._state + (1.0 - self._decay) * x
-        self.count += 1
+        self.update_normalized(self.norm.q(q), self.norm.a(a_h))
         return True
+
+    def update_normalized(self, qn: np.ndarray, an: np.ndarray) -> None:
+        """Add one input step given as ``norm.q(q)`` and ``norm.a(a_h)`` (not checked for idle)."""
+        x = np.concatenate((qn, an) * len(DECAYS))  # np.tile of the two, in one copy
+        self._state = self._decay * self._state + self._rate * x
+        self.count += 1
+        self._features = None

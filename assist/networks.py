@@ -64,9 +64,10 @@ class NumpyMLP:
         h = x
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
-            h = h @ w + b
+            h = h @ w  # a new array: the in-place steps below touch nothing of the caller's
+            h += b
             if i < last:
-                h = np.tanh(h)
+                np.tanh(h, out=h)
         return h
 
 

@@ -10,6 +10,7 @@ number of interactions, so the same data gives the same weights.
 from __future__ import annotations
 
 import json
+import math
 import time
 from collections.abc import Sequence
 from dataclasses import replace
@@ -53,6 +54,9 @@ class SariAssistant(Assistant):
         self._history: History | None = None
         self.confidence = 0.0
         self._logit: float | None = None
+        # the encoder's output for the history summary it was computed from, reused until the
+        # summary changes (idle steps leave it as it is): (features, encoder, latent mean)
+        self._latent: tuple[np.ndarray, NumpyMLP, np.ndarray] | None = None
 
     def _build(self) -> None:
         cfg = self.config
@@ -75,6 +79,7 @@ class SariAssistant(Assistant):
         self.arbiter.reset()
         self.confidence = 0.0
         self._logit = None
+        self._latent = None
         if self.norm is not None:
             self._history = History(self.norm)
 
@@ -86,10 +91,13 @@ class SariAssistant(Assistant):
         norm, hist = self.norm, self._history
         h = hist.features
         qn = norm.q(q)
-        z = enc(h)[: self.config.latent]  # the latent's mean: deterministic assistance
+        cached = self._latent
+        if cached is None or cached[0] is not h or cached[1] is not enc:
+            cached = self._latent = (h, enc, enc(h)[: self.config.latent])
+        z = cached[2]  # the latent's mean: deterministic assistance
         predicted = dec(np.concatenate([qn, z]))
         a_r = predicted * norm.a_scale
-        active = bool(np.any(a_h != 0.0))
+        active = any(x != 0.0 for x in np.asarray(a_h).tolist())
         cosine: float | None = None
         if active:
             an = norm.a(a_h)
@@ -103,9 +111,10 @@ class SariAssistant(Assistant):
                 logit = self._logit
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
             # agreement in the normalized action space the networks work in
-            size = float(np.linalg.norm(an) * np.linalg.norm(predicted))
+            # np.linalg.norm of a vector is sqrt(x . x): the same numbers, less overhead
+            size = math.sqrt(float(an.dot(an))) * math.sqrt(float(predicted.dot(predicted)))
             cosine = float(an @ predicted) / size if size > 1e-12 else None
-        hist.update(q, a_h)
+            hist.update_normalized(qn, an)  # = hist.update(q, a_h), reusing the scaling
         return a_r, self.arbiter.step(self.confidence, active, cosine)
 
     def latent(self) -> np.ndarray:

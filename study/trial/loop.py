@@ -11,6 +11,7 @@ records the control rate it achieved (``achieved_hz``).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Literal
@@ -236,10 +237,11 @@ def run_trial(
             raise StudyError(
                 f"{assistant.name}.act returned a_R of shape {a_r.shape}, expected (7,)"
             )
-        beta = float(min(1.0, max(0.0, beta))) if np.isfinite(beta) else 0.0
+        beta = float(beta)
+        beta = min(1.0, max(0.0, beta)) if math.isfinite(beta) else 0.0
         # A non-finite proposal is a fault of this step: the human's command alone is
         # filtered and applied (beta * NaN is NaN even at beta = 0).
-        assistant_fault = not bool(np.all(np.isfinite(a_r)))
+        assistant_fault = not all(map(math.isfinite, a_r.tolist()))
         a = a_h.copy() if assistant_fault else beta * a_r + (1.0 - beta) * a_h
         result = safety(panda.filter_state(a_prev), a)
         panda.apply(result.safe)

@@ -17,6 +17,7 @@ i.e. ``a_H ~ N(a*, sigma)`` in the paper's notation after the linear map.
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -128,6 +129,11 @@ class SimulatedConfig:
         return self.styles.get(task, self.style)
 
 
+def _length(v: np.ndarray) -> float:
+    """``float(np.linalg.norm(v))`` of a vector, computed the same way (``sqrt(v . v)``), faster."""
+    return math.sqrt(float(v.dot(v)))
+
+
 class SimulatedParticipant(Participant):
     """A simulated person at the joystick.
 
@@ -167,7 +173,7 @@ class SimulatedParticipant(Participant):
         """How long this participant would take alone from ``obs`` (the trial's start) [s]."""
         cfg = self.config
         task = self._task
-        length = float(np.linalg.norm(obs.target - obs.ee))
+        length = _length(obs.target - obs.ee)
         if self._style == "arc":
             length += 2.0 * cfg.arc_rise
         if task is not None and task.kind == "skill":
@@ -203,7 +209,7 @@ class SimulatedParticipant(Participant):
             if self._style == "cautious" and self._phase == 1:
                 cruise *= cfg.cautious_speed  # the final descent is slower still
         err = goal - obs.ee
-        dist = float(np.linalg.norm(err))
+        dist = _length(err)
         if dist < 1e-9:
             return np.zeros(3)
         return err * (min(cruise, cfg.gain * dist) / dist)
@@ -219,9 +225,9 @@ class SimulatedParticipant(Participant):
             else:  # cautious: above the target first
                 self._via = target + np.array([0.0, 0.0, cfg.cautious_height])
         if self._phase == 0:
-            to_via = float(np.linalg.norm(self._via - obs.ee))
-            horizontal_left = float(np.linalg.norm((obs.target - obs.ee)[:2]))
-            via_left = float(np.linalg.norm((obs.target - self._via)[:2]))
+            to_via = _length(self._via - obs.ee)
+            horizontal_left = _length((obs.target - obs.ee)[:2])
+            via_left = _length((obs.target - self._via)[:2])
             if to_via < 0.03 or (self._style == "arc" and horizontal_left < via_left):
                 self._phase = 1
         return self._via if self._phase == 0 else obs.target
@@ -229,7 +235,7 @@ class SimulatedParticipant(Participant):
     # ------------------------------------------------------------------ intervention
     def _agrees(self, obs: Observation, wanted: np.ndarray) -> bool:
         cfg = self.config
-        want = float(np.linalg.norm(wanted))
+        want = _length(wanted)
         if want < 0.005:  # nothing left to do
             return True
         if cfg.impatience > 0 and self._own_time is not None:
@@ -237,7 +243,7 @@ class SimulatedParticipant(Participant):
             if obs.progress < due:  # behind schedule: slow help is not enough
                 return False
         moved = obs.ee_velocity
-        speed = float(np.linalg.norm(moved))
+        speed = _length(moved)
         floor = 0.3
         cos_needed = cfg.agree_cos - self.trust * (cfg.agree_cos - floor)
         if speed < self._effective(cfg.agree_speed, 1.0) * want or speed < 1e-9:
@@ -282,7 +288,7 @@ class SimulatedParticipant(Participant):
         u = wanted / self.interface.max_speed
         if cfg.sigma > 0:
             u = u + self._rng.normal(0.0, cfg.sigma, 3)
-        if float(np.linalg.norm(u)) < cfg.deadband:
+        if _length(u) < cfg.deadband:
             return IDLE
         return JoystickCommand(np.clip(u, -1.0, 1.0))
 

@@ -9,6 +9,7 @@ recordings see (DESIGN §2: ``a_H = J⁺(q) · v_max · u_H``).
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
@@ -43,16 +44,18 @@ class JoystickCommand:
         u = np.array(self.translation, dtype=float)
         if u.shape != (3,):
             raise StudyError(f"JoystickCommand.translation: expected 3 values, got shape {u.shape}")
-        if not np.all(np.isfinite(u)):
+        values = u.tolist()
+        if not all(map(math.isfinite, values)):
             raise StudyError(f"JoystickCommand.translation must be finite, got {u}")
-        u = np.clip(u, -1.0, 1.0)
+        if not all(-1.0 <= x <= 1.0 for x in values):  # in range: clipping changes nothing
+            u = np.clip(u, -1.0, 1.0)
         u.setflags(write=False)
         object.__setattr__(self, "translation", u)
 
     @property
     def active(self) -> bool:
         """Whether any axis is deflected."""
-        return bool(np.any(self.translation != 0.0))
+        return any(x != 0.0 for x in self.translation.tolist())
 
 
 IDLE = JoystickCommand()
