@@ -49,6 +49,7 @@ from robot.model import (
     WRIST_LINK,
     load_panda,
 )
+from robot.reads import StateReads
 from robot.state import FilterState
 
 
@@ -95,10 +96,8 @@ class Panda:
         self._com_offsets = {
             name: self._frame_origin_in_com(link) for name, link in POINT_LINKS.items()
         }
-        self._origin = [0.0, 0.0, 0.0]
-        self._guarded_links = [EE_LINK, WRIST_LINK]
         self._forces = list(self.limits.tau_max)
-        self._zeros9 = [0.0] * len(self._movable)
+        self._reads = StateReads(cid, self.body, POINT_LINKS, self._com_offsets, len(self._movable))
         self._attachment: int | None = None
         # the last (arm limits, command limits) pair found equal: limits are immutable,
         # so a command filtered against the same objects needs no value-by-value check
@@ -161,29 +160,11 @@ class Panda:
         self._positions = [s[0] for s in states]  # arm and fingers, PyBullet's DoF order
         self._q = np.array(self._positions[:N_JOINTS])
         self._dq = np.array([s[1] for s in states[:N_JOINTS]])
-        self._jacobians: dict[str, np.ndarray] = {}
-        self._link_states: dict[int, tuple[Any, ...]] = {}
+        self._reads.clear(self._positions)
 
     def _link_state(self, link: int) -> tuple[Any, ...]:
         """PyBullet's link state at the current joint state (cached until the state changes)."""
-        state = self._link_states.get(link)
-        if state is None:
-            if link in self._guarded_links:
-                # Every step reads both guarded links: one call, one forward-kinematics pass,
-                # the same numbers as two getLinkState calls (checked in tests/test_panda_cache.py).
-                both = pb.getLinkStates(
-                    self.body,
-                    self._guarded_links,
-                    computeForwardKinematics=True,
-                    physicsClientId=self.client,
-                )
-                self._link_states.update(zip(self._guarded_links, both, strict=True))
-                return self._link_states[link]
-            state = pb.getLinkState(
-                self.body, link, computeForwardKinematics=True, physicsClientId=self.client
-            )
-            self._link_states[link] = state
-        return state
+        return self._reads.link_state(link)
 
     @property
     def q(self) -> np.ndarray:
@@ -265,15 +246,12 @@ class Panda:
 
     def point(self, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""
-        state = self._link_state(self._link(name))
-        # The link-frame fields of getLinkState are single precision; rebuild the
-        # frame origin from the (double precision) centre-of-mass pose instead.
-        return frame_from_com(state[0], state[1], self._com_offsets[name])
+        self._link(name)  # a clear error for an unknown name
+        return self._reads.point(name).copy()
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """End-effector position [m] and orientation quaternion (x, y, z, w)."""
-        state = self._link_state(EE_LINK)
-        return frame_from_com(state[0], state[1], self._com_offsets["ee"]), np.array(state[5])
+        return self._reads.point("ee").copy(), np.array(self._link_state(EE_LINK)[5])
 
     def _link(self, name: str) -> int:
         try:
@@ -289,23 +267,8 @@ class Panda:
         Evaluated at the current state. PyBullet's 9-DoF argument lists (arm and
         fingers) are filled in here and the finger columns dropped.
         """
-        cached = self._jacobians.get(name)
-        if cached is None:
-            lin, ang = pb.calculateJacobian(
-                self.body,
-                self._link(name),
-                self._origin,
-                self._positions,
-                self._zeros9,
-                self._zeros9,
-                physicsClientId=self.client,
-            )
-            # one (6, 9) array, the finger columns dropped: the same values as stacking the
-            # two (3, 7) blocks, in one allocation
-            cached = np.array((*lin, *ang))[:, :N_JOINTS].copy()
-            cached.setflags(write=False)
-            self._jacobians[name] = cached
-        return cached
+        self._link(name)
+        return self._reads.jacobian(name)
 
     def forward_kinematics(self, q: np.ndarray, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point at configuration ``q`` (state is restored)."""
@@ -329,7 +292,7 @@ class Panda:
                 the filter use its own previous output.
         """
         heights = []
-        for link, name in zip(self._guarded_links, ("ee", "wrist"), strict=True):
+        for link, name in ((EE_LINK, "ee"), (WRIST_LINK, "wrist")):
             state = self._link_state(link)
             # the z of frame_from_com(...), in the same floating-point operations
             heights.append(com_height(state[0], state[1], self._com_offsets[name]) - self.table_z)
@@ -384,7 +347,8 @@ class Panda:
         twist = np.concatenate([v, w])
         # Null-space pull towards the home posture, away from the joint limits.
         pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None
-        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull)
+        # the SVD is kept for the state: the person's and the Bayes robot's commands share it
+        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull, self._reads.svd())
 
     # ------------------------------------------------------------------ grasping
     def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:

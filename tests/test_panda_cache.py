@@ -7,6 +7,7 @@ import pybullet as pb
 import pytest
 
 from robot.command import SafeCommand
+from robot.errors import RobotError
 from robot.kinematics import frame_from_com
 from robot.model import EE_LINK, WRIST_LINK
 from robot.panda import HOME_Q, Panda
@@ -72,3 +73,21 @@ def test_filter_state_equals_the_old_construction(panda: Panda, q: np.ndarray) -
     np.testing.assert_array_equal(state.jac_z, jac_z)
     np.testing.assert_array_equal(state.q, panda.q)
     assert state.heights.dtype == np.float64 and state.jac_z.shape == (2, 7)
+
+
+def test_point_is_cached_per_state_and_handed_out_as_a_copy(panda: Panda) -> None:
+    panda.reset(CONFIGS[1])
+    s = _fresh_state(panda, EE_LINK)
+    expected = frame_from_com(s[0], s[1], panda._com_offsets["ee"])
+    first = panda.point("ee")
+    np.testing.assert_array_equal(first, expected)
+    first[:] = 0.0  # a caller's change does not reach the cache
+    np.testing.assert_array_equal(panda.point("ee"), expected)
+    np.testing.assert_array_equal(panda.ee_pose()[0], expected)
+    panda.apply(SafeCommand.unfiltered(panda, np.full(7, -0.3)))
+    s = _fresh_state(panda, EE_LINK)
+    np.testing.assert_array_equal(
+        panda.point("ee"), frame_from_com(s[0], s[1], panda._com_offsets["ee"])
+    )
+    with pytest.raises(RobotError, match="unknown point"):
+        panda.point("elbow")
