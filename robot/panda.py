@@ -28,7 +28,13 @@ from robot.checks import real_array
 from robot.command import SafeCommand, check_velocity
 from robot.errors import RobotError, SimulationError
 from robot.grasp import attach_fixed
-from robot.kinematics import as_vector, damped_least_squares, frame_from_com, rotation_error
+from robot.kinematics import (
+    as_vector,
+    com_height,
+    damped_least_squares,
+    frame_from_com,
+    rotation_error,
+)
 from robot.limits import N_JOINTS, JointLimits
 from robot.model import (
     ARM_JOINTS,
@@ -43,6 +49,7 @@ from robot.model import (
     WRIST_LINK,
     load_panda,
 )
+from robot.reads import StateReads
 from robot.state import FilterState
 
 
@@ -89,10 +96,8 @@ class Panda:
         self._com_offsets = {
             name: self._frame_origin_in_com(link) for name, link in POINT_LINKS.items()
         }
-        self._origin = [0.0, 0.0, 0.0]
-        self._guarded_links = [EE_LINK, WRIST_LINK]
         self._forces = list(self.limits.tau_max)
-        self._zeros9 = [0.0] * len(self._movable)
+        self._reads = StateReads(cid, self.body, POINT_LINKS, self._com_offsets, len(self._movable))
         self._attachment: int | None = None
         # the last (arm limits, command limits) pair found equal: limits are immutable,
         # so a command filtered against the same objects needs no value-by-value check
@@ -155,18 +160,11 @@ class Panda:
         self._positions = [s[0] for s in states]  # arm and fingers, PyBullet's DoF order
         self._q = np.array(self._positions[:N_JOINTS])
         self._dq = np.array([s[1] for s in states[:N_JOINTS]])
-        self._jacobians: dict[str, np.ndarray] = {}
-        self._link_states: dict[int, tuple[Any, ...]] = {}
+        self._reads.clear(self._positions)
 
     def _link_state(self, link: int) -> tuple[Any, ...]:
         """PyBullet's link state at the current joint state (cached until the state changes)."""
-        state = self._link_states.get(link)
-        if state is None:
-            state = pb.getLinkState(
-                self.body, link, computeForwardKinematics=True, physicsClientId=self.client
-            )
-            self._link_states[link] = state
-        return state
+        return self._reads.link_state(link)
 
     @property
     def q(self) -> np.ndarray:
@@ -208,7 +206,7 @@ class Panda:
             self._matched = (self.limits, command.limits)
         if dt is not None and abs(dt - self.dt) > 1e-12:
             raise RobotError(f"apply: dt={dt} differs from the control period {self.dt}")
-        check_velocity(np.array(command.velocity, dtype=float), self.limits)
+        check_velocity(command.velocity, self.limits)
         pb.setJointMotorControlArray(
             self.body,
             ARM_JOINTS,
@@ -248,15 +246,12 @@ class Panda:
 
     def point(self, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""
-        state = self._link_state(self._link(name))
-        # The link-frame fields of getLinkState are single precision; rebuild the
-        # frame origin from the (double precision) centre-of-mass pose instead.
-        return frame_from_com(state[0], state[1], self._com_offsets[name])
+        self._link(name)  # a clear error for an unknown name
+        return self._reads.point(name).copy()
 
     def ee_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """End-effector position [m] and orientation quaternion (x, y, z, w)."""
-        state = self._link_state(EE_LINK)
-        return frame_from_com(state[0], state[1], self._com_offsets["ee"]), np.array(state[5])
+        return self._reads.point("ee").copy(), np.array(self._link_state(EE_LINK)[5])
 
     def _link(self, name: str) -> int:
         try:
@@ -272,21 +267,8 @@ class Panda:
         Evaluated at the current state. PyBullet's 9-DoF argument lists (arm and
         fingers) are filled in here and the finger columns dropped.
         """
-        cached = self._jacobians.get(name)
-        if cached is None:
-            lin, ang = pb.calculateJacobian(
-                self.body,
-                self._link(name),
-                self._origin,
-                self._positions,
-                self._zeros9,
-                self._zeros9,
-                physicsClientId=self.client,
-            )
-            cached = np.vstack([np.array(lin)[:, :N_JOINTS], np.array(ang)[:, :N_JOINTS]])
-            cached.setflags(write=False)
-            self._jacobians[name] = cached
-        return cached
+        self._link(name)
+        return self._reads.jacobian(name)
 
     def forward_kinematics(self, q: np.ndarray, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point at configuration ``q`` (state is restored)."""
@@ -309,20 +291,16 @@ class Panda:
             a_prev: The command executed during the previous control period [rad/s]; None lets
                 the filter use its own previous output.
         """
-        states = [self._link_state(link) for link in self._guarded_links]
-        heights = np.empty(2)
-        jac_z = np.empty((2, N_JOINTS))
-        for k, name in enumerate(("ee", "wrist")):
-            heights[k] = (
-                frame_from_com(states[k][0], states[k][1], self._com_offsets[name])[2]
-                - self.table_z
-            )
-            jac_z[k] = self.jacobian(name)[2]
+        heights = []
+        for link, name in ((EE_LINK, "ee"), (WRIST_LINK, "wrist")):
+            state = self._link_state(link)
+            # the z of frame_from_com(...), in the same floating-point operations
+            heights.append(com_height(state[0], state[1], self._com_offsets[name]) - self.table_z)
         return FilterState(
             q=self._q.copy(),
             a_prev=None if a_prev is None else real_array(a_prev, "a_prev", (N_JOINTS,)),
-            heights=heights,
-            jac_z=jac_z,
+            heights=np.array(heights),
+            jac_z=np.array((self.jacobian("ee")[2], self.jacobian("wrist")[2])),
         )
 
     def orientation_error(self, target: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -369,7 +347,8 @@ class Panda:
         twist = np.concatenate([v, w])
         # Null-space pull towards the home posture, away from the joint limits.
         pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None
-        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull)
+        # the SVD is kept for the state: the person's and the Bayes robot's commands share it
+        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull, self._reads.svd())
 
     # ------------------------------------------------------------------ grasping
     def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:
