@@ -57,6 +57,8 @@ class DaggerConfig:
         beta: Share of control after the warm-up.
         warmup: Human input steps before the robot takes control.
         seed: Seed of the training.
+        trainer: How a gradient step is computed (``autograd``, the paper's, or
+            ``lean``: :mod:`assist.lean`, the same step to float rounding, faster).
     """
 
     hidden: int = 64
@@ -71,6 +73,7 @@ class DaggerConfig:
     beta: float = 0.9
     warmup: int = 10
     seed: int = 0
+    trainer: str = "autograd"
 
     def __post_init__(self) -> None:
         """Validate the ranges."""

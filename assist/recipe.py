@@ -22,11 +22,25 @@ from tqdm import tqdm
 
 from assist.errors import AssistError
 from assist.history import Normalizer
+from assist.lean import FlatAdam, LeanMLP, lean_ok
 from assist.networks import MLP, Encoder
 from assist.steps import Steps
 
-RECIPE_FIELDS = ("steps", "batch", "lr", "lr_final", "state_noise", "correction_gain")
+RECIPE_FIELDS = (
+    "steps",
+    "batch",
+    "lr",
+    "lr_final",
+    "state_noise",
+    "correction_gain",
+    "trainer",
+)
 """Settings every learner's config carries with equal defaults (tested)."""
+
+TRAINERS = ("autograd", "lean")
+"""How a gradient step is computed: torch autograd and ``torch.optim.Adam`` (the
+paper's), or the hand-written step of :mod:`assist.lean` (same loss, gradient and
+update to float rounding, a fraction of the overhead)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +57,7 @@ class Recipe:
         kl_weight: Weight of the latent's KL divergence to the unit Gaussian (latent only).
         earlier_prefix: Share of samples whose latent comes from an earlier prefix
             (latent only).
+        trainer: How a gradient step is computed (:data:`TRAINERS`).
     """
 
     batch: int
@@ -52,6 +67,7 @@ class Recipe:
     correction_gain: float
     kl_weight: float = 0.0
     earlier_prefix: float = 0.0
+    trainer: str = "autograd"
 
     @classmethod
     def of(cls, config: Any) -> Recipe:
@@ -64,7 +80,19 @@ class Recipe:
             correction_gain=config.correction_gain,
             kl_weight=getattr(config, "kl_weight", 0.0),
             earlier_prefix=getattr(config, "earlier_prefix", 0.0),
+            trainer=check_trainer(config.trainer),
         )
+
+
+def check_trainer(name: str) -> str:
+    """``name`` if it is a known trainer.
+
+    Raises:
+        AssistError: If it is not one of :data:`TRAINERS`.
+    """
+    if name not in TRAINERS:
+        raise AssistError(f"unknown trainer {name!r} (known: {', '.join(TRAINERS)})")
+    return name
 
 
 def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
@@ -80,6 +108,19 @@ def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
     return torch.optim.lr_scheduler.CosineAnnealingLR(
         opt, T_max=max(1, steps), eta_min=start * final
     )
+
+
+def schedule(lr: float, steps: int, final: float) -> list[float]:
+    """The learning rate of each step under :func:`assist.recipe.annealed`, as it computes it."""
+    dummy = torch.zeros(1, requires_grad=True)
+    opt = torch.optim.SGD([dummy], lr=lr)
+    sched = annealed(opt, steps, final)
+    out = []
+    for _ in range(steps):
+        out.append(float(opt.param_groups[0]["lr"]))
+        opt.step()
+        sched.step()
+    return out
 
 
 def fit_policy(
@@ -127,6 +168,16 @@ def fit_policy(
     rows_t = torch.as_tensor(rows)
     q_over_a = torch.as_tensor(norm.q_scale / norm.a_scale, dtype=torch.float32)
     start = torch.as_tensor(data.start[rows])
+    if recipe.trainer == "lean" and lean_ok(decoder, *([encoder.mlp] if encoder else [])):
+        if encoder is not None:
+            encoder.train()
+        decoder.train()
+        tensors = {"feats": feats, "q": q, "a": a, "rows": rows_t, "start": start}
+        tensors["q_over_a"] = q_over_a
+        with torch.no_grad():
+            return policy_loop(
+                encoder.mlp if encoder else None, decoder, tensors, recipe, steps, gen, history
+            )
     params = list(decoder.parameters())
     if encoder is not None:
         params = list(encoder.parameters()) + params
@@ -175,4 +226,89 @@ def fit_policy(
         running = value if it == 0 else 0.98 * running + 0.02 * value
         if (it + 1) % 100 == 0 or it == steps - 1:
             losses.append(running)
+    return losses
+
+
+def policy_loop(
+    encoder: MLP | None,
+    decoder: MLP,
+    tensors: dict[str, torch.Tensor],
+    recipe: Recipe,
+    steps: int,
+    gen: torch.Generator,
+    history: bool,
+) -> list[float]:
+    """The gradient loop of :func:`fit_policy` with the lean step (:mod:`assist.lean`).
+
+    Draws the same random numbers in the same order as the autograd loop, so
+    the two differ only by float rounding.
+
+    Args:
+        encoder: The encoder's MLP (None: no latent).
+        decoder: The policy.
+        tensors: ``feats``, ``q``, ``a``, ``rows``, ``start`` and ``q_over_a`` as
+            :func:`assist.recipe.fit_policy` prepares them.
+        recipe: The recipe.
+        steps: Gradient steps.
+        gen: The source of every random draw.
+        history: Without an encoder, append the history summary to the state.
+
+    Returns:
+        The smoothed reconstruction loss every 100 steps and at the last step.
+    """
+    feats, q, a = tensors["feats"], tensors["q"], tensors["a"]
+    rows_t, start, q_over_a = tensors["rows"], tensors["start"], tensors["q_over_a"]
+    nets = [decoder] if encoder is None else [decoder, encoder]
+    lean = LeanMLP(nets)
+    adam = FlatAdam(lean.flat, lean.grad)
+    rates = schedule(recipe.lr, steps, recipe.lr_final)
+    batch = recipe.batch
+    n_q = q.shape[1]
+    latent = 0 if encoder is None else encoder.sizes[-1] // 2
+    kl_w = recipe.kl_weight
+    losses: list[float] = []
+    running = 0.0
+    for it in range(steps):
+        pick = torch.randint(len(rows_t), (batch,), generator=gen)
+        k = rows_t[pick]
+        s = start[pick]
+        earlier = torch.rand(batch, generator=gen) < recipe.earlier_prefix
+        frac = torch.rand(batch, generator=gen)
+        q_in, target = q[k], a[k]
+        if encoder is not None:
+            j = torch.where(earlier, s + (frac * (k - s + 1).float()).long(), k)
+            out, enc_in = lean.forward(1, feats[j])
+            mean, raw = out[:, :latent], out[:, latent:]
+            log_var = raw.clamp(-6.0, 2.0)
+            eps = torch.randn(mean.shape, generator=gen)
+            std = torch.exp(0.5 * log_var)
+            z = mean + eps * std
+        if recipe.state_noise > 0:
+            delta = torch.randn(q_in.shape, generator=gen) * recipe.state_noise
+            q_in = q_in + delta
+            target = target - recipe.correction_gain * delta * q_over_a
+        if encoder is not None:
+            x = torch.cat([q_in, z], dim=1)
+        elif history:
+            x = torch.cat([q_in, feats[k]], dim=1)
+        else:
+            x = q_in
+        y, dec_in = lean.forward(0, x)
+        err = y - target
+        value = float((err * err).sum() / batch)
+        # d recon / d y of the mean over the batch of the summed squared error
+        d_x = lean.backward(0, dec_in, err.mul_(2.0 / batch), need_input=encoder is not None)
+        if encoder is not None and d_x is not None:
+            d_z = d_x[:, n_q:]
+            # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
+            d_mean = d_z + mean * (kl_w / batch)
+            d_lv = d_z * eps * std * 0.5 + (torch.exp(log_var) - 1.0) * (0.5 * kl_w / batch)
+            # the clamp passes the gradient where the raw value is within its bounds
+            d_lv.mul_(((raw >= -6.0) & (raw <= 2.0)).to(d_lv.dtype))
+            lean.backward(1, enc_in, torch.cat([d_mean, d_lv], dim=1))
+        adam.step(rates[it])
+        running = value if it == 0 else 0.98 * running + 0.02 * value
+        if (it + 1) % 100 == 0 or it == steps - 1:
+            losses.append(running)
+    lean.write_back()
     return losses

@@ -55,6 +55,8 @@ class SariConfig:
             and the decoder's prediction (False: that input is zero in training and at
             run time, so the network cannot use it; the ablation's ``sari_noresidual``).
         seed: Seed of every random choice in training.
+        trainer: How a gradient step is computed (``autograd``, the paper's, or
+            ``lean``: :mod:`assist.lean`, the same step to float rounding, faster).
         departures: Departure negatives (:mod:`assist.sari.departures`) per deformed
             negative step (0: none, the paper's negatives only).
         departure_bound: Largest cosine of a departure to the decoder's proposal.
@@ -93,6 +95,7 @@ class SariConfig:
     dropout: float = 0.0
     disc_residual: bool = True
     seed: int = 0
+    trainer: str = "autograd"
     departures: float = 0.0
     departure_bound: float = 0.3
     departure_mode: str = "other"

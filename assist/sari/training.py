@@ -11,8 +11,9 @@ from torch import nn
 from tqdm import tqdm
 
 from assist.errors import AssistError
+from assist.lean import discriminator_loop, lean_ok
 from assist.networks import MLP, Encoder, auc
-from assist.recipe import annealed
+from assist.recipe import annealed, check_trainer, schedule
 from assist.sari.config import SariConfig
 from assist.steps import Steps
 
@@ -53,7 +54,7 @@ def fit_discriminator(
         discriminator: Trained in place; one logit, positive for seen.
         xp: Inputs of the positives (:func:`discriminator_inputs`).
         xn: Inputs of the negatives.
-        cfg: Batch size and learning rate.
+        cfg: Batch size, learning rate and its schedule, trainer.
         steps: Gradient steps.
         gen: The source of every random draw.
         progress: Show a tqdm bar.
@@ -66,6 +67,11 @@ def fit_discriminator(
     """
     if len(xp) == 0 or len(xn) == 0:
         raise AssistError("fit: no human input steps to train the discriminator on")
+    if check_trainer(cfg.trainer) == "lean" and lean_ok(discriminator):
+        with torch.no_grad():
+            return discriminator_loop(
+                discriminator, xp, xn, cfg.batch, schedule(cfg.lr, steps, cfg.lr_final), gen
+            )
     opt = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr)
     sched = annealed(opt, steps, cfg.lr_final)
     bce = nn.BCEWithLogitsLoss()

@@ -51,8 +51,8 @@ TRAINING_PROFILES: Mapping[str, Mapping[str, Mapping[str, Any]]] = MappingProxyT
         "paper": MappingProxyType({}),
         "fast": MappingProxyType(
             {
-                "sari": MappingProxyType({"warm_start": True, **FAST_STEPS}),
-                "dagger": MappingProxyType({"steps": FAST_STEPS["steps"]}),
+                "sari": MappingProxyType({"warm_start": True, "trainer": "lean", **FAST_STEPS}),
+                "dagger": MappingProxyType({"steps": FAST_STEPS["steps"], "trainer": "lean"}),
             }
         ),
     }
@@ -61,7 +61,9 @@ TRAINING_PROFILES: Mapping[str, Mapping[str, Mapping[str, Any]]] = MappingProxyT
 
 ``paper``: every round from scratch with the full step counts. ``fast``: the
 learned assistant's refits continue from the previous round, and every learner
-takes fewer steps (DAgger as many as the encoder-decoder, the shared recipe).
+takes fewer steps (DAgger as many as the encoder-decoder, the shared recipe),
+each computed by the lean step (``trainer: lean``, :mod:`assist.lean`: the same
+loss, gradient and Adam update to float rounding, without autograd's overhead).
 ``sari bench fit`` measures both on the same held-out interactions, ``sari bench
 study`` the study's results. A run's ``train`` mapping names its profile
 (``{"profile": "fast"}``); its explicit ``train["sari"]`` / ``train["dagger"]``

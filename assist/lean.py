@@ -1,0 +1,175 @@
+"""The lean gradient step: hand-written forward and backward of the tanh MLPs, one fused Adam.
+
+Training the small networks of :mod:`assist.networks` with autograd costs torch's
+per-operation overhead (the graph, the module calls, the per-tensor optimizer),
+not arithmetic. This module does the same step without it: every parameter of
+the networks being trained lives in one flat buffer (a view per layer), the
+forward pass keeps its activations, the backward pass is written out for
+``tanh`` layers, and Adam updates the whole buffer with a few in-place
+operations, on the learning rates of the same cosine schedule
+(:func:`assist.recipe.annealed`). Same loss, same gradient to float precision,
+same Adam update as ``torch.optim.Adam`` (tested against autograd, finite
+differences and the optimizer); the weights are written back into the modules
+when the fit ends. Dropout is not written out: a network with dropout trains
+with autograd.
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+from assist.networks import MLP
+
+
+class LeanMLP:
+    """The layers of a dropout-free :class:`MLP` as views into one flat parameter buffer.
+
+    Args:
+        mlps: The networks trained together; their parameters are copied into
+            the buffer in order (write them back with :meth:`write_back`).
+    """
+
+    def __init__(self, mlps: list[MLP]) -> None:
+        linears = [[m for m in mlp.net if isinstance(m, nn.Linear)] for mlp in mlps]
+        self._modules = [lin for group in linears for lin in group]
+        total = sum(lin.weight.numel() + lin.bias.numel() for lin in self._modules)
+        self.flat = torch.empty(total, dtype=torch.float32)
+        self.grad = torch.zeros(total, dtype=torch.float32)
+        self.layers: list[list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]] = []
+        offset = 0
+        for group in linears:
+            views = []
+            for lin in group:
+                shapes = (lin.weight.shape, lin.bias.shape)
+                views_of = []
+                for buf in (self.flat, self.grad):
+                    n_w = lin.weight.numel()
+                    w = buf[offset : offset + n_w].view(shapes[0])
+                    b = buf[offset + n_w : offset + n_w + lin.bias.numel()].view(shapes[1])
+                    views_of.append((w, b))
+                with torch.no_grad():
+                    views_of[0][0].copy_(lin.weight)
+                    views_of[0][1].copy_(lin.bias)
+                views.append((views_of[0][0], views_of[0][1], views_of[1][0], views_of[1][1]))
+                offset += lin.weight.numel() + lin.bias.numel()
+            self.layers.append(views)
+
+    def forward(self, net: int, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """Output of network ``net`` on ``x`` and the inputs of each of its layers."""
+        inputs = [x]
+        h = x
+        layers = self.layers[net]
+        last = len(layers) - 1
+        for i, (w, b, _, _) in enumerate(layers):
+            h = torch.addmm(b, h, w.t())
+            if i < last:
+                h = torch.tanh(h)
+                inputs.append(h)
+        return h, inputs
+
+    def backward(
+        self, net: int, inputs: list[torch.Tensor], d_out: torch.Tensor, need_input: bool = False
+    ) -> torch.Tensor | None:
+        """Write the gradient of network ``net`` into the buffer, from the output's gradient.
+
+        Args:
+            net: Which network.
+            inputs: Its layers' inputs from :meth:`forward`.
+            d_out: Gradient of the loss with respect to the output.
+            need_input: Also return the gradient with respect to the input.
+        """
+        layers = self.layers[net]
+        d = d_out
+        for i in range(len(layers) - 1, -1, -1):
+            w, _, gw, gb = layers[i]
+            h = inputs[i]
+            torch.mm(d.t(), h, out=gw)
+            torch.sum(d, dim=0, out=gb)
+            if i > 0:
+                # through the layer, then through the tanh that made its input
+                d = torch.mm(d, w).mul_(1.0 - h * h)
+            elif need_input:
+                return torch.mm(d, w)
+        return None
+
+    def write_back(self) -> None:
+        """Copy the buffer into the modules' parameters."""
+        with torch.no_grad():
+            for lin, (w, b, _, _) in zip(
+                self._modules, [v for group in self.layers for v in group], strict=True
+            ):
+                lin.weight.copy_(w)
+                lin.bias.copy_(b)
+
+
+class FlatAdam:
+    """``torch.optim.Adam`` (default betas, eps, no weight decay) on one flat buffer.
+
+    Each element's update is the same arithmetic as the optimizer's per-tensor
+    loop, so the two agree bit for bit given the same gradients (tested).
+    """
+
+    def __init__(
+        self, params: torch.Tensor, grad: torch.Tensor, betas: tuple[float, float] = (0.9, 0.999)
+    ) -> None:
+        self.params, self.grad = params, grad
+        self.m = torch.zeros_like(params)
+        self.v = torch.zeros_like(params)
+        self.betas = betas
+        self.eps = 1e-8
+        self.t = 0
+        self._denom = torch.empty_like(params)
+
+    def step(self, lr: float) -> None:
+        """One update at learning rate ``lr``."""
+        b1, b2 = self.betas
+        self.t += 1
+        g = self.grad
+        self.m.lerp_(g, 1 - b1)
+        self.v.mul_(b2).addcmul_(g, g, value=1 - b2)
+        step_size = lr / (1 - b1 ** float(self.t))
+        bias_correction2_sqrt = (1 - b2 ** float(self.t)) ** 0.5
+        torch.sqrt(self.v, out=self._denom)
+        self._denom.div_(bias_correction2_sqrt).add_(self.eps)
+        self.params.addcdiv_(self.m, self._denom, value=-step_size)
+
+
+def lean_ok(*mlps: MLP) -> bool:
+    """Whether the lean step can train these networks (no dropout in training)."""
+    return all(mlp.dropout == 0 for mlp in mlps)
+
+
+def discriminator_loop(
+    discriminator: MLP,
+    xp: torch.Tensor,
+    xn: torch.Tensor,
+    batch: int,
+    rates: list[float],
+    gen: torch.Generator,
+) -> float:
+    """The loop of :func:`assist.sari.training.fit_discriminator` with the lean step.
+
+    Same draws in the same order as the autograd loop; binary cross-entropy of
+    the logits against 1 for the positives and 0 for the negatives; one step
+    per learning rate of ``rates`` (:func:`assist.recipe.schedule`).
+
+    Returns:
+        The smoothed loss at the last step.
+    """
+    lean = LeanMLP([discriminator])
+    adam = FlatAdam(lean.flat, lean.grad)
+    half = batch // 2
+    targets = torch.cat([torch.ones(half), torch.zeros(half)]).unsqueeze(1)
+    running = 0.0
+    for it in range(len(rates)):
+        ip = torch.randint(len(xp), (half,), generator=gen)
+        ineg = torch.randint(len(xn), (half,), generator=gen)
+        logits, inputs = lean.forward(0, torch.cat([xp[ip], xn[ineg]]))
+        value = float(nn.functional.binary_cross_entropy_with_logits(logits, targets))
+        d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
+        lean.backward(0, inputs, d_logits)
+        adam.step(rates[it])
+        running = value if it == 0 else 0.98 * running + 0.02 * value
+    lean.write_back()
+    return running
