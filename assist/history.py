@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.signal import lfilter
 
 from assist.errors import AssistError
 
@@ -101,14 +102,14 @@ def batch_features(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarr
     """
     x = _inputs(norm, q, a_h)
     active = np.any(a_h != 0.0, axis=1)
-    xa = np.tile(x[active], len(DECAYS))
-    # Filter the sequence of input steps only, then hold each value over idle steps.
-    decay = np.repeat(np.array(DECAYS), 2 * N_JOINTS)
-    filtered = np.empty_like(xa)
-    state = np.zeros(xa.shape[1])
-    for j, row in enumerate(xa):
-        state = decay * state + (1.0 - decay) * row
-        filtered[j] = state
+    xa = x[active]
+    # Filter the sequence of input steps only, then hold each value over idle steps:
+    # state_j = d * state_(j-1) + (1 - d) * x_j from a zero state, per decay d (the
+    # same products and sums as the step-by-step recursion, so equal bit for bit; tested)
+    if len(xa):
+        filtered = np.concatenate([lfilter([1.0 - d], [1.0, -d], xa, axis=0) for d in DECAYS], 1)
+    else:
+        filtered = np.zeros((0, 2 * N_JOINTS * len(DECAYS)))
     tail = np.log1p(np.arange(1, len(xa) + 1))[:, None] / 5.0
     after = np.concatenate([filtered, tail], axis=1)
     # index of the last input step strictly before k

@@ -161,3 +161,32 @@ def test_a_zero_window_is_the_paper_rule_alone() -> None:
 def test_agreement_settings_out_of_range_are_refused(field: str, value: float) -> None:
     with pytest.raises(AssistError, match="out of range"):
         ArbitrationConfig(**{field: value})
+
+
+def _recursive_summary(norm: Normalizer, q: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The summary by the step-by-step recursion (the form before the filter)."""
+    from assist.history import DECAYS, N_JOINTS
+
+    x = np.concatenate([norm.q(q), norm.a(a)], axis=-1)
+    active = np.any(a != 0.0, axis=1)
+    xa = np.tile(x[active], len(DECAYS))
+    decay = np.repeat(np.array(DECAYS), 2 * N_JOINTS)
+    state, filtered = np.zeros(xa.shape[1]), np.empty_like(xa)
+    for j, row in enumerate(xa):
+        state = decay * state + (1.0 - decay) * row
+        filtered[j] = state
+    after = np.concatenate([filtered, np.log1p(np.arange(1, len(xa) + 1))[:, None] / 5.0], 1)
+    count_before = np.concatenate([[0], np.cumsum(active)[:-1]])
+    out = np.zeros((len(q), FEATURES))
+    out[count_before > 0] = after[count_before[count_before > 0] - 1]
+    return out
+
+
+@given(st.integers(1, 200), st.floats(0.0, 1.0), st.integers(0, 10_000))
+@settings(max_examples=40, deadline=None)
+def test_the_filtered_summary_is_the_recursion_bit_for_bit(T: int, idle: float, seed: int) -> None:
+    # the paper's recorded fits must not move: the filter computes the same floats
+    rng = np.random.default_rng(seed)
+    q, a = _random(rng, T, idle)
+    norm = Normalizer.fit(q, a if np.any(a) else a + 1.0)
+    assert np.array_equal(batch_features(norm, q, a), _recursive_summary(norm, q, a))
