@@ -13,6 +13,7 @@ state and the raw history summary is a named option, ``history``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -111,15 +112,25 @@ def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
 
 
 def schedule(lr: float, steps: int, final: float) -> list[float]:
-    """The learning rate of each step under :func:`assist.recipe.annealed`, as it computes it."""
-    dummy = torch.zeros(1, requires_grad=True)
-    opt = torch.optim.SGD([dummy], lr=lr)
-    sched = annealed(opt, steps, final)
-    out = []
-    for _ in range(steps):
-        out.append(float(opt.param_groups[0]["lr"]))
-        opt.step()
-        sched.step()
+    """The learning rate of each step under :func:`annealed`, computed as torch computes it.
+
+    ``CosineAnnealingLR`` updates the rate by a recursion (its chainable form),
+    not the closed form; this is that recursion in plain floats, equal to the
+    scheduler's rates bit for bit (tested) without its per-step overhead.
+    """
+    if final >= 1.0:
+        return [lr * 1.0] * steps
+    t_max, eta = max(1, steps), lr * final
+    out, rate = [], lr
+    for epoch in range(steps):
+        if epoch > 0:
+            if (epoch - 1 - t_max) % (2 * t_max) == 0:
+                rate = rate + (lr - eta) * (1 - math.cos(math.pi / t_max)) / 2
+            else:
+                rate = (1 + math.cos(math.pi * epoch / t_max)) / (
+                    1 + math.cos(math.pi * (epoch - 1) / t_max)
+                ) * (rate - eta) + eta
+        out.append(rate)
     return out
 
 

@@ -146,3 +146,16 @@ def test_the_lean_step_leaves_the_global_rng_alone(data: list) -> None:
     _fit(data, "lean", steps=5)
     assert torch.equal(before, torch.random.get_rng_state())
     assert np.isfinite(_weights(_fit(data, "lean", steps=5)[0]).numpy()).all()
+
+
+@pytest.mark.parametrize(("steps", "final"), [(1, 0.05), (7, 0.05), (1500, 0.05), (300, 1.0)])
+def test_the_schedule_is_the_schedulers_rates_bit_for_bit(steps: int, final: float) -> None:
+    dummy = torch.zeros(1, requires_grad=True)
+    opt = torch.optim.SGD([dummy], lr=3e-3)
+    sched = annealed(opt, steps, final)
+    rates = []
+    for _ in range(steps):
+        rates.append(opt.param_groups[0]["lr"])
+        opt.step()
+        sched.step()
+    assert schedule(3e-3, steps, final) == rates
