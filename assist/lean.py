@@ -104,10 +104,11 @@ class LeanMLP:
 
 
 class FlatAdam:
-    """``torch.optim.Adam`` (default betas, eps, no weight decay) on one flat buffer.
+    """``torch.optim.Adam`` (default betas and eps, no weight decay) on one flat buffer.
 
-    Each element's update is the same arithmetic as the optimizer's per-tensor
-    loop, so the two agree bit for bit given the same gradients (tested).
+    One call of torch's fused CPU Adam kernel (``torch._fused_adam_``, what
+    ``Adam(fused=True)`` runs) per step, without the optimizer's per-step
+    bookkeeping; equal to ``torch.optim.Adam`` to float rounding (tested).
     """
 
     def __init__(
@@ -118,21 +119,26 @@ class FlatAdam:
         self.v = torch.zeros_like(params)
         self.betas = betas
         self.eps = 1e-8
-        self.t = 0
-        self._denom = torch.empty_like(params)
+        self._step = torch.zeros((), dtype=torch.float32)
 
     def step(self, lr: float) -> None:
         """One update at learning rate ``lr``."""
-        b1, b2 = self.betas
-        self.t += 1
-        g = self.grad
-        self.m.lerp_(g, 1 - b1)
-        self.v.mul_(b2).addcmul_(g, g, value=1 - b2)
-        step_size = lr / (1 - b1 ** float(self.t))
-        bias_correction2_sqrt = (1 - b2 ** float(self.t)) ** 0.5
-        torch.sqrt(self.v, out=self._denom)
-        self._denom.div_(bias_correction2_sqrt).add_(self.eps)
-        self.params.addcdiv_(self.m, self._denom, value=-step_size)
+        self._step += 1
+        torch._fused_adam_(
+            [self.params],
+            [self.grad],
+            [self.m],
+            [self.v],
+            [],
+            [self._step],
+            lr=lr,
+            beta1=self.betas[0],
+            beta2=self.betas[1],
+            weight_decay=0.0,
+            eps=self.eps,
+            amsgrad=False,
+            maximize=False,
+        )
 
 
 def lean_ok(*mlps: MLP) -> bool:
