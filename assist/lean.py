@@ -5,9 +5,8 @@ per-operation overhead (the graph, the module calls, the per-tensor optimizer),
 not arithmetic. This module does the same step without it: every parameter of
 the networks being trained lives in one flat buffer (a view per layer), the
 forward pass keeps its activations, the backward pass is written out for
-``tanh`` layers, and Adam updates the whole buffer with a few in-place
-operations, on the learning rates of the same cosine schedule
-(:func:`assist.recipe.annealed`). Same loss, same gradient to float precision,
+``tanh`` layers, and Adam updates the whole buffer in one fused kernel call,
+on the learning rates of the same cosine schedule (:func:`assist.recipe.schedule`). Same loss, same gradient to float precision,
 same Adam update as ``torch.optim.Adam`` (tested against autograd, finite
 differences and the optimizer); the weights are written back into the modules
 when the fit ends. Dropout is not written out: a network with dropout trains
