@@ -6,11 +6,11 @@ not arithmetic. This module does the same step without it: every parameter of
 the networks being trained lives in one flat buffer (a view per layer), the
 forward pass keeps its activations, the backward pass is written out for
 ``tanh`` layers, and Adam updates the whole buffer in one fused kernel call,
-on the learning rates of the same cosine schedule (:func:`assist.recipe.schedule`). Same loss, same gradient to float precision,
-same Adam update as ``torch.optim.Adam`` (tested against autograd, finite
-differences and the optimizer); the weights are written back into the modules
-when the fit ends. Dropout is not written out: a network with dropout trains
-with autograd.
+on the learning rates of the same cosine schedule (:func:`assist.recipe.schedule`).
+Same loss, same gradient to float precision, same Adam update as
+``torch.optim.Adam`` (tested against autograd, finite differences and the
+optimizer); the weights are written back into the modules when the fit ends.
+Dropout is not written out: a network with dropout trains with autograd.
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ class LeanMLP:
             torch.sum(d, dim=0, out=gb)
             if i > 0:
                 # through the layer, then through the tanh that made its input
-                d = torch.mm(d, w).mul_(1.0 - h * h)
+                d = torch.mm(d, w).mul_(torch.mul(h, h).neg_().add_(1.0))
             elif need_input:
                 return torch.mm(d, w)
         return None

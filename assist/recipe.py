@@ -292,8 +292,8 @@ def policy_loop(
             mean, raw = out[:, :latent], out[:, latent:]
             log_var = raw.clamp(-6.0, 2.0)
             eps = torch.randn(mean.shape, generator=gen)
-            std = torch.exp(0.5 * log_var)
-            z = mean + eps * std
+            noise = eps * torch.exp(0.5 * log_var)
+            z = mean + noise
         if recipe.state_noise > 0:
             delta = torch.randn(q_in.shape, generator=gen) * recipe.state_noise
             q_in = q_in + delta
@@ -313,9 +313,10 @@ def policy_loop(
             d_z = d_x[:, n_q:]
             # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
             d_mean = d_z + mean * (kl_w / batch)
-            d_lv = d_z * eps * std * 0.5 + (torch.exp(log_var) - 1.0) * (0.5 * kl_w / batch)
+            d_lv = d_z * noise * 0.5 + (torch.exp(log_var) - 1.0) * (0.5 * kl_w / batch)
             # the clamp passes the gradient where the raw value is within its bounds
-            d_lv.mul_(((raw >= -6.0) & (raw <= 2.0)).to(d_lv.dtype))
+            # (inclusive, as torch's): there the clamped value is the raw one
+            d_lv.masked_fill_(raw != log_var, 0.0)
             lean.backward(1, enc_in, torch.cat([d_mean, d_lv], dim=1))
         adam.step(rates[it])
         running = value if it == 0 else 0.98 * running + 0.02 * value
