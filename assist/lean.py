@@ -170,7 +170,8 @@ def discriminator_loop(
     for it in range(len(rates)):
         ip = torch.randint(len(xp), (half,), generator=gen)
         ineg = torch.randint(len(xn), (half,), generator=gen)
-        logits, inputs = lean.forward(0, torch.cat([xp[ip], xn[ineg]]))
+        x = torch.cat([xp.index_select(0, ip), xn.index_select(0, ineg)])
+        logits, inputs = lean.forward(0, x)
         value = float(nn.functional.binary_cross_entropy_with_logits(logits, targets))
         d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
         lean.backward(0, inputs, d_logits)

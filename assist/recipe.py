@@ -269,26 +269,31 @@ def policy_loop(
     """
     feats, q, a = tensors["feats"], tensors["q"], tensors["a"]
     rows_t, start, q_over_a = tensors["rows"], tensors["start"], tensors["q_over_a"]
+    # per predicted row: its state and action, and its step, its interaction's start and
+    # the span between them, so that a step gathers with two index_selects
+    n_q = q.shape[1]
+    qa_rows = torch.cat([q, a], dim=1).index_select(0, rows_t)
+    steps_rows = torch.stack([rows_t, start, rows_t - start + 1], dim=1)
     nets = [decoder] if encoder is None else [decoder, encoder]
     lean = LeanMLP(nets)
     adam = FlatAdam(lean.flat, lean.grad)
     rates = schedule(recipe.lr, steps, recipe.lr_final)
     batch = recipe.batch
-    n_q = q.shape[1]
     latent = 0 if encoder is None else encoder.sizes[-1] // 2
     kl_w = recipe.kl_weight
     losses: list[float] = []
     running = 0.0
     for it in range(steps):
         pick = torch.randint(len(rows_t), (batch,), generator=gen)
-        k = rows_t[pick]
-        s = start[pick]
+        kss = steps_rows.index_select(0, pick)
+        k = kss[:, 0]
         earlier = torch.rand(batch, generator=gen) < recipe.earlier_prefix
         frac = torch.rand(batch, generator=gen)
-        q_in, target = q[k], a[k]
+        qa = qa_rows.index_select(0, pick)
+        q_in, target = qa[:, :n_q], qa[:, n_q:]
         if encoder is not None:
-            j = torch.where(earlier, s + (frac * (k - s + 1).float()).long(), k)
-            out, enc_in = lean.forward(1, feats[j])
+            j = torch.where(earlier, kss[:, 1] + (frac * kss[:, 2]).long(), k)
+            out, enc_in = lean.forward(1, feats.index_select(0, j))
             mean, raw = out[:, :latent], out[:, latent:]
             log_var = raw.clamp(-6.0, 2.0)
             eps = torch.randn(mean.shape, generator=gen)
@@ -301,7 +306,7 @@ def policy_loop(
         if encoder is not None:
             x = torch.cat([q_in, z], dim=1)
         elif history:
-            x = torch.cat([q_in, feats[k]], dim=1)
+            x = torch.cat([q_in, feats.index_select(0, k)], dim=1)
         else:
             x = q_in
         y, dec_in = lean.forward(0, x)
