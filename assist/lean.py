@@ -20,6 +20,9 @@ from torch import nn
 
 from assist.networks import MLP
 
+_TANH_BACKWARD = torch.ops.aten.tanh_backward
+"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs)."""
+
 
 class LeanMLP:
     """The layers of a dropout-free :class:`MLP` as views into one flat parameter buffer.
@@ -87,7 +90,7 @@ class LeanMLP:
             torch.sum(d, dim=0, out=gb)
             if i > 0:
                 # through the layer, then through the tanh that made its input
-                d = torch.mm(d, w).mul_(torch.mul(h, h).neg_().add_(1.0))
+                d = _TANH_BACKWARD(torch.mm(d, w), h)
             elif need_input:
                 return torch.mm(d, w)
         return None
