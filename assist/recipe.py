@@ -13,6 +13,7 @@ state and the raw history summary is a named option, ``history``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,11 +23,25 @@ from tqdm import tqdm
 
 from assist.errors import AssistError
 from assist.history import Normalizer
+from assist.lean import FlatAdam, LeanMLP, lean_ok
 from assist.networks import MLP, Encoder
 from assist.steps import Steps
 
-RECIPE_FIELDS = ("steps", "batch", "lr", "lr_final", "state_noise", "correction_gain")
+RECIPE_FIELDS = (
+    "steps",
+    "batch",
+    "lr",
+    "lr_final",
+    "state_noise",
+    "correction_gain",
+    "trainer",
+)
 """Settings every learner's config carries with equal defaults (tested)."""
+
+TRAINERS = ("autograd", "lean")
+"""How a gradient step is computed: torch autograd and ``torch.optim.Adam`` (the
+paper's), or the hand-written step of :mod:`assist.lean` (same loss, gradient and
+update to float rounding, a fraction of the overhead)."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +58,7 @@ class Recipe:
         kl_weight: Weight of the latent's KL divergence to the unit Gaussian (latent only).
         earlier_prefix: Share of samples whose latent comes from an earlier prefix
             (latent only).
+        trainer: How a gradient step is computed (:data:`TRAINERS`).
     """
 
     batch: int
@@ -52,6 +68,7 @@ class Recipe:
     correction_gain: float
     kl_weight: float = 0.0
     earlier_prefix: float = 0.0
+    trainer: str = "autograd"
 
     @classmethod
     def of(cls, config: Any) -> Recipe:
@@ -64,7 +81,19 @@ class Recipe:
             correction_gain=config.correction_gain,
             kl_weight=getattr(config, "kl_weight", 0.0),
             earlier_prefix=getattr(config, "earlier_prefix", 0.0),
+            trainer=check_trainer(config.trainer),
         )
+
+
+def check_trainer(name: str) -> str:
+    """``name`` if it is a known trainer.
+
+    Raises:
+        AssistError: If it is not one of :data:`TRAINERS`.
+    """
+    if name not in TRAINERS:
+        raise AssistError(f"unknown trainer {name!r} (known: {', '.join(TRAINERS)})")
+    return name
 
 
 def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
@@ -80,6 +109,29 @@ def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:
     return torch.optim.lr_scheduler.CosineAnnealingLR(
         opt, T_max=max(1, steps), eta_min=start * final
     )
+
+
+def schedule(lr: float, steps: int, final: float) -> list[float]:
+    """The learning rate of each step under :func:`annealed`, computed as torch computes it.
+
+    ``CosineAnnealingLR`` updates the rate by a recursion (its chainable form),
+    not the closed form; this is that recursion in plain floats, equal to the
+    scheduler's rates bit for bit (tested) without its per-step overhead.
+    """
+    if final >= 1.0:
+        return [lr * 1.0] * steps
+    t_max, eta = max(1, steps), lr * final
+    out, rate = [], lr
+    for epoch in range(steps):
+        if epoch > 0:
+            if (epoch - 1 - t_max) % (2 * t_max) == 0:
+                rate = rate + (lr - eta) * (1 - math.cos(math.pi / t_max)) / 2
+            else:
+                rate = (1 + math.cos(math.pi * epoch / t_max)) / (
+                    1 + math.cos(math.pi * (epoch - 1) / t_max)
+                ) * (rate - eta) + eta
+        out.append(rate)
+    return out
 
 
 def fit_policy(
@@ -127,6 +179,16 @@ def fit_policy(
     rows_t = torch.as_tensor(rows)
     q_over_a = torch.as_tensor(norm.q_scale / norm.a_scale, dtype=torch.float32)
     start = torch.as_tensor(data.start[rows])
+    if recipe.trainer == "lean" and lean_ok(decoder, *([encoder.mlp] if encoder else [])):
+        if encoder is not None:
+            encoder.train()
+        decoder.train()
+        tensors = {"feats": feats, "q": q, "a": a, "rows": rows_t, "start": start}
+        tensors["q_over_a"] = q_over_a
+        with torch.no_grad():
+            return policy_loop(
+                encoder.mlp if encoder else None, decoder, tensors, recipe, steps, gen, history
+            )
     params = list(decoder.parameters())
     if encoder is not None:
         params = list(encoder.parameters()) + params
@@ -175,4 +237,95 @@ def fit_policy(
         running = value if it == 0 else 0.98 * running + 0.02 * value
         if (it + 1) % 100 == 0 or it == steps - 1:
             losses.append(running)
+    return losses
+
+
+def policy_loop(
+    encoder: MLP | None,
+    decoder: MLP,
+    tensors: dict[str, torch.Tensor],
+    recipe: Recipe,
+    steps: int,
+    gen: torch.Generator,
+    history: bool,
+) -> list[float]:
+    """The gradient loop of :func:`fit_policy` with the lean step (:mod:`assist.lean`).
+
+    Draws the same random numbers in the same order as the autograd loop, so
+    the two differ only by float rounding.
+
+    Args:
+        encoder: The encoder's MLP (None: no latent).
+        decoder: The policy.
+        tensors: ``feats``, ``q``, ``a``, ``rows``, ``start`` and ``q_over_a`` as
+            :func:`assist.recipe.fit_policy` prepares them.
+        recipe: The recipe.
+        steps: Gradient steps.
+        gen: The source of every random draw.
+        history: Without an encoder, append the history summary to the state.
+
+    Returns:
+        The smoothed reconstruction loss every 100 steps and at the last step.
+    """
+    feats, q, a = tensors["feats"], tensors["q"], tensors["a"]
+    rows_t, start, q_over_a = tensors["rows"], tensors["start"], tensors["q_over_a"]
+    # per predicted row: its state and action, and its step, its interaction's start and
+    # the span between them, so that a step gathers with two index_selects
+    n_q = q.shape[1]
+    qa_rows = torch.cat([q, a], dim=1).index_select(0, rows_t)
+    steps_rows = torch.stack([rows_t, start, rows_t - start + 1], dim=1)
+    nets = [decoder] if encoder is None else [decoder, encoder]
+    lean = LeanMLP(nets)
+    adam = FlatAdam(lean.flat, lean.grad)
+    rates = schedule(recipe.lr, steps, recipe.lr_final)
+    batch = recipe.batch
+    latent = 0 if encoder is None else encoder.sizes[-1] // 2
+    kl_w = recipe.kl_weight
+    losses: list[float] = []
+    running = 0.0
+    for it in range(steps):
+        pick = torch.randint(len(rows_t), (batch,), generator=gen)
+        kss = steps_rows.index_select(0, pick)
+        k = kss[:, 0]
+        earlier = torch.rand(batch, generator=gen) < recipe.earlier_prefix
+        frac = torch.rand(batch, generator=gen)
+        qa = qa_rows.index_select(0, pick)
+        q_in, target = qa[:, :n_q], qa[:, n_q:]
+        if encoder is not None:
+            j = torch.where(earlier, kss[:, 1] + (frac * kss[:, 2]).long(), k)
+            out, enc_in = lean.forward(1, feats.index_select(0, j))
+            mean, raw = out[:, :latent], out[:, latent:]
+            log_var = raw.clamp(-6.0, 2.0)
+            eps = torch.randn(mean.shape, generator=gen)
+            noise = eps * torch.exp(0.5 * log_var)
+            z = mean + noise
+        if recipe.state_noise > 0:
+            delta = torch.randn(q_in.shape, generator=gen) * recipe.state_noise
+            q_in = q_in + delta
+            target = target - recipe.correction_gain * delta * q_over_a
+        if encoder is not None:
+            x = torch.cat([q_in, z], dim=1)
+        elif history:
+            x = torch.cat([q_in, feats.index_select(0, k)], dim=1)
+        else:
+            x = q_in
+        y, dec_in = lean.forward(0, x)
+        err = y - target
+        value = float((err * err).sum() / batch)
+        # d recon / d y of the mean over the batch of the summed squared error
+        d_x = lean.backward(0, dec_in, err.mul_(2.0 / batch), need_input=encoder is not None)
+        if encoder is not None and d_x is not None:
+            d_z = d_x[:, n_q:]
+            # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
+            d_mean = d_z + mean * (kl_w / batch)
+            d_lv = d_z * noise * 0.5 + (torch.exp(log_var) - 1.0) * (0.5 * kl_w / batch)
+            # the clamp passes the gradient where the raw value is within its bounds
+            # (inclusive, as torch's): there the clamped value is the raw one
+            d_lv.masked_fill_(raw != log_var, 0.0)
+            lean.backward(1, enc_in, torch.cat([d_mean, d_lv], dim=1))
+        adam.step(rates[it])
+        running = value if it == 0 else 0.98 * running + 0.02 * value
+        if (it + 1) % 100 == 0 or it == steps - 1:
+            losses.append(running)
+    lean.write_back()
     return losses
