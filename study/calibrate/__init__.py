@@ -5,8 +5,11 @@
 - :mod:`~study.calibrate.motor`: noise, speed, gain, delay, style, deadband by likelihood.
 - :mod:`~study.calibrate.machine`: the intervention rule as a state machine on a recording.
 - :mod:`~study.calibrate.rule`: the intervention rule fitted by replay.
+- :mod:`~study.calibrate.nuisance`: the rule's intervals widened by the motor parameters'.
 - :mod:`~study.calibrate.goodness`: recorded vs. simulated No Assist trials.
 - :mod:`~study.calibrate.estimate`: one parameter's estimate and interval.
+- :mod:`~study.calibrate.profile`: profile-likelihood intervals.
+- :mod:`~study.calibrate.coverage`: interval coverage decided by exact binomial statistics.
 - :mod:`~study.calibrate.fit`: one participant's calibration document.
 - :mod:`~study.calibrate.files`: calibration files and the twin they describe.
 - :mod:`~study.calibrate.population`: a population over calibrated people, and draws from it.

@@ -3,8 +3,10 @@
 :func:`calibrate` reads a participant's recorded trials from a run folder,
 fits the motor parameters on the No Assist trials
 (:func:`~study.calibrate.motor.fit_motor`), then the intervention rule on all
-trials in the order they ran (:func:`~study.calibrate.rule.fit_rule`), and
-checks the fit against the recorded No Assist trials
+trials in the order they ran (:func:`~study.calibrate.rule.fit_rule`; the
+intervals of the rule parameters told only through a motor parameter are
+widened by its interval, :func:`~study.calibrate.nuisance.widen`), and checks
+the fit against the recorded No Assist trials
 (:func:`~study.calibrate.goodness.goodness_of_fit`). The document it returns
 is what ``sari calibrate`` writes (:mod:`study.calibrate.files` reads it back).
 """
@@ -19,7 +21,8 @@ from analysis.load import Run, load
 from study.calibrate.files import FORMAT
 from study.calibrate.goodness import goodness_of_fit
 from study.calibrate.motor import fit_motor
-from study.calibrate.rule import fit_rule
+from study.calibrate.nuisance import widen
+from study.calibrate.rule import RANGES, fit_rule
 from study.calibrate.streams import streams_of
 from study.errors import UsageError
 from study.store.provenance import code_revision
@@ -76,7 +79,8 @@ def calibrate(
     with_motor = motor.config(base)
     rule = fit_rule(streams, with_motor, interface, motor.lag, seed=seed, n_random=n_random)
     fitted = rule.config(with_motor)
-    estimates = {**motor.estimates, **rule.estimates}
+    told = widen(rule.estimates, motor.estimates, streams, fitted, interface, RANGES)
+    estimates = {**motor.estimates, **told}
     doc: dict[str, Any] = {
         "format": FORMAT,
         "run": str(loaded.folder),

@@ -17,8 +17,11 @@ that would put input before the reaction time is impossible). Each task's
 style is the one with the highest profile likelihood on that task's trials
 (its share of the likelihoods is reported as the style's probability). With
 the styles and lag fixed, ``sigma``, ``speed`` and ``gain`` are fitted on all
-trials together and their intervals are Wald intervals from the numerical
-Hessian (on log sigma and log gain).
+trials together and their intervals are profile-likelihood intervals
+(:mod:`study.calibrate.profile`; a Wald interval from the curvature is wrong at the
+kink of ``min(cruise, gain * distance)`` and where no step is near enough to the goal
+for the gain to matter, so the data only bound it from below). The rule that says a
+parameter is not identifiable is :func:`_profiled`'s.
 
 The deadband: an active input is never inside it, so it is at most the
 smallest active input; idle steps between active ones that are too short to be
@@ -40,6 +43,7 @@ from scipy import optimize, special, stats
 
 from study.calibrate.estimate import Estimate
 from study.calibrate.intended import Geometry, geometry, intended_at, short_idle
+from study.calibrate.profile import Profile, profile_interval
 from study.calibrate.streams import TrialStream
 from study.trial.participants import STYLES, SimulatedConfig
 
@@ -74,10 +78,7 @@ class MotorFit:
 
     def config(self, base: SimulatedConfig) -> SimulatedConfig:
         """``base`` with the fitted motor parameters and styles (``base``'s if not identified)."""
-        values: dict[str, Any] = {
-            k: e.value if e.identifiable or k == "deadband" else getattr(base, k)
-            for k, e in self.estimates.items()
-        }
+        values: dict[str, Any] = {k: e.value for k, e in self.estimates.items()}
         return replace(base, styles=dict(self.styles), **values)
 
 
@@ -99,37 +100,6 @@ def _fit(geo: Geometry, start: np.ndarray | None = None) -> tuple[np.ndarray, fl
     x0 = start if start is not None else np.array([np.log(0.1), 0.8, np.log(2.0)])
     res = optimize.minimize(_negloglik, x0, args=(geo,), method="L-BFGS-B", bounds=_BOUNDS)
     return np.asarray(res.x, dtype=float), -float(res.fun)
-
-
-def _hessian(x: np.ndarray, geo: Geometry, h: float = 1e-4) -> np.ndarray:
-    n = len(x)
-    hess = np.zeros((n, n))
-    f0 = _negloglik(x, geo)
-    for i in range(n):
-        for j in range(i, n):
-            ei, ej = np.eye(n)[i] * h, np.eye(n)[j] * h
-            if i == j:
-                val = (_negloglik(x + ei, geo) - 2 * f0 + _negloglik(x - ei, geo)) / h**2
-            else:
-                val = (
-                    _negloglik(x + ei + ej, geo)
-                    - _negloglik(x + ei - ej, geo)
-                    - _negloglik(x - ei + ej, geo)
-                    + _negloglik(x - ei - ej, geo)
-                ) / (4 * h**2)
-            hess[i, j] = hess[j, i] = val
-    return hess
-
-
-def _covariance(hess: np.ndarray) -> np.ndarray:
-    """Inverse of the Hessian with flat directions (eigenvalues near 0 or below) made infinite."""
-    if not np.all(np.isfinite(hess)):
-        return np.full(hess.shape, np.inf)
-    vals, vecs = np.linalg.eigh(0.5 * (hess + hess.T))
-    inv = np.where(
-        vals > 1e-8 * max(float(vals.max()), 1e-12), 1.0 / np.maximum(vals, 1e-300), 1e12
-    )
-    return (vecs * inv) @ vecs.T
 
 
 def _profile(
@@ -212,19 +182,68 @@ def _style_of_task(
     return max(best, key=lambda k: best[k]), prob
 
 
-def _wald(name: str, x: np.ndarray, cov: np.ndarray, i: int, log: bool, hi: float) -> Estimate:
-    se = float(np.sqrt(cov[i, i])) if np.isfinite(cov[i, i]) and cov[i, i] > 0 else np.inf
-    lo_x, hi_x = x[i] - 1.96 * se, x[i] + 1.96 * se
-    value = float(np.exp(x[i])) if log else float(x[i])
-    low = float(np.exp(lo_x)) if log else max(0.0, lo_x)
-    high = min(hi, float(np.exp(min(hi_x, 50.0))) if log else hi_x)
-    ok = np.isfinite(se) and high - low < 0.5 * hi
-    note = "" if ok else "flat likelihood: the data do not pin it down"
-    return Estimate(name, value, low, high, "wald", bool(ok), note)
+MOTOR_RANGES: dict[str, tuple[int, bool, bool, bool]] = {
+    "sigma": (0, True, False, True),
+    "speed": (1, False, True, False),
+    "gain": (2, True, True, True),
+}
+"""Per parameter: coordinate, fitted in log, and whether the lower / upper end of its
+searched range (:data:`_BOUNDS`) is open (the model sets no limit there: a profile
+still high at such an end means the data only bound the parameter from one side).
+Speed's top is the full deflection and sigma's floor the smallest noise tried."""
+
+WIDE = 0.6
+"""Share of the searched range (log range for sigma and gain) above which an interval
+says the data do not identify the parameter."""
+
+
+def _profiles(x: np.ndarray, geo: Geometry) -> dict[str, Profile]:
+    """The profile of each of sigma, speed, gain (moved to a higher maximum if one finds it)."""
+    profs = {
+        k: profile_interval(lambda v: _negloglik(v, geo), x, spec[0], _BOUNDS)
+        for k, spec in MOTOR_RANGES.items()
+    }
+    top = max(profs.values(), key=lambda p: p.loglik)
+    if top.loglik > -_negloglik(x, geo) + 1e-6:
+        return _profiles(top.best_x, geo)
+    return profs
+
+
+def _profiled(name: str, prof: Profile, base: SimulatedConfig) -> Estimate:
+    """A profile-likelihood estimate; the identifiability rule is fixed here, before any result.
+
+    Not identifiable: the profile stays within the 95 % threshold at an open end of
+    the searched range (only a one-sided bound), or the interval spans more than
+    :data:`WIDE` of the range. Its value is then the base config's, moved into
+    the interval (the data rule out what lies outside).
+    """
+    i, log, open_lo, open_hi = MOTOR_RANGES[name]
+    lo, hi = _BOUNDS[i]
+    one_sided = (prof.open_low and open_lo) or (prof.open_high and open_hi)
+    wide = prof.high - prof.low > WIDE * (hi - lo)
+
+    def back(v: float) -> float:
+        return float(np.exp(v)) if log else float(v)
+
+    low, high = back(prof.low), back(prof.high)
+    ok = not (one_sided or wide)
+    if ok:
+        return Estimate(name, back(prof.best), low, high, "profile", True)
+    note = (
+        f"only bounded {'below' if prof.open_high and open_hi else 'above'} by the data"
+        if one_sided
+        else "profile interval spans most of the range"
+    )
+    value = float(np.clip(getattr(base, name), low, high))
+    return Estimate(name, value, low, high, "profile", False, note)
 
 
 def _deadband(
-    streams: Sequence[TrialStream], cfg: SimulatedConfig, lag: int, vmax: float
+    streams: Sequence[TrialStream],
+    cfg: SimulatedConfig,
+    lag: int,
+    vmax: float,
+    sigmas: Sequence[float] = (),
 ) -> Estimate:
     smallest, drops = np.inf, []
     for s in streams:
@@ -247,16 +266,22 @@ def _deadband(
             False,
             "no input fell inside it: only bounded above by the smallest active input",
         )
-    w2 = np.concatenate(drops) / cfg.sigma**2
-    grid = np.linspace(smallest / 200, smallest, 200)
-    ll = np.array(
-        [
-            float(np.sum(np.log(np.maximum(stats.ncx2.cdf(d**2 / cfg.sigma**2, 3, w2), 1e-300))))
-            for d in grid
-        ]
-    )
-    inside = grid[ll >= ll.max() - _CHI2_HALF]
-    low = float(inside.min())
+    w2 = np.concatenate(drops)
+    grid = np.linspace(smallest / 400, smallest, 400)
+    low = smallest
+    for sig in sigmas or (cfg.sigma,):  # the noise is a nuisance: the union over its interval
+        ll = np.array(
+            [
+                float(
+                    np.sum(
+                        np.log(np.maximum(stats.ncx2.cdf((d / sig) ** 2, 3, w2 / sig**2), 1e-300))
+                    )
+                )
+                for d in grid
+            ]
+        )
+        first = int(np.argmax(ll >= ll.max() - _CHI2_HALF))
+        low = min(low, float(grid[max(first - 1, 0)]))  # the grid step below: conservative
     return Estimate(
         "deadband", smallest, low, smallest, "profile", True, f"{len(w2)} inputs fell inside it"
     )
@@ -303,13 +328,9 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         "profile likelihood over half control steps (the delay rounded to steps is the lag, "
         "the first step at or after it the first input)",
     )
-    cov = _covariance(_hessian(x, geo))
-    est = {
-        "sigma": _wald("sigma", x, cov, 0, True, 1.0),
-        "speed": _wald("speed", x, cov, 1, False, 1.0),
-        "gain": _wald("gain", x, cov, 2, True, 30.0),
-        "delay": delay,
-    }
+    profs = _profiles(x, geo)
+    est: dict[str, Estimate] = {k: _profiled(k, p, base) for k, p in profs.items()}
+    est["delay"] = delay
     fitted = replace(  # the deadband's drops are judged with the fitted noise and path
         base,
         styles=styles,
@@ -318,5 +339,6 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         gain=est["gain"].value,
         delay=delay.value,
     )
-    est["deadband"] = _deadband(streams, fitted, lag, max_speed)
+    sig = est["sigma"]
+    est["deadband"] = _deadband(streams, fitted, lag, max_speed, (sig.low, sig.value, sig.high))
     return MotorFit(est, styles, probs, lag, best_ll, len(geo.u), prof)

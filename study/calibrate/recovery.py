@@ -8,8 +8,9 @@ small protocol (:func:`recovery_protocol`: No Assist trials, then Bayes-assisted
 trials of two goals), calibrates each from its recordings, and writes the
 truth next to the estimates: ``recovery.csv`` (one row per participant and
 parameter), ``recovery.json`` (the summary per parameter: how many were
-identified, the interval coverage among those, the median absolute error;
-the style classification accuracy), ``recovery.md`` and ``recovery.png``.
+identified, the interval coverage among those with its exact binomial CI and test
+against 0.95, the median absolute error; the style classification accuracy; and the
+same test over all identified numeric parameters), ``recovery.md`` and ``recovery.png``.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from study.calibrate.coverage import coverage_test
 from study.calibrate.files import FORMAT, write_calibration
 from study.calibrate.fit import calibrate, config_dict
 from study.calibrate.rule import draw_rule
@@ -126,22 +128,34 @@ def _rows(name: str, truth: SimulatedConfig, doc: dict[str, Any]) -> list[dict[s
 
 
 def summarize(table: pd.DataFrame) -> pd.DataFrame:
-    """Per parameter: participants, identified, coverage among identified, median |error|."""
+    """Per parameter, and over every identified numeric parameter (``all``): the coverage test.
+
+    Columns: participants, identified, covered, coverage, its Clopper-Pearson 95 %
+    CI, the one-sided exact binomial p-value against 0.95 and its verdict
+    (:func:`~study.calibrate.coverage.coverage_test`), the median absolute error.
+    Which parameters are identified is decided per participant by the fit's own
+    rule (recorded in ``recovery.csv``), never by whether the interval covers.
+    """
     out = []
-    for param, rows in table.groupby("parameter", sort=False):
-        ident = rows[rows["identifiable"]]
-        numeric = not str(param).startswith("style:")
+    numeric = table[~table["parameter"].astype(str).str.startswith("style:")]
+    groups = [*table.groupby("parameter", sort=False), ("all", numeric)]
+    for param, rows in groups:
+        ident = rows[rows["identifiable"].astype(bool)]
+        is_numeric = not str(param).startswith("style:")
         err = (
             float(np.median(np.abs(ident["estimate"].astype(float) - ident["truth"].astype(float))))
-            if numeric and len(ident)
+            if is_numeric and len(ident) and param != "all"
             else float("nan")
         )
+        covered = int(ident["covered"].astype(bool).sum())
+        test = coverage_test(covered, len(ident))
         out.append(
             {
                 "parameter": param,
                 "participants": len(rows),
                 "identified": len(ident),
-                "coverage": float(ident["covered"].mean()) if len(ident) else float("nan"),
+                "covered": covered,
+                **test,
                 "median_abs_error": err,
             }
         )
@@ -246,14 +260,21 @@ def recovery(
 
 def _markdown(summary: pd.DataFrame) -> str:
     lines = [
-        "| parameter | participants | identified | coverage (identified) | median abs error |",
-        "|---|---|---|---|---|",
+        "| parameter | participants | identified | covered | coverage | 95 % CI (Clopper-Pearson)"
+        " | p (coverage < 0.95) | verdict | median abs error |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in summary.to_dict(orient="records"):
         coverage, error = float(r["coverage"]), float(r["median_abs_error"])
-        cov = "n/a" if np.isnan(coverage) else f"{coverage:.2f}"
+        if np.isnan(coverage):
+            cov = ci = p = "n/a"
+        else:
+            cov = f"{coverage:.2f}"
+            ci = f"[{float(r['ci_low']):.2f}, {float(r['ci_high']):.2f}]"
+            p = f"{float(r['p_below']):.3g}"
         err = "" if np.isnan(error) else f"{error:.3g}"
         lines.append(
-            f"| {r['parameter']} | {r['participants']} | {r['identified']} | {cov} | {err} |"
+            f"| {r['parameter']} | {r['participants']} | {r['identified']} | {r['covered']} "
+            f"| {cov} | {ci} | {p} | {r['verdict']} | {err} |"
         )
     return "\n".join(lines) + "\n"

@@ -60,6 +60,7 @@ _PAIRS = (
     ("probe_backoff", "probe_max"),
     ("agree_cos", "agree_speed"),
     ("probe_after", "trust_rate"),
+    ("probe_after", "probe_backoff"),
 )
 """Parameters that can trade off against each other (e.g. only min(after x backoff, max) seen)."""
 
