@@ -21,7 +21,9 @@ trials together and their intervals are profile-likelihood intervals
 (:mod:`study.calibrate.profile`; a Wald interval from the curvature is wrong at the
 kink of ``min(cruise, gain * distance)`` and where no step is near enough to the goal
 for the gain to matter, so the data only bound it from below). The rule that says a
-parameter is not identifiable is :func:`_profiled`'s.
+parameter is not identifiable is :func:`_profiled`'s. The reaction lag is a
+nuisance of all three: their intervals join those at every lag inside the
+delay's interval (each cut at the overall maximum).
 
 The deadband: an active input is never inside it, so it is at most the
 smallest active input; idle steps between active ones that are too short to be
@@ -43,7 +45,7 @@ from scipy import optimize, special, stats
 
 from study.calibrate.estimate import Estimate
 from study.calibrate.intended import Geometry, geometry, intended_at, short_idle
-from study.calibrate.profile import Profile, profile_interval
+from study.calibrate.profile import Profile, profile_interval, union
 from study.calibrate.streams import TrialStream
 from study.trial.participants import STYLES, SimulatedConfig
 
@@ -209,13 +211,30 @@ def _profiles(x: np.ndarray, geo: Geometry) -> dict[str, Profile]:
     return profs
 
 
-def _profiled(name: str, prof: Profile, base: SimulatedConfig) -> Estimate:
+MIN_EVENTS = 30
+"""Fewest informative steps for a profile interval to be trusted (Wilks' chi-square is
+a large-sample result; for the gain the informative steps are the few near a goal)."""
+
+
+def informative_steps(x: np.ndarray, geo: Geometry) -> dict[str, int]:
+    """Steps that tell each parameter at ``x``.
+
+    All of them for sigma, the cruising ones for speed, and for gain the ones near a
+    goal (``gain * distance < cruise``: there the deflection depends on the gain).
+    """
+    speed, gain = float(x[1]), float(np.exp(x[2]))
+    near = gain * geo.distance / geo.max_speed < speed * geo.cruise
+    return {"sigma": len(geo.u), "speed": int(np.sum(~near)), "gain": int(np.sum(near))}
+
+
+def _profiled(name: str, prof: Profile, base: SimulatedConfig, events: int) -> Estimate:
     """A profile-likelihood estimate; the identifiability rule is fixed here, before any result.
 
-    Not identifiable: the profile stays within the 95 % threshold at an open end of
-    the searched range (only a one-sided bound), or the interval spans more than
-    :data:`WIDE` of the range. Its value is then the base config's, moved into
-    the interval (the data rule out what lies outside).
+    Not identifiable: fewer than :data:`MIN_EVENTS` informative steps
+    (:func:`informative_steps`), the profile stays within the 95 % threshold at an
+    open end of the searched range (only a one-sided bound), or the interval spans
+    more than :data:`WIDE` of the range. Its value is then the base config's, moved
+    into the interval (the data rule out what lies outside).
     """
     i, log, open_lo, open_hi = MOTOR_RANGES[name]
     lo, hi = _BOUNDS[i]
@@ -226,14 +245,16 @@ def _profiled(name: str, prof: Profile, base: SimulatedConfig) -> Estimate:
         return float(np.exp(v)) if log else float(v)
 
     low, high = back(prof.low), back(prof.high)
-    ok = not (one_sided or wide)
+    few = events < MIN_EVENTS
+    ok = not (one_sided or wide or few)
     if ok:
-        return Estimate(name, back(prof.best), low, high, "profile", True)
-    note = (
-        f"only bounded {'below' if prof.open_high and open_hi else 'above'} by the data"
-        if one_sided
-        else "profile interval spans most of the range"
-    )
+        return Estimate(name, back(prof.best), low, high, "profile", True, f"{events} steps")
+    if one_sided:
+        note = f"only bounded {'below' if prof.open_high and open_hi else 'above'} by the data"
+    elif wide:
+        note = "profile interval spans most of the range"
+    else:
+        note = f"{events} informative steps (fewer than {MIN_EVENTS})"
     value = float(np.clip(getattr(base, name), low, high))
     return Estimate(name, value, low, high, "profile", False, note)
 
@@ -329,7 +350,28 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         "the first step at or after it the first input)",
     )
     profs = _profiles(x, geo)
-    est: dict[str, Estimate] = {k: _profiled(k, p, base) for k, p in profs.items()}
+    for other in sorted({lg for (lg, _), v in classes.items() if v >= best_ll - _CHI2_HALF}):
+        if other == lag or other not in fits:  # the lag is a nuisance: join its intervals
+            continue
+        x_o, geo_o = fits[other]
+        late = max(classes.get((other, h), -np.inf) for h in (0, 1)) + _negloglik(x_o, geo_o)
+        profs = {
+            k: union(
+                p,
+                [
+                    profile_interval(
+                        lambda v, g=geo_o: _negloglik(v, g),
+                        x_o,
+                        MOTOR_RANGES[k][0],
+                        _BOUNDS,
+                        top=best_ll - late,
+                    )
+                ],
+            )
+            for k, p in profs.items()
+        }
+    events = informative_steps(profs["gain"].best_x, geo)
+    est: dict[str, Estimate] = {k: _profiled(k, p, base, events[k]) for k, p in profs.items()}
     est["delay"] = delay
     fitted = replace(  # the deadband's drops are judged with the fitted noise and path
         base,

@@ -12,7 +12,9 @@ maximum (Wilks).
 :func:`profile_interval` searches a coarse grid over the whole range first,
 then bisects for each end between the last grid point inside and the first
 outside, so an interval is found both when it is narrow and when it reaches the
-range's end (the profile is then *open* there).
+range's end (the profile is then *open* there). A discrete nuisance (the motor
+model's reaction lag) is profiled out by :func:`union`: the intervals at each
+of its values, all cut at the overall maximum, joined.
 """
 
 from __future__ import annotations
@@ -123,6 +125,7 @@ def profile_interval(
     *,
     coarse: int = 17,
     steps: int = 14,
+    top: float | None = None,
 ) -> Profile:
     """The 95 % profile interval of coordinate ``i`` of a negative log-likelihood.
 
@@ -133,6 +136,9 @@ def profile_interval(
         bounds: Bounds of every coordinate (the profile's range is ``bounds[i]``).
         coarse: Grid points over the whole range.
         steps: Bisection steps for each end (the end is found to ``2**-steps`` of a grid step).
+        top: A higher maximum found elsewhere (another value of a discrete nuisance):
+            the threshold is taken from it; if this profile never reaches it, the
+            interval is empty (``low`` and ``high`` are NaN).
 
     Returns:
         The profile (if it finds a higher likelihood than at ``x``, its maximum moves there).
@@ -143,8 +149,12 @@ def profile_interval(
     ll, xs = _scan(nll, x, i, grid, bounds)
     k = int(np.argmax(ll))
     best_x = xs[k] if ll[k] > -nll(x) else x
-    top = max(float(ll[k]), -nll(x))
+    own = max(float(ll[k]), -nll(x))
+    top = own if top is None else max(own, top)
     cut = top - CHI2_HALF
+    if own < cut:
+        nan = float("nan")
+        return Profile(float(best_x[i]), best_x, own, nan, nan, False, False)
     ends: list[tuple[float, bool]] = []
     for side in (-1, 1):
         j = k
@@ -156,4 +166,18 @@ def profile_interval(
         start = (float(grid[j]), xs[j]) if j != k else (float(best_x[i]), best_x)
         ends.append((_bisect(nll, start, float(grid[j + side]), i, cut, bounds, steps), False))
     (low, open_low), (high, open_high) = ends
-    return Profile(float(best_x[i]), best_x, top, low, high, open_low, open_high)
+    return Profile(float(best_x[i]), best_x, own, low, high, open_low, open_high)
+
+
+def union(main: Profile, others: Sequence[Profile]) -> Profile:
+    """``main`` with its interval joined with the non-empty intervals of ``others``."""
+    parts = [p for p in (main, *others) if np.isfinite(p.low)]
+    return Profile(
+        main.best,
+        main.best_x,
+        main.loglik,
+        min(p.low for p in parts),
+        max(p.high for p in parts),
+        any(p.open_low for p in parts),
+        any(p.open_high for p in parts),
+    )
