@@ -14,6 +14,7 @@
 - :mod:`~study.calibrate.files`: calibration files and the twin they describe.
 - :mod:`~study.calibrate.population`: a population over calibrated people, and draws from it.
 - :mod:`~study.calibrate.recovery`: parameter recovery on simulated people with known settings.
+- :mod:`~study.calibrate.recovery_report`: its tables and figure.
 
 The package itself exports only what a protocol needs (files, twins,
 populations); the fitting is :func:`study.calibrate.fit.calibrate`.

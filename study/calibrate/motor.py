@@ -38,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -95,6 +96,10 @@ def _negloglik(x: np.ndarray, geo: Geometry) -> float:
     ll += float(np.sum(special.log_ndtr((w[upper] - 1.0) / sigma)))
     ll += float(np.sum(special.log_ndtr((-1.0 - w[lower]) / sigma)))
     return -ll
+
+
+def _nll_of(geo: Geometry, x: np.ndarray) -> float:
+    return _negloglik(x, geo)
 
 
 def _fit(geo: Geometry, start: np.ndarray | None = None) -> tuple[np.ndarray, float]:
@@ -360,7 +365,7 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
                 p,
                 [
                     profile_interval(
-                        lambda v, g=geo_o: _negloglik(v, g),
+                        partial(_nll_of, geo_o),
                         x_o,
                         MOTOR_RANGES[k][0],
                         _BOUNDS,

@@ -109,6 +109,7 @@ def _rows(name: str, truth: SimulatedConfig, doc: dict[str, Any]) -> list[dict[s
                 "high": est["high"],
                 "identifiable": bool(est["identifiable"]),
                 "covered": bool(est["low"] <= true <= est["high"]),
+                "note": est.get("note", ""),
             }
         )
     for task in TASKS:
@@ -122,6 +123,7 @@ def _rows(name: str, truth: SimulatedConfig, doc: dict[str, Any]) -> list[dict[s
                 "high": None,
                 "identifiable": True,
                 "covered": doc["styles"].get(task) == truth.style_for(task),
+                "note": "",
             }
         )
     return rows
@@ -162,49 +164,6 @@ def summarize(table: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
-def _figure(table: pd.DataFrame, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    params = [p for p in dict.fromkeys(table["parameter"]) if not str(p).startswith("style:")]
-    cols = 4
-    rows = int(np.ceil(len(params) / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 3.0 * rows), squeeze=False)
-    for ax, param in zip(axes.flat, params, strict=False):
-        sub = table[table["parameter"] == param]
-        for ident, color in ((True, "tab:blue"), (False, "0.65")):
-            part = sub[sub["identifiable"] == ident]
-            if part.empty:
-                continue
-            x, y = part["truth"].astype(float), part["estimate"].astype(float)
-            err = np.vstack([y - part["low"].astype(float), part["high"].astype(float) - y])
-            ax.errorbar(
-                x,
-                y,
-                yerr=np.clip(err, 0, None),
-                fmt="o",
-                ms=3,
-                color=color,
-                lw=0.8,
-                label="identified" if ident else "not identifiable",
-            )
-        lo = float(min(sub["truth"].min(), sub["estimate"].min()))
-        hi = float(max(sub["truth"].max(), sub["estimate"].max()))
-        ax.plot([lo, hi], [lo, hi], "k--", lw=0.7)
-        ax.set_title(param, fontsize=9)
-        ax.set_xlabel("true", fontsize=8)
-        ax.set_ylabel("recovered (95 % interval)", fontsize=8)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[len(params) :]:
-        ax.axis("off")
-    axes.flat[0].legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def recovery(
     n: int, out: str | Path, *, seed: int = 0, trials_per_task: int = 3, n_random: int = 160
 ) -> pd.DataFrame:
@@ -243,38 +202,36 @@ def recovery(
     from analysis.load import load
 
     loaded = load(run_dir)
-    rows: list[dict[str, Any]] = []
-    for i, truth in enumerate(truths):
+    for i in range(n):
         name = f"S{i + 1:02d}"
         doc = calibrate(loaded, name, seed=seed, check=False, n_random=n_random)
         write_calibration(doc, folder / "fitted" / f"{name}.json")
-        rows += _rows(name, truth, doc)
+    return summarize_folder(folder, seed=seed)
+
+
+def summarize_folder(folder: str | Path, *, seed: int | None = None) -> pd.DataFrame:
+    """Rebuild a recovery folder's ``recovery.csv/json/md/png`` from ``truth/`` and ``fitted/``.
+
+    Args:
+        folder: The recovery folder.
+        seed: The recovery's seed (named in ``recovery.md``).
+
+    Returns:
+        The summary per parameter.
+    """
+    from study.calibrate.files import read_calibration
+    from study.calibrate.recovery_report import figure, markdown
+
+    folder = Path(folder)
+    rows: list[dict[str, Any]] = []
+    for path in sorted((folder / "fitted").glob("S*.json")):
+        truth_doc = read_calibration(folder / "truth" / path.name)
+        truth = SimulatedConfig(**truth_doc["config"])
+        rows += _rows(path.stem, truth, read_calibration(path))
     table = pd.DataFrame(rows)
     table.to_csv(folder / "recovery.csv", index=False)
     summary = summarize(table)
     summary.to_json(folder / "recovery.json", orient="records", indent=1)
-    (folder / "recovery.md").write_text(_markdown(summary), encoding="utf-8")
-    _figure(table, folder / "recovery.png")
+    (folder / "recovery.md").write_text(markdown(summary, table, seed), encoding="utf-8")
+    figure(table, folder / "recovery.png")
     return summary
-
-
-def _markdown(summary: pd.DataFrame) -> str:
-    lines = [
-        "| parameter | participants | identified | covered | coverage | 95 % CI (Clopper-Pearson)"
-        " | p (coverage < 0.95) | verdict | median abs error |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for r in summary.to_dict(orient="records"):
-        coverage, error = float(r["coverage"]), float(r["median_abs_error"])
-        if np.isnan(coverage):
-            cov = ci = p = "n/a"
-        else:
-            cov = f"{coverage:.2f}"
-            ci = f"[{float(r['ci_low']):.2f}, {float(r['ci_high']):.2f}]"
-            p = f"{float(r['p_below']):.3g}"
-        err = "" if np.isnan(error) else f"{error:.3g}"
-        lines.append(
-            f"| {r['parameter']} | {r['participants']} | {r['identified']} | {r['covered']} "
-            f"| {cov} | {ci} | {p} | {r['verdict']} | {err} |"
-        )
-    return "\n".join(lines) + "\n"
