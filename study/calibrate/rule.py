@@ -19,10 +19,11 @@ parameter through it and grids over pairs that can trade off (:data:`_PAIRS`).
 Intervals: a bootstrap over trials (resampled trials' counts summed, the best candidate
 taken, ties broken at random), 95 % percentile, widened to every candidate within one
 step per trial of the best, and by one control step for the times (a switch moved by
-less than a step cannot be seen). A parameter is *not identifiable* when its interval
-spans more than :data:`WIDE` of its range or its profile over the design (best count per
-bin of its values) is flat within one step per trial; its value is then the base
-config's, not a guess.
+less than a step cannot be seen; for ``probe_backoff`` the change that moves the first
+backed-off probe, ``probe_after * probe_backoff``, by one step). A parameter is
+*not identifiable* when its interval spans more than :data:`WIDE` of its range or
+its profile over the design (best count per bin of its values) is flat within one
+step per trial; its value is then the base config's, not a guess.
 """
 
 from __future__ import annotations
@@ -253,6 +254,8 @@ def fit_rule(
         low, high = (float(v) for v in np.percentile(boot[:, i], [2.5, 97.5]))
         near_best = params[full <= best_total + n_trials, i]
         pad = dt if name in _TIMES else 0.0  # a count cannot see less than a step
+        if name == "probe_backoff":  # nor a backed-off probe time moved by less than one
+            pad = dt / max(best["probe_after"], dt)
         low = max(lo, min(low, best[name], float(near_best.min())) - pad)
         high = min(hi, max(high, best[name], float(near_best.max())) + pad)
         bins = np.linspace(lo, hi, 7)
