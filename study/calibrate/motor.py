@@ -17,8 +17,13 @@ that would put input before the reaction time is impossible). Each task's
 style is the one with the highest profile likelihood on that task's trials
 (its share of the likelihoods is reported as the style's probability). With
 the styles and lag fixed, ``sigma``, ``speed`` and ``gain`` are fitted on all
-trials together and their intervals are Wald intervals from the numerical
-Hessian (on log sigma and log gain).
+trials together and their intervals are profile-likelihood intervals
+(:mod:`study.calibrate.profile`; a Wald interval from the curvature is wrong at the
+kink of ``min(cruise, gain * distance)`` and where no step is near enough to the goal
+for the gain to matter, so the data only bound it from below). The rule that says a
+parameter is not identifiable is :func:`_profiled`'s. The reaction lag is a
+nuisance of all three: their intervals join those at every lag inside the
+delay's interval (each cut at the overall maximum).
 
 The deadband: an active input is never inside it, so it is at most the
 smallest active input; idle steps between active ones that are too short to be
@@ -33,6 +38,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -40,6 +46,7 @@ from scipy import optimize, special, stats
 
 from study.calibrate.estimate import Estimate
 from study.calibrate.intended import Geometry, geometry, intended_at, short_idle
+from study.calibrate.profile import Profile, profile_interval, union
 from study.calibrate.streams import TrialStream
 from study.trial.participants import STYLES, SimulatedConfig
 
@@ -74,10 +81,7 @@ class MotorFit:
 
     def config(self, base: SimulatedConfig) -> SimulatedConfig:
         """``base`` with the fitted motor parameters and styles (``base``'s if not identified)."""
-        values: dict[str, Any] = {
-            k: e.value if e.identifiable or k == "deadband" else getattr(base, k)
-            for k, e in self.estimates.items()
-        }
+        values: dict[str, Any] = {k: e.value for k, e in self.estimates.items()}
         return replace(base, styles=dict(self.styles), **values)
 
 
@@ -94,42 +98,15 @@ def _negloglik(x: np.ndarray, geo: Geometry) -> float:
     return -ll
 
 
+def _nll_of(geo: Geometry, x: np.ndarray) -> float:
+    return _negloglik(x, geo)
+
+
 def _fit(geo: Geometry, start: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """(x, loglik): x = (log sigma, speed, log gain) at the maximum."""
     x0 = start if start is not None else np.array([np.log(0.1), 0.8, np.log(2.0)])
     res = optimize.minimize(_negloglik, x0, args=(geo,), method="L-BFGS-B", bounds=_BOUNDS)
     return np.asarray(res.x, dtype=float), -float(res.fun)
-
-
-def _hessian(x: np.ndarray, geo: Geometry, h: float = 1e-4) -> np.ndarray:
-    n = len(x)
-    hess = np.zeros((n, n))
-    f0 = _negloglik(x, geo)
-    for i in range(n):
-        for j in range(i, n):
-            ei, ej = np.eye(n)[i] * h, np.eye(n)[j] * h
-            if i == j:
-                val = (_negloglik(x + ei, geo) - 2 * f0 + _negloglik(x - ei, geo)) / h**2
-            else:
-                val = (
-                    _negloglik(x + ei + ej, geo)
-                    - _negloglik(x + ei - ej, geo)
-                    - _negloglik(x - ei + ej, geo)
-                    + _negloglik(x - ei - ej, geo)
-                ) / (4 * h**2)
-            hess[i, j] = hess[j, i] = val
-    return hess
-
-
-def _covariance(hess: np.ndarray) -> np.ndarray:
-    """Inverse of the Hessian with flat directions (eigenvalues near 0 or below) made infinite."""
-    if not np.all(np.isfinite(hess)):
-        return np.full(hess.shape, np.inf)
-    vals, vecs = np.linalg.eigh(0.5 * (hess + hess.T))
-    inv = np.where(
-        vals > 1e-8 * max(float(vals.max()), 1e-12), 1.0 / np.maximum(vals, 1e-300), 1e12
-    )
-    return (vecs * inv) @ vecs.T
 
 
 def _profile(
@@ -212,19 +189,87 @@ def _style_of_task(
     return max(best, key=lambda k: best[k]), prob
 
 
-def _wald(name: str, x: np.ndarray, cov: np.ndarray, i: int, log: bool, hi: float) -> Estimate:
-    se = float(np.sqrt(cov[i, i])) if np.isfinite(cov[i, i]) and cov[i, i] > 0 else np.inf
-    lo_x, hi_x = x[i] - 1.96 * se, x[i] + 1.96 * se
-    value = float(np.exp(x[i])) if log else float(x[i])
-    low = float(np.exp(lo_x)) if log else max(0.0, lo_x)
-    high = min(hi, float(np.exp(min(hi_x, 50.0))) if log else hi_x)
-    ok = np.isfinite(se) and high - low < 0.5 * hi
-    note = "" if ok else "flat likelihood: the data do not pin it down"
-    return Estimate(name, value, low, high, "wald", bool(ok), note)
+MOTOR_RANGES: dict[str, tuple[int, bool, bool, bool]] = {
+    "sigma": (0, True, False, True),
+    "speed": (1, False, True, False),
+    "gain": (2, True, True, True),
+}
+"""Per parameter: coordinate, fitted in log, and whether the lower / upper end of its
+searched range (:data:`_BOUNDS`) is open (the model sets no limit there: a profile
+still high at such an end means the data only bound the parameter from one side).
+Speed's top is the full deflection and sigma's floor the smallest noise tried."""
+
+WIDE = 0.6
+"""Share of the searched range (log range for sigma and gain) above which an interval
+says the data do not identify the parameter."""
+
+
+def _profiles(x: np.ndarray, geo: Geometry) -> dict[str, Profile]:
+    """The profile of each of sigma, speed, gain (moved to a higher maximum if one finds it)."""
+    profs = {
+        k: profile_interval(lambda v: _negloglik(v, geo), x, spec[0], _BOUNDS)
+        for k, spec in MOTOR_RANGES.items()
+    }
+    top = max(profs.values(), key=lambda p: p.loglik)
+    if top.loglik > -_negloglik(x, geo) + 1e-6:
+        return _profiles(top.best_x, geo)
+    return profs
+
+
+MIN_EVENTS = 30
+"""Fewest informative steps for a profile interval to be trusted (Wilks' chi-square is
+a large-sample result; for the gain the informative steps are the few near a goal)."""
+
+
+def informative_steps(x: np.ndarray, geo: Geometry) -> dict[str, int]:
+    """Steps that tell each parameter at ``x``.
+
+    All of them for sigma, the cruising ones for speed, and for gain the ones near a
+    goal (``gain * distance < cruise``: there the deflection depends on the gain).
+    """
+    speed, gain = float(x[1]), float(np.exp(x[2]))
+    near = gain * geo.distance / geo.max_speed < speed * geo.cruise
+    return {"sigma": len(geo.u), "speed": int(np.sum(~near)), "gain": int(np.sum(near))}
+
+
+def _profiled(name: str, prof: Profile, base: SimulatedConfig, events: int) -> Estimate:
+    """A profile-likelihood estimate; the identifiability rule is fixed here, before any result.
+
+    Not identifiable: fewer than :data:`MIN_EVENTS` informative steps
+    (:func:`informative_steps`), the profile stays within the 95 % threshold at an
+    open end of the searched range (only a one-sided bound), or the interval spans
+    more than :data:`WIDE` of the range. Its value is then the base config's, moved
+    into the interval (the data rule out what lies outside).
+    """
+    i, log, open_lo, open_hi = MOTOR_RANGES[name]
+    lo, hi = _BOUNDS[i]
+    one_sided = (prof.open_low and open_lo) or (prof.open_high and open_hi)
+    wide = prof.high - prof.low > WIDE * (hi - lo)
+
+    def back(v: float) -> float:
+        return float(np.exp(v)) if log else float(v)
+
+    low, high = back(prof.low), back(prof.high)
+    few = events < MIN_EVENTS
+    ok = not (one_sided or wide or few)
+    if ok:
+        return Estimate(name, back(prof.best), low, high, "profile", True, f"{events} steps")
+    if one_sided:
+        note = f"only bounded {'below' if prof.open_high and open_hi else 'above'} by the data"
+    elif wide:
+        note = "profile interval spans most of the range"
+    else:
+        note = f"{events} informative steps (fewer than {MIN_EVENTS})"
+    value = float(np.clip(getattr(base, name), low, high))
+    return Estimate(name, value, low, high, "profile", False, note)
 
 
 def _deadband(
-    streams: Sequence[TrialStream], cfg: SimulatedConfig, lag: int, vmax: float
+    streams: Sequence[TrialStream],
+    cfg: SimulatedConfig,
+    lag: int,
+    vmax: float,
+    sigmas: Sequence[float] = (),
 ) -> Estimate:
     smallest, drops = np.inf, []
     for s in streams:
@@ -247,16 +292,22 @@ def _deadband(
             False,
             "no input fell inside it: only bounded above by the smallest active input",
         )
-    w2 = np.concatenate(drops) / cfg.sigma**2
-    grid = np.linspace(smallest / 200, smallest, 200)
-    ll = np.array(
-        [
-            float(np.sum(np.log(np.maximum(stats.ncx2.cdf(d**2 / cfg.sigma**2, 3, w2), 1e-300))))
-            for d in grid
-        ]
-    )
-    inside = grid[ll >= ll.max() - _CHI2_HALF]
-    low = float(inside.min())
+    w2 = np.concatenate(drops)
+    grid = np.linspace(smallest / 400, smallest, 400)
+    low = smallest
+    for sig in sigmas or (cfg.sigma,):  # the noise is a nuisance: the union over its interval
+        ll = np.array(
+            [
+                float(
+                    np.sum(
+                        np.log(np.maximum(stats.ncx2.cdf((d / sig) ** 2, 3, w2 / sig**2), 1e-300))
+                    )
+                )
+                for d in grid
+            ]
+        )
+        first = int(np.argmax(ll >= ll.max() - _CHI2_HALF))
+        low = min(low, float(grid[max(first - 1, 0)]))  # the grid step below: conservative
     return Estimate(
         "deadband", smallest, low, smallest, "profile", True, f"{len(w2)} inputs fell inside it"
     )
@@ -303,13 +354,30 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         "profile likelihood over half control steps (the delay rounded to steps is the lag, "
         "the first step at or after it the first input)",
     )
-    cov = _covariance(_hessian(x, geo))
-    est = {
-        "sigma": _wald("sigma", x, cov, 0, True, 1.0),
-        "speed": _wald("speed", x, cov, 1, False, 1.0),
-        "gain": _wald("gain", x, cov, 2, True, 30.0),
-        "delay": delay,
-    }
+    profs = _profiles(x, geo)
+    for other in sorted({lg for (lg, _), v in classes.items() if v >= best_ll - _CHI2_HALF}):
+        if other == lag or other not in fits:  # the lag is a nuisance: join its intervals
+            continue
+        x_o, geo_o = fits[other]
+        late = max(classes.get((other, h), -np.inf) for h in (0, 1)) + _negloglik(x_o, geo_o)
+        profs = {
+            k: union(
+                p,
+                [
+                    profile_interval(
+                        partial(_nll_of, geo_o),
+                        x_o,
+                        MOTOR_RANGES[k][0],
+                        _BOUNDS,
+                        top=best_ll - late,
+                    )
+                ],
+            )
+            for k, p in profs.items()
+        }
+    events = informative_steps(profs["gain"].best_x, geo)
+    est: dict[str, Estimate] = {k: _profiled(k, p, base, events[k]) for k, p in profs.items()}
+    est["delay"] = delay
     fitted = replace(  # the deadband's drops are judged with the fitted noise and path
         base,
         styles=styles,
@@ -318,5 +386,6 @@ def fit_motor(streams: Sequence[TrialStream], base: SimulatedConfig, max_speed: 
         gain=est["gain"].value,
         delay=delay.value,
     )
-    est["deadband"] = _deadband(streams, fitted, lag, max_speed)
+    sig = est["sigma"]
+    est["deadband"] = _deadband(streams, fitted, lag, max_speed, (sig.low, sig.value, sig.high))
     return MotorFit(est, styles, probs, lag, best_ll, len(geo.u), prof)
