@@ -306,8 +306,8 @@ def test_a_run_without_a_plan_is_analysed_with_the_default_plan_and_says_so(
     stats = _stats(index)
     assert stats["plan_sha256"] == plan_sha256(default_plan())
     assert stats["plan"]["registered_sha256"] is None
-    assert "recorded before the analysis plan" in stats["plan"]["note"]
-    assert "recorded before the analysis plan" in index.read_text()
+    assert "registers no analysis plan" in stats["plan"]["note"]
+    assert "registers no analysis plan" in index.read_text()
 
 
 def test_sari_report_prints_every_verdict(

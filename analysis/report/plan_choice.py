@@ -92,8 +92,9 @@ def choose_plan(run: Run, other: AnalysisPlan | str | Path | None = None) -> Pla
             plan_sha256(plan),
             None,
             False,
-            "this run was recorded before the analysis plan was part of the protocol: it is "
-            "analysed with the default plan (analysis.plan.default_plan)",
+            "the run's protocol registers no analysis plan (it has no analysis section, or it "
+            "was recorded before plans were part of the protocol): it is analysed with the "
+            "default plan (analysis.plan.default_plan)",
         )
     plan = other if isinstance(other, AnalysisPlan) else load_plan_file(other)
     sha = plan_sha256(plan)
