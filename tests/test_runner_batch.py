@@ -4,18 +4,16 @@ phases run only after what they require, and session hooks start, skip, redo and
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import signal
 import subprocess
 import sys
-import time
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 import pytest
+from support.killing import kill_when
 from support.recorded import IN_CI, measured_trials
 from support.runner_writer import TRAIN, tiny_protocol  # noqa: E402
 
@@ -110,17 +108,7 @@ def test_a_parallel_run_killed_with_sigkill_resumes_to_the_uninterrupted_run(
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
     )
-    deadline = time.monotonic() + 120
-    try:
-        while len(_journaled_trials(folder)) < kill_after:
-            if proc.poll() is not None:
-                pytest.fail(f"the run ended before the kill: {proc.stderr.read().decode()}")
-            if time.monotonic() > deadline:
-                pytest.fail("no progress within 120 s")
-            time.sleep(0.005)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    kill_when(proc, lambda: len(_journaled_trials(folder)) >= kill_after, timeout=120)
     before = _journaled_trials(folder)
     assert len(before) >= kill_after
     # every trial recorded before the kill is kept as it was, and none is run twice
@@ -141,17 +129,7 @@ def _start_writer(folder: Path) -> subprocess.Popen[bytes]:
 
 
 def _kill_after(proc: subprocess.Popen[bytes], folder: Path, trials: int) -> None:
-    deadline = time.monotonic() + 120
-    try:
-        while len(_journaled_trials(folder)) < trials:
-            if proc.poll() is not None:
-                pytest.fail(f"the run ended before the kill: {proc.stderr.read().decode()}")  # type: ignore[union-attr]
-            if time.monotonic() > deadline:
-                pytest.fail("no progress within 120 s")
-            time.sleep(0.005)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    kill_when(proc, lambda: len(_journaled_trials(folder)) >= trials, timeout=120)
 
 
 def test_a_run_killed_twice_once_during_its_resume_ends_as_the_uninterrupted_run(

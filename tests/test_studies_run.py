@@ -7,15 +7,13 @@ analysed at n = 3 and 4.
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pandas as pd
 import pytest
+from support.killing import kill_when
 from support.recorded import IN_CI, measured_trials
 from support.studies_writer import TRAIN, tiny_plan, tiny_studies_protocol
 
@@ -92,17 +90,10 @@ def test_a_power_study_killed_mid_study_resumes_to_the_same_table(reference, tmp
         stderr=subprocess.PIPE,
     )
     second = study_folder(out, 0, 1) / "journal.jsonl"
-    deadline = time.monotonic() + 300
-    try:  # kill once study 0 is journaled and study 1 has recorded a few trials
-        while _lines(out / JOURNAL) < 2 or _lines(second) < 2:
-            if proc.poll() is not None:
-                pytest.fail(f"the run ended before the kill: {proc.stderr.read().decode()}")
-            if time.monotonic() > deadline:
-                pytest.fail("no progress within 300 s")
-            time.sleep(0.01)
-    finally:
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+    # kill once study 0 is journaled and study 1 has recorded a few trials
+    kill_when(
+        proc, lambda: _lines(out / JOURNAL) >= 2 and _lines(second) >= 2, timeout=300, poll=0.01
+    )
     before = ResultsJournal(out).records
     assert {r["study"] for r in before} == {0}
     resumed = execute(tiny_plan(), out, progress=False, drop=True)
