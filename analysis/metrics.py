@@ -118,7 +118,27 @@ def _ids(values: Iterable[Any]) -> str:
 
 
 def _floats(table: pd.DataFrame, columns: list[str]) -> np.ndarray:
-    return table[columns].to_numpy(dtype=float, na_value=np.nan)
+    """``table[columns].to_numpy(dtype=float, na_value=nan)``, column by column (no sub-frame)."""
+    out = np.empty((len(table), len(columns)))
+    for i, name in enumerate(columns):
+        out[:, i] = table[name].to_numpy(dtype=float, na_value=np.nan)
+    return out
+
+
+def _in_step_order(steps: pd.DataFrame) -> bool:
+    """Whether the rows run in strictly increasing (trial, t): sorted, with no time repeated.
+
+    How recordings come (one trial after another, in time); a table that is not so,
+    or whose trial ids do not compare, takes the general path of sorting and checking.
+    """
+    trial = steps["trial"].to_numpy()
+    t = steps["t"].to_numpy(dtype=float)
+    try:
+        later = trial[1:] > trial[:-1]
+        same = trial[1:] == trial[:-1]
+    except TypeError:
+        return False
+    return bool(np.all(later | (same & (t[1:] > t[:-1]))))
 
 
 def _as_floats(x: _Numbers) -> np.ndarray:
@@ -274,11 +294,11 @@ def trial_metrics(
     untimed = steps["t"].isna()
     if untimed.any():
         raise MetricsError(f"steps without a time t in trials {_ids(steps['trial'][untimed])}")
-    repeated = steps.duplicated(["trial", "t"])
-    if repeated.any():
-        raise MetricsError(f"repeated step times t in trials {_ids(steps['trial'][repeated])}")
-
-    steps = steps.sort_values(["trial", "t"], kind="mergesort")
+    if not _in_step_order(steps):
+        repeated = steps.duplicated(["trial", "t"])
+        if repeated.any():
+            raise MetricsError(f"repeated step times t in trials {_ids(steps['trial'][repeated])}")
+        steps = steps.sort_values(["trial", "t"], kind="mergesort")
     trial = steps["trial"].to_numpy()
     first = np.r_[True, trial[1:] != trial[:-1]]
     last = np.r_[trial[1:] != trial[:-1], True]

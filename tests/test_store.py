@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import pyarrow.parquet as pq
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -811,3 +812,17 @@ def test_a_run_killed_with_sigkill_resumes_to_the_tables_of_an_uninterrupted_run
     for rel in ["survey.parquet", *(f"models/{p}/{r}.pt" for p, r in original.models())]:
         assert (killed / rel).read_bytes() == (reference / rel).read_bytes()
     assert not [p for p in killed.rglob("*") if p.name.endswith(".tmp")]
+
+
+def test_only_text_columns_are_dictionary_encoded_and_values_round_trip(tmp_path: Path) -> None:
+    frame = make_steps(40, 40).assign(label=["left", "right"] * 20, flag=[True, False] * 20)
+    atomic_write_parquet(tmp_path / "x.parquet", frame)
+    meta = pq.ParquetFile(tmp_path / "x.parquet").metadata
+    group = meta.row_group(0)
+    encoded = {
+        group.column(i).path_in_schema: group.column(i).encodings for i in range(meta.num_columns)
+    }
+    assert "RLE_DICTIONARY" in encoded["label"]
+    for name in ("t", "beta", "flag"):
+        assert "RLE_DICTIONARY" not in encoded[name] and "PLAIN_DICTIONARY" not in encoded[name]
+    pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "x.parquet"), frame)

@@ -20,8 +20,23 @@ PARQUET_COMPRESSION: Final = "zstd"
 """Compression of every Parquet file the store writes."""
 
 
+def dictionary_columns(frame: pd.DataFrame) -> list[str]:
+    """The columns worth a Parquet dictionary: text and categories, not numbers or flags.
+
+    Dictionary encoding pays for the few distinct ids of a string column; on a
+    float column of measurements (nearly every value distinct) pyarrow builds a
+    dictionary, finds it too large and falls back, which costs about a third of
+    a step table's write.
+    """
+    return [
+        str(name)
+        for name, dtype in frame.dtypes.items()
+        if not (pd.api.types.is_numeric_dtype(dtype) or pd.api.types.is_bool_dtype(dtype))
+    ]
+
+
 def parquet_bytes(frame: pd.DataFrame, what: str) -> bytes:
-    """``frame`` as a Parquet file (pyarrow, no index, zstd).
+    """``frame`` as a Parquet file (pyarrow, no index, zstd, dictionaries for text only).
 
     Args:
         frame: The table.
@@ -32,7 +47,11 @@ def parquet_bytes(frame: pd.DataFrame, what: str) -> bytes:
     """
     try:
         return frame.to_parquet(
-            None, engine="pyarrow", index=False, compression=PARQUET_COMPRESSION
+            None,
+            engine="pyarrow",
+            index=False,
+            compression=PARQUET_COMPRESSION,
+            use_dictionary=dictionary_columns(frame),
         )
     except (TypeError, ValueError, NotImplementedError) as exc:  # pyarrow's errors derive these
         raise RecordingError(f"cannot store {what} as Parquet: {exc}") from exc

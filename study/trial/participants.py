@@ -290,7 +290,7 @@ class SimulatedParticipant(Participant):
             u = u + self._rng.normal(0.0, cfg.sigma, 3)
         if _length(u) < cfg.deadband:
             return IDLE
-        return JoystickCommand(np.clip(u, -1.0, 1.0))
+        return JoystickCommand(u)  # which clips each axis to [-1, 1]
 
 
 class DeviceParticipant(Participant):
