@@ -108,3 +108,25 @@ def damped_least_squares(
         a = a + pull - vt.T @ ((sv * sv / (sv * sv + lam2)) * (vt @ pull))
     result: np.ndarray = a
     return result
+
+
+def point_offset(base: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """World offset ``d`` [m] from ``base``'s Jacobian point to ``point``'s on one rigid body.
+
+    Least squares of ``J_v(point) - J_v(base) = J_w x d`` over every column (3 unknowns, 21
+    equations), from the two Jacobians (6, n) at one state; the angular rows must agree.
+    """
+    # J_w x d = -[d]x J_w = [J_w]x d per column: stack the columns' cross-product matrices
+    wx, wy, wz = base[3:]
+    zero = np.zeros_like(wx)
+    rows = np.stack(
+        [
+            np.stack([zero, -wz, wy], axis=-1),
+            np.stack([wz, zero, -wx], axis=-1),
+            np.stack([-wy, wx, zero], axis=-1),
+        ],
+        axis=1,
+    ).reshape(-1, 3)
+    diff = (point[:3] - base[:3]).T.reshape(-1)
+    offset: np.ndarray = np.linalg.lstsq(rows, diff, rcond=None)[0]
+    return offset

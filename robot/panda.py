@@ -31,8 +31,9 @@ from robot.grasp import attach_fixed
 from robot.kinematics import (
     as_vector,
     com_height,
-    damped_least_squares,
     frame_from_com,
+    point_offset,
+    rotate,
     rotation_error,
 )
 from robot.limits import N_JOINTS, JointLimits
@@ -103,6 +104,7 @@ class Panda:
         # so a command filtered against the same objects needs no value-by-value check
         self._matched: tuple[JointLimits, JointLimits] | None = None
         self.reset(HOME_Q)
+        self._share_wrist()
         self.home_orientation = self.ee_pose()[1]
         """Hand orientation at :data:`HOME_Q` (gripper down), the default to hold."""
 
@@ -244,6 +246,21 @@ class Panda:
         inv_pos, _ = pb.invertTransform(pos, orn)
         return list(inv_pos)
 
+    def _share_wrist(self) -> None:
+        """Derive the wrist's Jacobian from the hand's from now on (one rigid body after joint 7).
+
+        The offset between the two Jacobian points is fitted once from PyBullet's two Jacobians
+        at the current state and kept in the hand's frame. It is not the difference of the two
+        :meth:`point` values: those rebuild the wrist's frame origin from a centre-of-mass
+        offset that PyBullet reports in single precision (2e-9 m off the point its Jacobian is
+        taken at).
+        """
+        reads = self._reads
+        offset = point_offset(reads.pybullet_jacobian("ee"), reads.pybullet_jacobian("wrist"))
+        x, y, z, w = self._link_state(EE_LINK)[1]
+        local = rotate((-x, -y, -z, w), offset).tolist()  # into the hand's frame
+        reads.share_body("wrist", "ee", (local[0], local[1], local[2]))
+
     def point(self, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""
         self._link(name)  # a clear error for an unknown name
@@ -343,12 +360,12 @@ class Panda:
         w = np.zeros(3) if omega is None else as_vector(omega, 3, "omega")
         if orientation is not None:
             w = w + orientation_gain * self.orientation_error(orientation)
-        jac = self.jacobian("ee")
         twist = np.concatenate([v, w])
         # Null-space pull towards the home posture, away from the joint limits.
         pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None
-        # the SVD is kept for the state: the person's and the Bayes robot's commands share it
-        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull, self._reads.svd())
+        # the factored inverse is kept for the state: the person's and the Bayes robot's
+        # commands share it (robot.dls: the SVD form's map, from one 6x6 Cholesky factor)
+        return self._reads.damped_inverse(damping, SINGULAR_BAND).solve(twist, pull)
 
     # ------------------------------------------------------------------ grasping
     def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:

@@ -2,10 +2,16 @@
 
 A control step asks for the hand's position several times (the trial loop, the task, the
 participant, Bayes), for the hand's and the wrist's link states and Jacobians (teleoperation, the
-safety filter) and for the SVD of the hand's Jacobian (the person's and the Bayes robot's command
-mapping). :class:`StateReads` keeps each answer until :meth:`~StateReads.clear`, which
-:class:`robot.panda.Panda` calls whenever its joint state changes (``refresh``); the answers are
-the numbers a fresh read gives, bit for bit (``tests/test_panda_cache.py``).
+safety filter) and for the damped inverse of the hand's Jacobian (the person's and the Bayes
+robot's command mapping). :class:`StateReads` keeps each answer until :meth:`~StateReads.clear`,
+which :class:`robot.panda.Panda` calls whenever its joint state changes (``refresh``); link states,
+points and PyBullet's Jacobians are the numbers a fresh read gives, bit for bit
+(``tests/test_panda_cache.py``).
+
+A point on the same rigid body as another (the wrist on the hand: no joint between them) can get
+its Jacobian from the other's instead of from PyBullet (:meth:`StateReads.share_body`): every
+joint turns both points with the same angular velocity, so ``J_v(p) = J_v(b) + J_w x (p - b)``
+column by column and ``J_w(p) = J_w(b)``; PyBullet's own answer agrees within 1e-15 (same test).
 """
 
 from __future__ import annotations
@@ -16,12 +22,13 @@ from typing import Any
 import numpy as np
 
 from robot._bullet import pb
-from robot.kinematics import Svd, frame_from_com
+from robot.dls import DampedInverse
+from robot.kinematics import frame_from_com, rotate
 from robot.limits import N_JOINTS
 
 
 class StateReads:
-    """Per-state cache of the arm's link states, points, Jacobians and hand-Jacobian SVD.
+    """Per-state cache of the arm's link states, points, Jacobians and hand-Jacobian inverse.
 
     Args:
         client: PyBullet client id.
@@ -44,6 +51,10 @@ class StateReads:
         self._batch = list(self.links.values())  # read together: every step needs them all
         self._origin = [0.0, 0.0, 0.0]
         self._zeros = [0.0] * dofs
+        # named point -> (the point whose Jacobian it is derived from, its offset [m] in that
+        # point's centre-of-mass frame)
+        self._shared: dict[str, tuple[str, tuple[float, float, float]]] = {}
+        self._shift = np.eye(6)  # scratch: the twist shift of the derived Jacobian
         self.clear([0.0] * dofs)
 
     def clear(self, positions: list[float]) -> None:
@@ -52,7 +63,7 @@ class StateReads:
         self._states: dict[int, tuple[Any, ...]] = {}
         self._points: dict[str, np.ndarray] = {}
         self._jacobians: dict[str, np.ndarray] = {}
-        self._svd: tuple[np.ndarray, Svd] | None = None
+        self._inverse: DampedInverse | None = None
 
     def link_state(self, link: int) -> tuple[Any, ...]:
         """PyBullet's ``getLinkState`` of ``link`` with forward kinematics."""
@@ -88,29 +99,68 @@ class StateReads:
         return cached
 
     def jacobian(self, name: str) -> np.ndarray:
-        """Geometric Jacobian (6, 7) of a named point (read-only), finger columns dropped."""
+        """Geometric Jacobian (6, 7) of a named point (read-only), finger columns dropped.
+
+        PyBullet's ``calculateJacobian`` at the link's frame origin, or for a point registered
+        with :meth:`share_body`, derived from its base point's.
+        """
         cached = self._jacobians.get(name)
         if cached is None:
-            lin, ang = pb.calculateJacobian(
-                self.body,
-                self.links[name],
-                self._origin,
-                self.positions,
-                self._zeros,
-                self._zeros,
-                physicsClientId=self.client,
-            )
-            # one (6, 9) array, the finger columns dropped: the values of stacking the two
-            # (3, 7) blocks, in one allocation
-            cached = np.array((*lin, *ang))[:, :N_JOINTS].copy()
-            cached.setflags(write=False)
+            shared = self._shared.get(name)
+            if shared is not None:
+                return self._derived(name, *shared)
+            cached = self.pybullet_jacobian(name)
             self._jacobians[name] = cached
         return cached
 
-    def svd(self, name: str = "ee") -> Svd:
-        """``np.linalg.svd`` of :meth:`jacobian` (thin), kept for the state."""
+    def pybullet_jacobian(self, name: str) -> np.ndarray:
+        """:meth:`jacobian` straight from PyBullet (read-only; not cached)."""
+        lin, ang = pb.calculateJacobian(
+            self.body,
+            self.links[name],
+            self._origin,
+            self.positions,
+            self._zeros,
+            self._zeros,
+            physicsClientId=self.client,
+        )
+        # one (6, 9) array, the finger columns dropped: the values of stacking the two
+        # (3, 7) blocks, in one allocation
+        jac = np.array((*lin, *ang))[:, :N_JOINTS].copy()
+        jac.setflags(write=False)
+        return jac
+
+    def share_body(self, name: str, base: str, offset: tuple[float, float, float]) -> None:
+        """Derive ``name``'s Jacobian from ``base``'s from now on: both are on one rigid body.
+
+        Args:
+            name: The derived point.
+            base: The point PyBullet's Jacobian is read for.
+            offset: ``name``'s Jacobian point minus ``base``'s, in the frame of ``base``'s
+                centre of mass [m] (constant on a rigid body).
+        """
+        self._shared[name] = (base, offset)
+        self._jacobians.pop(name, None)
+
+    def _derived(self, name: str, base: str, offset: tuple[float, float, float]) -> np.ndarray:
+        jac = self.jacobian(base)
+        dx, dy, dz = rotate(self.link_state(self.links[base])[1], offset).tolist()
+        # [[I, -[d]x], [0, I]]: v(p) = v(b) + w x d; the angular rows are copied exactly
+        shift = self._shift
+        shift[0, 4], shift[0, 5], shift[1, 3] = dz, -dy, -dz
+        shift[1, 5], shift[2, 3], shift[2, 4] = dx, dy, -dx
+        cached = np.dot(shift, jac)
+        cached.setflags(write=False)
+        self._jacobians[name] = cached
+        return cached
+
+    def damped_inverse(self, damping: float, band: float, name: str = "ee") -> DampedInverse:
+        """The :class:`~robot.dls.DampedInverse` of :meth:`jacobian`, kept for the state."""
         jac = self.jacobian(name)
-        cached = self._svd
-        if cached is None or cached[0] is not jac:
-            cached = self._svd = (jac, np.linalg.svd(jac, full_matrices=False))
-        return cached[1]
+        cached = self._inverse
+        if cached is None or cached.jac is not jac or (cached.damping, cached.band) != (
+            damping,
+            band,
+        ):
+            cached = self._inverse = DampedInverse(jac, damping, band)
+        return cached
