@@ -258,7 +258,7 @@ class Panda:
         reads = self._reads
         offset = point_offset(reads.pybullet_jacobian("ee"), reads.pybullet_jacobian("wrist"))
         x, y, z, w = self._link_state(EE_LINK)[1]
-        local = rotate((-x, -y, -z, w), offset).tolist()  # into the hand's frame
+        local = rotate((-x, -y, -z, w), offset.tolist()).tolist()  # into the hand's frame
         reads.share_body("wrist", "ee", (local[0], local[1], local[2]))
 
     def point(self, name: str = "ee") -> np.ndarray:

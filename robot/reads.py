@@ -158,9 +158,8 @@ class StateReads:
         """The :class:`~robot.dls.DampedInverse` of :meth:`jacobian`, kept for the state."""
         jac = self.jacobian(name)
         cached = self._inverse
-        if cached is None or cached.jac is not jac or (cached.damping, cached.band) != (
-            damping,
-            band,
-        ):
-            cached = self._inverse = DampedInverse(jac, damping, band)
+        if cached is not None and cached.jac is jac:
+            if cached.damping == damping and cached.band == band:
+                return cached
+        cached = self._inverse = DampedInverse(jac, damping, band)
         return cached
