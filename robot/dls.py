@@ -20,6 +20,9 @@ from scipy.linalg.lapack import dpotrf, dpotrs
 
 from robot.kinematics import damped_least_squares
 
+_EYE = np.eye(6)
+_EYE.setflags(write=False)
+
 
 class DampedInverse:
     """``J^T (J J^T + lambda^2 I)^-1`` of one Jacobian, factored once, applied to many twists.
@@ -33,18 +36,15 @@ class DampedInverse:
     def __init__(self, jac: np.ndarray, damping: float, band: float) -> None:
         self.jac, self.damping, self.band = jac, float(damping), float(band)
         gram = np.dot(jac, jac.T)
-        # potrf reads the upper triangle only: the shift and damping go on the diagonal
-        shifted = gram.copy()
-        shifted.flat[::7] -= self.band * self.band
         # a NaN does not always fail potrf, but it always reaches the last pivot
-        shifted, outside = dpotrf(shifted, lower=0, clean=0, overwrite_a=1)
+        shifted, outside = dpotrf(gram - (self.band * self.band) * _EYE, lower=0, clean=0)
         if outside == 0 and shifted[5, 5] > 0.0:  # s_min > band: the exact pseudo-inverse
             self.lam2 = 0.0
         else:
             s_min = float(np.linalg.svd(jac, compute_uv=False)[-1])
             self.lam2 = self.damping**2 * max(0.0, 1.0 - (s_min / self.band) ** 2)
-            gram.flat[::7] += self.lam2
-        factor, failed = dpotrf(gram, lower=0, clean=0, overwrite_a=1)
+            gram = gram + self.lam2 * _EYE
+        factor, failed = dpotrf(gram, lower=0, clean=0)
         # None: J J^T + lambda^2 I is not positive definite (no damping on an exactly singular
         # Jacobian); the SVD form then answers as before (a non-finite Jacobian fails the SVD)
         self.factor: np.ndarray | None = None if failed or not factor[5, 5] > 0.0 else factor

@@ -58,8 +58,9 @@ def rotation_error(
     current: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray
 ) -> np.ndarray:
     """Rotation vector [rad] that turns orientation ``current`` into ``target`` (x, y, z, w)."""
-    cx, cy, cz, cw = current
-    tx, ty, tz, tw = target
+    # Python floats: numpy scalars would give the same numbers at twice the cost
+    cx, cy, cz, cw = current.tolist() if isinstance(current, np.ndarray) else current
+    tx, ty, tz, tw = target.tolist() if isinstance(target, np.ndarray) else target
     # err = target * conj(current), Hamilton product written out
     x = -tw * cx + tx * cw - ty * cz + tz * cy
     y = -tw * cy + ty * cw - tz * cx + tx * cz

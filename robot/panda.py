@@ -34,7 +34,6 @@ from robot.kinematics import (
     frame_from_com,
     point_offset,
     rotate,
-    rotation_error,
 )
 from robot.limits import N_JOINTS, JointLimits
 from robot.model import (
@@ -326,7 +325,7 @@ class Panda:
         Args:
             target: Desired orientation as a quaternion (x, y, z, w).
         """
-        return rotation_error(self._link_state(EE_LINK)[1], target)
+        return self._reads.orientation_error(target).copy()
 
     def cartesian_to_joint(
         self,
@@ -359,7 +358,8 @@ class Panda:
         v = as_vector(v, 3, "v")
         w = np.zeros(3) if omega is None else as_vector(omega, 3, "omega")
         if orientation is not None:
-            w = w + orientation_gain * self.orientation_error(orientation)
+            # kept for the state: the person's and the Bayes robot's commands share it
+            w = w + orientation_gain * self._reads.orientation_error(orientation)
         twist = np.concatenate([v, w])
         # Null-space pull towards the home posture, away from the joint limits.
         pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None

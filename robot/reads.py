@@ -23,7 +23,7 @@ import numpy as np
 
 from robot._bullet import pb
 from robot.dls import DampedInverse
-from robot.kinematics import frame_from_com, rotate
+from robot.kinematics import frame_from_com, rotate, rotation_error
 from robot.limits import N_JOINTS
 
 
@@ -64,6 +64,7 @@ class StateReads:
         self._points: dict[str, np.ndarray] = {}
         self._jacobians: dict[str, np.ndarray] = {}
         self._inverse: DampedInverse | None = None
+        self._turn: tuple[tuple[float, ...], np.ndarray] | None = None
 
     def link_state(self, link: int) -> tuple[Any, ...]:
         """PyBullet's ``getLinkState`` of ``link`` with forward kinematics."""
@@ -153,6 +154,19 @@ class StateReads:
         cached.setflags(write=False)
         self._jacobians[name] = cached
         return cached
+
+    def orientation_error(self, target: Sequence[float] | np.ndarray) -> np.ndarray:
+        """:func:`~robot.kinematics.rotation_error` from the hand (``ee``) to ``target``.
+
+        Kept for the state and the last target's values (read-only; copy before changing).
+        """
+        key = tuple(target.tolist() if isinstance(target, np.ndarray) else target)
+        cached = self._turn
+        if cached is None or cached[0] != key:
+            error = rotation_error(self.link_state(self.links["ee"])[1], key)
+            error.setflags(write=False)
+            cached = self._turn = (key, error)
+        return cached[1]
 
     def damped_inverse(self, damping: float, band: float, name: str = "ee") -> DampedInverse:
         """The :class:`~robot.dls.DampedInverse` of :meth:`jacobian`, kept for the state."""

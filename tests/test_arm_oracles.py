@@ -1,0 +1,59 @@
+"""Oracles for the arm's cheaper per-step arithmetic of issue 15 (bit for bit where it says so)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import given
+from hypothesis import strategies as st
+
+from robot.kinematics import rotation_error
+from robot.panda import Panda
+
+quats = st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
+    lambda q: sum(x * x for x in q) > 1e-3
+)
+
+
+def _unit(q: list[float]) -> tuple[float, ...]:
+    n = math.sqrt(sum(x * x for x in q))
+    return tuple(x / n for x in q)
+
+
+def _old_rotation_error(current: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The pre-issue-15 evaluation: the same formula on numpy scalars."""
+    cx, cy, cz, cw = current
+    tx, ty, tz, tw = target
+    x = -tw * cx + tx * cw - ty * cz + tz * cy
+    y = -tw * cy + ty * cw - tz * cx + tx * cz
+    z = -tw * cz + tz * cw - tx * cy + ty * cx
+    w = tw * cw + tx * cx + ty * cy + tz * cz
+    if w < 0:
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    if s < 1e-12:
+        return np.zeros(3)
+    return np.array([x, y, z]) * (2.0 * math.atan2(s, w) / s)
+
+
+@given(quats, quats)
+def test_rotation_error_on_floats_is_the_numpy_scalar_evaluation_bit_for_bit(
+    current: list[float], target: list[float]
+) -> None:
+    cur, tgt = np.array(_unit(current)), np.array(_unit(target))
+    old = _old_rotation_error(cur, tgt)
+    for c, t in ((cur, tgt), (tuple(cur.tolist()), tgt), (cur, tuple(tgt.tolist()))):
+        np.testing.assert_array_equal(rotation_error(c, t), old)
+
+
+def test_orientation_error_is_kept_per_state_and_target(panda: Panda) -> None:
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        panda.reset(rng.uniform(panda.limits.q_min, panda.limits.q_max))
+        for target in (panda.home_orientation, np.array(_unit(list(rng.normal(size=4))))):
+            fresh = rotation_error(panda._link_state(11)[1], target)
+            np.testing.assert_array_equal(panda.orientation_error(target), fresh)
+            got = panda.orientation_error(target)
+            got[:] = 9.0  # a copy: the cache is untouched
+            np.testing.assert_array_equal(panda.orientation_error(target), fresh)
