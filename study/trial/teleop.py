@@ -47,15 +47,18 @@ class JoystickCommand:
         values = u.tolist()
         if not all(map(math.isfinite, values)):
             raise StudyError(f"JoystickCommand.translation must be finite, got {u}")
-        if not all(-1.0 <= x <= 1.0 for x in values):  # in range: clipping changes nothing
+        if max(values) > 1.0 or min(values) < -1.0:  # in range: clipping changes nothing
             u = np.clip(u, -1.0, 1.0)
         u.setflags(write=False)
         object.__setattr__(self, "translation", u)
+        # clipping keeps an axis's sign, so the unclipped values tell (not a field: not compared)
+        object.__setattr__(self, "_active", any(x != 0.0 for x in values))
 
     @property
     def active(self) -> bool:
         """Whether any axis is deflected."""
-        return any(x != 0.0 for x in self.translation.tolist())
+        active: bool = self.__dict__["_active"]
+        return active
 
 
 IDLE = JoystickCommand()
