@@ -21,26 +21,35 @@ def as_vector(x: object, n: int, name: str) -> np.ndarray:
     return real_array(x, name, (n,))
 
 
-def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
-    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+def rotated(quat: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """:func:`rotate` as three Python floats (the same operations)."""
     x, y, z, w = quat
     vx, vy, vz = v
     # t = 2 (u x v), v' = v + w t + u x t, written out: np.cross costs 20x more here.
     tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
-    return np.array(
-        [
-            vx + w * tx + (y * tz - z * ty),
-            vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx),
-        ]
+    return (
+        vx + w * tx + (y * tz - z * ty),
+        vy + w * ty + (z * tx - x * tz),
+        vz + w * tz + (x * ty - y * tx),
     )
+
+
+def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
+    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+    return np.array(rotated(quat, v))
 
 
 def frame_from_com(
     com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
 ) -> np.ndarray:
-    """World position of a link frame's origin from its centre-of-mass pose."""
-    return np.asarray(com_pos, dtype=float) + rotate(com_orn, origin_in_com)
+    """World position of a link frame's origin from its centre-of-mass pose.
+
+    ``com_pos + rotate(com_orn, origin_in_com)``, added on Python floats (the same numbers as
+    the array sum: ``tests/test_arm_oracles.py``).
+    """
+    px, py, pz = com_pos
+    rx, ry, rz = rotated(com_orn, origin_in_com)
+    return np.array([float(px) + rx, float(py) + ry, float(pz) + rz])
 
 
 def com_height(

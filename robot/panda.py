@@ -33,7 +33,7 @@ from robot.kinematics import (
     com_height,
     frame_from_com,
     point_offset,
-    rotate,
+    rotated,
 )
 from robot.limits import N_JOINTS, JointLimits
 from robot.model import (
@@ -257,8 +257,8 @@ class Panda:
         reads = self._reads
         offset = point_offset(reads.pybullet_jacobian("ee"), reads.pybullet_jacobian("wrist"))
         x, y, z, w = self._link_state(EE_LINK)[1]
-        local = rotate((-x, -y, -z, w), offset.tolist()).tolist()  # into the hand's frame
-        reads.share_body("wrist", "ee", (local[0], local[1], local[2]))
+        local = rotated((-x, -y, -z, w), offset.tolist())  # into the hand's frame
+        reads.share_body("wrist", "ee", local)
 
     def point(self, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""

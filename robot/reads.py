@@ -23,7 +23,7 @@ import numpy as np
 
 from robot._bullet import pb
 from robot.dls import DampedInverse
-from robot.kinematics import frame_from_com, rotate, rotation_error
+from robot.kinematics import frame_from_com, rotated, rotation_error
 from robot.limits import N_JOINTS
 
 
@@ -145,7 +145,7 @@ class StateReads:
 
     def _derived(self, name: str, base: str, offset: tuple[float, float, float]) -> np.ndarray:
         jac = self.jacobian(base)
-        dx, dy, dz = rotate(self.link_state(self.links[base])[1], offset).tolist()
+        dx, dy, dz = rotated(self.link_state(self.links[base])[1], offset)
         # [[I, -[d]x], [0, I]]: v(p) = v(b) + w x d; the angular rows are copied exactly
         shift = self._shift
         shift[0, 4], shift[0, 5], shift[1, 3] = dz, -dy, -dz

@@ -8,9 +8,10 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 
-from robot.kinematics import rotation_error
+from robot.kinematics import frame_from_com, rotate, rotation_error
 from robot.panda import Panda
 
+vec3 = st.lists(st.floats(-10.0, 10.0), min_size=3, max_size=3)
 quats = st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
     lambda q: sum(x * x for x in q) > 1e-3
 )
@@ -57,3 +58,28 @@ def test_orientation_error_is_kept_per_state_and_target(panda: Panda) -> None:
             got = panda.orientation_error(target)
             got[:] = 9.0  # a copy: the cache is untouched
             np.testing.assert_array_equal(panda.orientation_error(target), fresh)
+
+
+def _old_rotate(quat: tuple[float, ...], v: list[float]) -> np.ndarray:
+    """The pre-issue-15 :func:`rotate` (the same expressions, built as an array)."""
+    x, y, z, w = quat
+    vx, vy, vz = v
+    tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
+    return np.array(
+        [
+            vx + w * tx + (y * tz - z * ty),
+            vy + w * ty + (z * tx - x * tz),
+            vz + w * tz + (x * ty - y * tx),
+        ]
+    )
+
+
+@given(quats, vec3, vec3)
+def test_frame_from_com_on_floats_is_the_old_array_sum_bit_for_bit(
+    quat: list[float], pos: list[float], offset: list[float]
+) -> None:
+    unit = _unit(quat)
+    old = np.asarray(tuple(pos), dtype=float) + _old_rotate(unit, offset)
+    np.testing.assert_array_equal(frame_from_com(tuple(pos), unit, offset), old)
+    np.testing.assert_array_equal(frame_from_com(np.array(pos), unit, offset), old)
+    np.testing.assert_array_equal(rotate(unit, offset), _old_rotate(unit, offset))
