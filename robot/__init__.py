@@ -4,8 +4,9 @@ Inside: ``limits`` (Franka's joint limits, optional jerk bound and libfranka eps
 ``state`` (the arm's state as the filter sees it), ``command`` (:class:`SafeCommand`, the only
 command the arm accepts), ``checks`` (strict validation of array arguments),
 ``model`` (timing, home pose, link indices, loading the URDF), ``kinematics`` (frames and damped
-least squares), ``grasp`` (attachment constraints), ``reads`` (the arm's simulator reads at one
-state, each made once), ``panda`` (the arm in its own PyBullet client), ``layout`` (object
+least squares, SVD form), ``dls`` (the same map from one Cholesky factor per state),
+``grasp`` (attachment constraints), ``reads`` (the arm's simulator reads at one state, each made
+once), ``panda`` (the arm in its own PyBullet client), ``layout`` (object
 placements and their checks), ``scene`` (the table scene),
 ``safety/`` (the filter: config, QP rows, persistent OSQP, DAQP and the recovery QP, the braking
 fallback, the filter itself), ``render``

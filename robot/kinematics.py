@@ -100,7 +100,9 @@ def damped_least_squares(
 
     With ``J = U S V^T`` the inverse is ``V diag(s / (s^2 + lambda^2)) U^T``. Damping fades in
     only near a singularity (smallest singular value below ``band``), so that elsewhere the map
-    is the exact pseudo-inverse.
+    is the exact pseudo-inverse. The arm evaluates the same map with
+    :class:`robot.dls.DampedInverse` (no full SVD per state); this form is its oracle and its
+    fallback on an undamped exact singularity.
 
     Args:
         jac: Jacobian (6, 7), linear rows [m/rad] then angular.
