@@ -38,7 +38,7 @@ POINT_LINKS = {"ee": EE_LINK, "wrist": WRIST_LINK}
 
 
 def load_panda(
-    client: int, base_position: Sequence[float], physics_dt: float
+    client: int, base_position: Sequence[float], physics_dt: float, visuals: bool = True
 ) -> tuple[int, list[int]]:
     """Set up the physics of ``client`` and load the arm with a fixed base, undamped.
 
@@ -46,6 +46,9 @@ def load_panda(
         client: PyBullet client id (disconnected if the model cannot be loaded).
         base_position: Position of the robot base in the world [m].
         physics_dt: Physics time step [s].
+        visuals: Load the visual meshes (9 of every 10 ms of the load); without them the
+            physics is the same (collision shapes and inertias come from the collision meshes),
+            but a picture shows no arm.
 
     Returns:
         The body id and the indices of its movable joints (arm and fingers, PyBullet's order).
@@ -63,6 +66,7 @@ def load_panda(
                 "franka_panda/panda.urdf",
                 basePosition=list(base_position),
                 useFixedBase=True,
+                flags=0 if visuals else pb.URDF_IGNORE_VISUAL_SHAPES,
                 physicsClientId=cid,
             )
         )

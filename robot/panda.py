@@ -64,6 +64,8 @@ class Panda:
         limits: Joint limits (Franka's by default).
         dt: Control period [s].
         substeps: Physics steps per control period.
+        visuals: Load the arm's visual meshes (False: a faster start, the same physics, no arm
+            in pictures; headless only).
     """
 
     def __init__(
@@ -75,9 +77,12 @@ class Panda:
         limits: JointLimits | None = None,
         dt: float = CONTROL_DT,
         substeps: int = PHYSICS_SUBSTEPS,
+        visuals: bool = True,
     ) -> None:
         if dt <= 0 or substeps < 1:
             raise RobotError(f"dt must be > 0 and substeps >= 1, got dt={dt}, substeps={substeps}")
+        if gui and not visuals:
+            raise RobotError("visuals=False is for headless arms (gui=False) only")
         self.limits = limits or JointLimits()
         self.dt = float(dt)
         self.substeps = int(substeps)
@@ -87,7 +92,7 @@ class Panda:
             raise SimulationError("could not start a PyBullet client (is a display available?)")
         self.gui = gui
         cid = self.client
-        self.body, self._movable = load_panda(cid, base_position, self.dt / self.substeps)
+        self.body, self._movable = load_panda(cid, base_position, self.dt / self.substeps, visuals)
         # Where each guarded link's frame origin sits in its centre-of-mass frame
         # (for forward kinematics from the double-precision COM pose). Note that
         # calculateJacobian takes its point in link-frame coordinates in this

@@ -73,16 +73,20 @@ class Scene:
     Args:
         config: Object placements (the default layout when omitted).
         gui: Open the PyBullet GUI, showing the participant's view (``config.view``).
+        visuals: Load the arm's visual meshes (False: headless runs that take no pictures
+            start faster, with the same physics; see :class:`robot.panda.Panda`).
 
     Raises:
         SceneConfigError: When the config places an object off the table, on
             top of another, out of the arm's reach, or on another's path.
     """
 
-    def __init__(self, config: SceneConfig | None = None, *, gui: bool = False) -> None:
+    def __init__(
+        self, config: SceneConfig | None = None, *, gui: bool = False, visuals: bool = True
+    ) -> None:
         self.config = config or SceneConfig()
         check_layout(self.config)
-        self.panda = Panda(gui=gui)
+        self.panda = Panda(gui=gui, visuals=visuals)
         self.client = self.panda.client
         self._home_down: np.ndarray | None = None
         try:

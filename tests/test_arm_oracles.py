@@ -1,15 +1,19 @@
-"""Oracles for the arm's cheaper per-step arithmetic of issue 15 (bit for bit where it says so)."""
+"""Oracles for the arm's cheaper work of issue 15 (per-step arithmetic, loading), bit for bit."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from robot.command import SafeCommand
+from robot.errors import RobotError
 from robot.kinematics import frame_from_com, rotate, rotation_error
 from robot.panda import Panda
+from robot.scene import Scene
 
 vec3 = st.lists(st.floats(-10.0, 10.0), min_size=3, max_size=3)
 quats = st.lists(st.floats(-1.0, 1.0), min_size=4, max_size=4).filter(
@@ -83,3 +87,20 @@ def test_frame_from_com_on_floats_is_the_old_array_sum_bit_for_bit(
     np.testing.assert_array_equal(frame_from_com(tuple(pos), unit, offset), old)
     np.testing.assert_array_equal(frame_from_com(np.array(pos), unit, offset), old)
     np.testing.assert_array_equal(rotate(unit, offset), _old_rotate(unit, offset))
+
+
+def test_an_arm_without_visual_meshes_has_the_same_physics_bit_for_bit() -> None:
+    rng = np.random.default_rng(8)
+    with Scene() as seen, Scene(visuals=False) as blind:
+        for arm in (seen.panda, blind.panda):
+            arm.reset(arm.q + 0.2)
+        for _ in range(150):
+            a = SafeCommand.unfiltered(seen.panda, rng.uniform(-0.8, 0.8, size=7))
+            seen.panda.apply(a)
+            blind.panda.apply(a)
+        np.testing.assert_array_equal(blind.panda.q, seen.panda.q)
+        np.testing.assert_array_equal(blind.panda.dq, seen.panda.dq)
+        np.testing.assert_array_equal(blind.panda.jacobian("wrist"), seen.panda.jacobian("wrist"))
+        np.testing.assert_array_equal(blind.handle_position(), seen.handle_position())
+    with pytest.raises(RobotError, match="headless"):
+        Panda(gui=True, visuals=False)
