@@ -21,26 +21,35 @@ def as_vector(x: object, n: int, name: str) -> np.ndarray:
     return real_array(x, name, (n,))
 
 
-def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
-    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+def rotated(quat: Sequence[float], v: Sequence[float]) -> tuple[float, float, float]:
+    """:func:`rotate` as three Python floats (the same operations)."""
     x, y, z, w = quat
     vx, vy, vz = v
     # t = 2 (u x v), v' = v + w t + u x t, written out: np.cross costs 20x more here.
     tx, ty, tz = 2.0 * (y * vz - z * vy), 2.0 * (z * vx - x * vz), 2.0 * (x * vy - y * vx)
-    return np.array(
-        [
-            vx + w * tx + (y * tz - z * ty),
-            vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx),
-        ]
+    return (
+        vx + w * tx + (y * tz - z * ty),
+        vy + w * ty + (z * tx - x * tz),
+        vz + w * tz + (x * ty - y * tx),
     )
+
+
+def rotate(quat: Sequence[float], v: Sequence[float]) -> np.ndarray:
+    """Rotate ``v`` by the unit quaternion ``quat`` (x, y, z, w)."""
+    return np.array(rotated(quat, v))
 
 
 def frame_from_com(
     com_pos: Sequence[float], com_orn: Sequence[float], origin_in_com: Sequence[float]
 ) -> np.ndarray:
-    """World position of a link frame's origin from its centre-of-mass pose."""
-    return np.asarray(com_pos, dtype=float) + rotate(com_orn, origin_in_com)
+    """World position of a link frame's origin from its centre-of-mass pose.
+
+    ``com_pos + rotate(com_orn, origin_in_com)``, added on Python floats (the same numbers as
+    the array sum: ``tests/test_arm_oracles.py``).
+    """
+    px, py, pz = com_pos
+    rx, ry, rz = rotated(com_orn, origin_in_com)
+    return np.array([float(px) + rx, float(py) + ry, float(pz) + rz])
 
 
 def com_height(
@@ -58,8 +67,9 @@ def rotation_error(
     current: Sequence[float] | np.ndarray, target: Sequence[float] | np.ndarray
 ) -> np.ndarray:
     """Rotation vector [rad] that turns orientation ``current`` into ``target`` (x, y, z, w)."""
-    cx, cy, cz, cw = current
-    tx, ty, tz, tw = target
+    # Python floats: numpy scalars would give the same numbers at twice the cost
+    cx, cy, cz, cw = current.tolist() if isinstance(current, np.ndarray) else current
+    tx, ty, tz, tw = target.tolist() if isinstance(target, np.ndarray) else target
     # err = target * conj(current), Hamilton product written out
     x = -tw * cx + tx * cw - ty * cz + tz * cy
     y = -tw * cy + ty * cw - tz * cx + tx * cz
@@ -90,7 +100,9 @@ def damped_least_squares(
 
     With ``J = U S V^T`` the inverse is ``V diag(s / (s^2 + lambda^2)) U^T``. Damping fades in
     only near a singularity (smallest singular value below ``band``), so that elsewhere the map
-    is the exact pseudo-inverse.
+    is the exact pseudo-inverse. The arm evaluates the same map with
+    :class:`robot.dls.DampedInverse` (no full SVD per state); this form is its oracle and its
+    fallback on an undamped exact singularity.
 
     Args:
         jac: Jacobian (6, 7), linear rows [m/rad] then angular.
@@ -108,3 +120,25 @@ def damped_least_squares(
         a = a + pull - vt.T @ ((sv * sv / (sv * sv + lam2)) * (vt @ pull))
     result: np.ndarray = a
     return result
+
+
+def point_offset(base: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """World offset ``d`` [m] from ``base``'s Jacobian point to ``point``'s on one rigid body.
+
+    Least squares of ``J_v(point) - J_v(base) = J_w x d`` over every column (3 unknowns, 21
+    equations), from the two Jacobians (6, n) at one state; the angular rows must agree.
+    """
+    # J_w x d = -[d]x J_w = [J_w]x d per column: stack the columns' cross-product matrices
+    wx, wy, wz = base[3:]
+    zero = np.zeros_like(wx)
+    rows = np.stack(
+        [
+            np.stack([zero, -wz, wy], axis=-1),
+            np.stack([wz, zero, -wx], axis=-1),
+            np.stack([-wy, wx, zero], axis=-1),
+        ],
+        axis=1,
+    ).reshape(-1, 3)
+    diff = (point[:3] - base[:3]).T.reshape(-1)
+    offset: np.ndarray = np.linalg.lstsq(rows, diff, rcond=None)[0]
+    return offset

@@ -31,9 +31,9 @@ from robot.grasp import attach_fixed
 from robot.kinematics import (
     as_vector,
     com_height,
-    damped_least_squares,
     frame_from_com,
-    rotation_error,
+    point_offset,
+    rotated,
 )
 from robot.limits import N_JOINTS, JointLimits
 from robot.model import (
@@ -64,6 +64,8 @@ class Panda:
         limits: Joint limits (Franka's by default).
         dt: Control period [s].
         substeps: Physics steps per control period.
+        visuals: Load the arm's visual meshes (False: a faster start, the same physics, no arm
+            in pictures; headless only).
     """
 
     def __init__(
@@ -75,9 +77,12 @@ class Panda:
         limits: JointLimits | None = None,
         dt: float = CONTROL_DT,
         substeps: int = PHYSICS_SUBSTEPS,
+        visuals: bool = True,
     ) -> None:
         if dt <= 0 or substeps < 1:
             raise RobotError(f"dt must be > 0 and substeps >= 1, got dt={dt}, substeps={substeps}")
+        if gui and not visuals:
+            raise RobotError("visuals=False is for headless arms (gui=False) only")
         self.limits = limits or JointLimits()
         self.dt = float(dt)
         self.substeps = int(substeps)
@@ -87,7 +92,7 @@ class Panda:
             raise SimulationError("could not start a PyBullet client (is a display available?)")
         self.gui = gui
         cid = self.client
-        self.body, self._movable = load_panda(cid, base_position, self.dt / self.substeps)
+        self.body, self._movable = load_panda(cid, base_position, self.dt / self.substeps, visuals)
         # Where each guarded link's frame origin sits in its centre-of-mass frame
         # (for forward kinematics from the double-precision COM pose). Note that
         # calculateJacobian takes its point in link-frame coordinates in this
@@ -103,6 +108,7 @@ class Panda:
         # so a command filtered against the same objects needs no value-by-value check
         self._matched: tuple[JointLimits, JointLimits] | None = None
         self.reset(HOME_Q)
+        self._share_wrist()
         self.home_orientation = self.ee_pose()[1]
         """Hand orientation at :data:`HOME_Q` (gripper down), the default to hold."""
 
@@ -244,6 +250,21 @@ class Panda:
         inv_pos, _ = pb.invertTransform(pos, orn)
         return list(inv_pos)
 
+    def _share_wrist(self) -> None:
+        """Derive the wrist's Jacobian from the hand's from now on (one rigid body after joint 7).
+
+        The offset between the two Jacobian points is fitted once from PyBullet's two Jacobians
+        at the current state and kept in the hand's frame. It is not the difference of the two
+        :meth:`point` values: those rebuild the wrist's frame origin from a centre-of-mass
+        offset that PyBullet reports in single precision (2e-9 m off the point its Jacobian is
+        taken at).
+        """
+        reads = self._reads
+        offset = point_offset(reads.pybullet_jacobian("ee"), reads.pybullet_jacobian("wrist"))
+        x, y, z, w = self._link_state(EE_LINK)[1]
+        local = rotated((-x, -y, -z, w), offset.tolist())  # into the hand's frame
+        reads.share_body("wrist", "ee", local)
+
     def point(self, name: str = "ee") -> np.ndarray:
         """World position [m] of a named point (``ee`` or ``wrist``) at the current state."""
         self._link(name)  # a clear error for an unknown name
@@ -309,7 +330,7 @@ class Panda:
         Args:
             target: Desired orientation as a quaternion (x, y, z, w).
         """
-        return rotation_error(self._link_state(EE_LINK)[1], target)
+        return self._reads.orientation_error(target).copy()
 
     def cartesian_to_joint(
         self,
@@ -342,13 +363,14 @@ class Panda:
         v = as_vector(v, 3, "v")
         w = np.zeros(3) if omega is None else as_vector(omega, 3, "omega")
         if orientation is not None:
-            w = w + orientation_gain * self.orientation_error(orientation)
-        jac = self.jacobian("ee")
+            # kept for the state: the person's and the Bayes robot's commands share it
+            w = w + orientation_gain * self._reads.orientation_error(orientation)
         twist = np.concatenate([v, w])
         # Null-space pull towards the home posture, away from the joint limits.
         pull = posture_gain * (HOME_Q - self._q) if posture_gain > 0.0 else None
-        # the SVD is kept for the state: the person's and the Bayes robot's commands share it
-        return damped_least_squares(jac, twist, damping, SINGULAR_BAND, pull, self._reads.svd())
+        # the factored inverse is kept for the state: the person's and the Bayes robot's
+        # commands share it (robot.dls: the SVD form's map, from one 6x6 Cholesky factor)
+        return self._reads.damped_inverse(damping, SINGULAR_BAND).solve(twist, pull)
 
     # ------------------------------------------------------------------ grasping
     def attach(self, body: int, link: int = -1, max_force: float = 300.0) -> int:
