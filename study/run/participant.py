@@ -139,7 +139,11 @@ class ParticipantSession:
         else:
             who = self.participant or "the participant"
         check_phases(self.protocol, who, self.wanted, self.recorded.phases)
-        with single_threaded(), Scene(self.protocol.scene_config(), gui=self.hooks.gui) as scene:
+        # a window or a paced display shows the arm; a batch run draws nothing, so it loads no
+        # visual meshes (the physics is the same bit for bit)
+        shown = self.hooks.gui or self.hooks.paced
+        config = self.protocol.scene_config()
+        with single_threaded(), Scene(config, gui=self.hooks.gui, visuals=shown) as scene:
             human, pseudonym = self._who(scene)
             for p, phase in enumerate(self.protocol.phases):
                 self._phase(scene, human, pseudonym, p, phase)
