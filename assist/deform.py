@@ -10,7 +10,6 @@ slower. Step pairing: ``a_h[k]`` was commanded at ``q[k]``, so that
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -85,6 +84,12 @@ def min_accel_shape(length: int) -> np.ndarray:
     the centre displacement because that is what a deformation's magnitude
     means.) The result is symmetric, positive inside and peaks at the centre.
 
+    ``A^T A`` is the fourth difference (1, -4, 6, -4, 1) of the profile padded
+    with two zeros at each end, so away from the impulse the profile is a cubic
+    in the waypoint index (the discrete clamped beam under a centre load; see
+    :func:`_beam`), evaluated in closed form in O(length): exactly (integers in
+    float64) up to the one division by the peak for lengths up to about 10^4.
+
     Args:
         length: Number of waypoints, at least 3.
 
@@ -96,24 +101,28 @@ def min_accel_shape(length: int) -> np.ndarray:
     """
     if isinstance(length, bool) or not isinstance(length, int | np.integer) or length < 3:
         raise DeformError(f"min_accel_shape: length must be an integer >= 3, got {length!r}")
-    return _profile(int(length)).copy()
+    beam = _beam(int(length))
+    return beam / beam[(int(length) - 1) // 2]
 
 
-@functools.lru_cache(maxsize=256)
-def _profile(length: int) -> np.ndarray:
-    """Cached, read-only :func:`min_accel_shape` (a dense solve costs O(length^3))."""
-    n = length - 2
-    a = np.zeros((n + 2, n))
-    for j in range(n):
-        a[j : j + 3, j] = (1.0, -2.0, 1.0)
-    impulse = np.zeros(n)
-    impulse[[(n - 1) // 2, n // 2]] = 1.0  # one index if n is odd, the centre pair if even
-    x = np.linalg.solve(a.T @ a, impulse)
-    x = 0.5 * (x + x[::-1])  # the exact solution is symmetric; cancel round-off asymmetry
-    shape = np.zeros(n + 2)
-    shape[1:-1] = x / x.max()
-    shape.setflags(write=False)
-    return shape
+def _beam(length: int) -> np.ndarray:
+    """Four times the unnormalized profile of :func:`min_accel_shape` (integer-valued floats).
+
+    With ``N = length - 1`` and ``m = N / 2``, the cubic that vanishes at the
+    padded waypoints -1 and 0 is ``P(i) = i (i + 1) (beta - alpha i)``; the
+    profile is ``P(min(i, N - i))``. Symmetry across the impulse needs
+    ``P(m + s) = P(m - s)``, with ``s = 1`` for odd ``length`` (one impulse at
+    ``m``) and ``s = 1/2`` for even (the pair ``m -+ 1/2``), which holds for
+    ``alpha = 2m + 1`` and ``beta = 3 m^2 + 2 m + s^2``. Every fourth difference
+    away from the impulse is then zero and the two at it are equal (tested
+    exactly). ``4 P`` is an integer, below 2^53 (so exact in float64) for lengths
+    up to about 10^4; beyond that it is rounded like any float product.
+    """
+    n_1 = length - 1
+    s2x4 = 4 if n_1 % 2 == 0 else 1
+    i = np.arange(length, dtype=np.float64)
+    left = np.minimum(i, n_1 - i)
+    return left * (left + 1) * ((3 * n_1 * n_1 + 4 * n_1 + s2x4) - 4 * (n_1 + 1) * left)
 
 
 def _check_q(q: np.ndarray, who: str) -> np.ndarray:

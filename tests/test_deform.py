@@ -84,6 +84,65 @@ def test_shape_equals_the_kkt_solution_of_the_constrained_quadratic_program(leng
     np.testing.assert_allclose(min_accel_shape(length), _kkt_shape(length), rtol=0, atol=1e-9)
 
 
+def _dense_shape(length: int) -> np.ndarray:
+    """The old dense O(length^3) solve of ``A^T A x = impulse`` (the oracle of the closed form)."""
+    n = length - 2
+    a = np.zeros((n + 2, n))
+    for j in range(n):
+        a[j : j + 3, j] = (1.0, -2.0, 1.0)
+    impulse = np.zeros(n)
+    impulse[[(n - 1) // 2, n // 2]] = 1.0
+    x = np.linalg.solve(a.T @ a, impulse)
+    x = 0.5 * (x + x[::-1])
+    shape = np.zeros(n + 2)
+    shape[1:-1] = x / x.max()
+    return shape
+
+
+def _exact_beam(length: int) -> list[int]:
+    """Four times the closed-form profile in Python integers (no rounding at all)."""
+    n_1 = length - 1
+    s2x4 = 4 if n_1 % 2 == 0 else 1
+    out = []
+    for i in range(length):
+        m = min(i, n_1 - i)
+        out.append(m * (m + 1) * ((3 * n_1 * n_1 + 4 * n_1 + s2x4) - 4 * (n_1 + 1) * m))
+    return out
+
+
+def test_closed_form_solves_the_normal_equations_exactly_in_integers() -> None:
+    # A^T A is the fourth difference of the profile padded by two zeros each side: it
+    # must vanish everywhere but at the centre waypoint(s), equal and positive there.
+    for length in range(3, 801):
+        h = [0, *_exact_beam(length), 0]
+        fourth = [
+            h[k - 2] - 4 * h[k - 1] + 6 * h[k] - 4 * h[k + 1] + h[k + 2]
+            for k in range(2, length)  # h[k] is waypoint k - 1: the free ones 1 .. length - 2
+        ]
+        n = length - 2
+        hits = {j: v for j, v in enumerate(fourth) if v != 0}
+        assert sorted(hits) == sorted({(n - 1) // 2, n // 2}), length
+        assert len(set(hits.values())) == 1 and min(hits.values()) > 0, length
+
+
+def test_closed_form_is_the_exact_profile_to_one_rounding() -> None:
+    for length in range(3, 801):
+        exact = _exact_beam(length)
+        peak = exact[(length - 1) // 2]
+        want = np.array([v / peak for v in exact])  # Python's correctly rounded int division
+        np.testing.assert_array_equal(min_accel_shape(length), want)
+
+
+def test_closed_form_equals_the_old_dense_solve() -> None:
+    # The dense solve carries the round-off of a matrix of condition ~ length^4; it
+    # agrees to 1e-12 up to ~150 waypoints and within a few length^2 ulps beyond.
+    eps = np.finfo(np.float64).eps
+    for length in [*range(3, 161), *range(161, 801, 31), 800]:
+        dense, closed = _dense_shape(length), min_accel_shape(length)
+        tol = 1e-12 if length <= 140 else 10.0 * length**2 * eps
+        np.testing.assert_allclose(closed, dense, rtol=0, atol=tol, err_msg=str(length))
+
+
 @pytest.mark.parametrize("length", [5, 6, 9, 20, 61])
 def test_shape_has_less_acceleration_than_other_bumps_with_the_same_peak_and_support(
     length: int,
