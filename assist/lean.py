@@ -56,15 +56,17 @@ class LeanMLP:
                 views.append((views_of[0][0], views_of[0][1], views_of[1][0], views_of[1][1]))
                 offset += lin.weight.numel() + lin.bias.numel()
             self.layers.append(views)
+        # the transposed weight views the forward pass multiplies by, made once
+        self._forward = [[(w.t(), b) for w, b, _, _ in views] for views in self.layers]
 
     def forward(self, net: int, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
         """Output of network ``net`` on ``x`` and the inputs of each of its layers."""
         inputs = [x]
         h = x
-        layers = self.layers[net]
+        layers = self._forward[net]
         last = len(layers) - 1
-        for i, (w, b, _, _) in enumerate(layers):
-            h = torch.addmm(b, h, w.t())
+        for i, (w_t, b) in enumerate(layers):
+            h = torch.addmm(b, h, w_t)
             if i < last:
                 h = torch.tanh(h)
                 inputs.append(h)
@@ -148,6 +150,10 @@ def lean_ok(*mlps: MLP) -> bool:
     return all(mlp.dropout == 0 for mlp in mlps)
 
 
+DISCRIMINATOR_CHUNK = 100
+"""Steps of :func:`discriminator_loop` whose draws and minibatches are made at once."""
+
+
 def discriminator_loop(
     discriminator: MLP,
     xp: torch.Tensor,
@@ -160,7 +166,11 @@ def discriminator_loop(
 
     Same draws in the same order as the autograd loop; binary cross-entropy of
     the logits against 1 for the positives and 0 for the negatives; one step
-    per learning rate of ``rates`` (:func:`assist.recipe.schedule`).
+    per learning rate of ``rates`` (:func:`assist.recipe.schedule`). The draws
+    of :data:`DISCRIMINATOR_CHUNK` steps are made first (nothing between them
+    reads ``gen``) and their minibatches gathered at once; the losses, which
+    only the returned running mean reads, are computed from the kept logits
+    after the last step.
 
     Returns:
         The smoothed loss at the last step.
@@ -169,16 +179,35 @@ def discriminator_loop(
     adam = FlatAdam(lean.flat, lean.grad)
     half = batch // 2
     targets = torch.cat([torch.ones(half), torch.zeros(half)]).unsqueeze(1)
-    running = 0.0
-    for it in range(len(rates)):
-        ip = torch.randint(len(xp), (half,), generator=gen)
-        ineg = torch.randint(len(xn), (half,), generator=gen)
-        x = torch.cat([xp.index_select(0, ip), xn.index_select(0, ineg)])
-        logits, inputs = lean.forward(0, x)
-        value = float(nn.functional.binary_cross_entropy_with_logits(logits, targets))
-        d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
-        lean.backward(0, inputs, d_logits)
-        adam.step(rates[it])
-        running = value if it == 0 else 0.98 * running + 0.02 * value
+    kept: list[torch.Tensor] = []
+    steps = len(rates)
+    for first in range(0, steps, DISCRIMINATOR_CHUNK):
+        n = min(DISCRIMINATOR_CHUNK, steps - first)
+        ip = torch.empty(n, half, dtype=torch.long)
+        ineg = torch.empty(n, half, dtype=torch.long)
+        for p_i, n_i in zip(ip.unbind(0), ineg.unbind(0), strict=True):
+            torch.randint(len(xp), (half,), generator=gen, out=p_i)
+            torch.randint(len(xn), (half,), generator=gen, out=n_i)
+        x_all = torch.cat(
+            [
+                xp.index_select(0, ip.reshape(-1)).view(n, half, -1),
+                xn.index_select(0, ineg.reshape(-1)).view(n, half, -1),
+            ],
+            dim=1,
+        )
+        for i, x in enumerate(x_all.unbind(0)):
+            logits, inputs = lean.forward(0, x)
+            kept.append(logits)
+            d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
+            lean.backward(0, inputs, d_logits)
+            adam.step(rates[first + i])
     lean.write_back()
+    if not kept:
+        return 0.0
+    values = nn.functional.binary_cross_entropy_with_logits(
+        torch.stack(kept), targets.expand(len(kept), -1, -1), reduction="none"
+    )
+    running = 0.0
+    for it, value in enumerate(values.mean(dim=(1, 2)).tolist()):
+        running = value if it == 0 else 0.98 * running + 0.02 * value
     return running

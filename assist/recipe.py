@@ -240,6 +240,10 @@ def fit_policy(
     return losses
 
 
+POLICY_CHUNK = 100
+"""Gradient steps of :func:`policy_loop` whose random draws and minibatches are made at once."""
+
+
 def policy_loop(
     encoder: MLP | None,
     decoder: MLP,
@@ -252,7 +256,12 @@ def policy_loop(
     """The gradient loop of :func:`fit_policy` with the lean step (:mod:`assist.lean`).
 
     Draws the same random numbers in the same order as the autograd loop, so
-    the two differ only by float rounding.
+    the two differ only by float rounding. The draws of :data:`POLICY_CHUNK`
+    steps are made first (nothing between them reads ``gen``), and everything
+    that depends on the draws only (the minibatch rows, the history prefixes,
+    the perturbed states and corrective labels) is gathered for all those steps
+    at once; each step then runs the networks. Each of these values is the
+    step-by-step loop's bit for bit (tested against it).
 
     Args:
         encoder: The encoder's MLP (None: no latent).
@@ -267,65 +276,126 @@ def policy_loop(
     Returns:
         The smoothed reconstruction loss every 100 steps and at the last step.
     """
-    feats, q, a = tensors["feats"], tensors["q"], tensors["a"]
-    rows_t, start, q_over_a = tensors["rows"], tensors["start"], tensors["q_over_a"]
-    # per predicted row: its state and action, and its step, its interaction's start and
-    # the span between them, so that a step gathers with two index_selects
-    n_q = q.shape[1]
-    qa_rows = torch.cat([q, a], dim=1).index_select(0, rows_t)
-    steps_rows = torch.stack([rows_t, start, rows_t - start + 1], dim=1)
     nets = [decoder] if encoder is None else [decoder, encoder]
     lean = LeanMLP(nets)
     adam = FlatAdam(lean.flat, lean.grad)
     rates = schedule(recipe.lr, steps, recipe.lr_final)
     batch = recipe.batch
     latent = 0 if encoder is None else encoder.sizes[-1] // 2
-    kl_w = recipe.kl_weight
+    n_q = tensors["q"].shape[1]
+    c_mean, c_lv = recipe.kl_weight / batch, 0.5 * recipe.kl_weight / batch
+    grad_z = torch.empty(batch, 2 * latent)
+    grad_mean, grad_lv = grad_z[:, :latent], grad_z[:, latent:]
+    squares: list[torch.Tensor] = []  # each step's summed squared error
+    for first in range(0, steps, POLICY_CHUNK):
+        n = min(POLICY_CHUNK, steps - first)
+        draws = _draws(gen, n, batch, len(tensors["rows"]), latent, n_q, recipe.state_noise > 0)
+        x_all, target_all, enc_all = _minibatches(tensors, draws, recipe, latent, history)
+        xs, targets = x_all.unbind(0), target_all.unbind(0)
+        if enc_all is not None:
+            encs, epss, zs = enc_all.unbind(0), draws[2].unbind(0), x_all[:, :, n_q:].unbind(0)
+        for i in range(n):
+            if enc_all is not None:
+                out, enc_in = lean.forward(1, encs[i])
+                mean, raw = out[:, :latent], out[:, latent:]
+                log_var = raw.clamp(-6.0, 2.0)
+                noise = epss[i] * torch.exp(0.5 * log_var)
+                torch.add(mean, noise, out=zs[i])  # z, the decoder's latent input
+            y, dec_in = lean.forward(0, xs[i])
+            err = y - targets[i]
+            squares.append((err * err).sum())
+            # d recon / d y of the mean over the batch of the summed squared error
+            d_x = lean.backward(0, dec_in, err.mul_(2.0 / batch), need_input=enc_all is not None)
+            if enc_all is not None and d_x is not None:
+                d_z = d_x[:, n_q:]
+                # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
+                torch.add(d_z, mean * c_mean, out=grad_mean)
+                torch.add(d_z * noise * 0.5, (torch.exp(log_var) - 1.0) * c_lv, out=grad_lv)
+                # the clamp passes the gradient where the raw value is within its bounds
+                # (inclusive, as torch's): there the clamped value is the raw one
+                grad_lv.masked_fill_(raw != log_var, 0.0)
+                lean.backward(1, enc_in, grad_z)
+            adam.step(rates[first + i])
+    lean.write_back()
     losses: list[float] = []
     running = 0.0
-    for it in range(steps):
-        pick = torch.randint(len(rows_t), (batch,), generator=gen)
-        kss = steps_rows.index_select(0, pick)
-        k = kss[:, 0]
-        earlier = torch.rand(batch, generator=gen) < recipe.earlier_prefix
-        frac = torch.rand(batch, generator=gen)
-        qa = qa_rows.index_select(0, pick)
-        q_in, target = qa[:, :n_q], qa[:, n_q:]
-        if encoder is not None:
-            j = torch.where(earlier, kss[:, 1] + (frac * kss[:, 2]).long(), k)
-            out, enc_in = lean.forward(1, feats.index_select(0, j))
-            mean, raw = out[:, :latent], out[:, latent:]
-            log_var = raw.clamp(-6.0, 2.0)
-            eps = torch.randn(mean.shape, generator=gen)
-            noise = eps * torch.exp(0.5 * log_var)
-            z = mean + noise
-        if recipe.state_noise > 0:
-            delta = torch.randn(q_in.shape, generator=gen) * recipe.state_noise
-            q_in = q_in + delta
-            target = target - recipe.correction_gain * delta * q_over_a
-        if encoder is not None:
-            x = torch.cat([q_in, z], dim=1)
-        elif history:
-            x = torch.cat([q_in, feats.index_select(0, k)], dim=1)
-        else:
-            x = q_in
-        y, dec_in = lean.forward(0, x)
-        err = y - target
-        value = float((err * err).sum() / batch)
-        # d recon / d y of the mean over the batch of the summed squared error
-        d_x = lean.backward(0, dec_in, err.mul_(2.0 / batch), need_input=encoder is not None)
-        if encoder is not None and d_x is not None:
-            d_z = d_x[:, n_q:]
-            # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
-            d_mean = d_z + mean * (kl_w / batch)
-            d_lv = d_z * noise * 0.5 + (torch.exp(log_var) - 1.0) * (0.5 * kl_w / batch)
-            # the clamp passes the gradient where the raw value is within its bounds
-            # (inclusive, as torch's): there the clamped value is the raw one
-            d_lv.masked_fill_(raw != log_var, 0.0)
-            lean.backward(1, enc_in, torch.cat([d_mean, d_lv], dim=1))
-        adam.step(rates[it])
+    values = (torch.stack(squares) / batch).tolist() if squares else []
+    for it, value in enumerate(values):
         running = value if it == 0 else 0.98 * running + 0.02 * value
         if (it + 1) % 100 == 0 or it == steps - 1:
             losses.append(running)
-    lean.write_back()
     return losses
+
+
+def _draws(
+    gen: torch.Generator, n: int, batch: int, n_rows: int, latent: int, n_q: int, noisy: bool
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor | None]:
+    """The random draws of ``n`` steps of the loop, in its order.
+
+    Per step: the minibatch's rows, the earlier-prefix coin and fraction (one
+    call of two rows, the two calls' numbers), the latent noise (with a latent)
+    and the state perturbation (with ``noisy``), each written into its step's
+    slice of one tensor.
+
+    Returns:
+        ``pick`` (n, batch), ``uniform`` (n, 2, batch), ``eps`` (n, batch, latent)
+        or None, ``delta`` (n, batch, n_q) or None, the last unscaled.
+    """
+    pick = torch.empty(n, batch, dtype=torch.long)
+    uniform = torch.empty(n, 2, batch)
+    eps = torch.empty(n, batch, latent) if latent else None
+    delta = torch.empty(n, batch, n_q) if noisy else None
+    picks, uniforms = pick.unbind(0), uniform.unbind(0)
+    epss = eps.unbind(0) if eps is not None else None
+    deltas = delta.unbind(0) if delta is not None else None
+    for i in range(n):
+        torch.randint(n_rows, (batch,), generator=gen, out=picks[i])
+        torch.rand((2, batch), generator=gen, out=uniforms[i])
+        if epss is not None:
+            torch.randn((batch, latent), generator=gen, out=epss[i])
+        if deltas is not None:
+            torch.randn((batch, n_q), generator=gen, out=deltas[i])
+    return pick, uniform, eps, delta
+
+
+def _minibatches(
+    tensors: dict[str, torch.Tensor],
+    draws: tuple[torch.Tensor, torch.Tensor, torch.Tensor | None, torch.Tensor | None],
+    recipe: Recipe,
+    latent: int,
+    history: bool,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor | None]:
+    """Decoder inputs, targets and encoder inputs of the steps of ``draws`` (:func:`_draws`).
+
+    Returns:
+        ``x`` (n, batch, n_q + latent or history or 0), with the latent columns
+        left to fill; ``target`` (n, batch, n_q); the encoder's input rows
+        (n, batch, features), or None without a latent.
+    """
+    feats, q, a, rows = tensors["feats"], tensors["q"], tensors["a"], tensors["rows"]
+    pick, uniform, eps, delta = draws
+    n, batch = pick.shape
+    n_q = q.shape[1]
+    flat = pick.reshape(-1)
+    k = rows.index_select(0, flat)
+    q_in, target = q.index_select(0, k), a.index_select(0, k)
+    if delta is not None:
+        # Corrective labels: from a state pushed off the demonstration by delta, the
+        # person's action plus a pull back towards it (gain [1/s], in physical units).
+        d = delta.reshape(-1, n_q) * recipe.state_noise
+        q_in = q_in + d
+        target = target - recipe.correction_gain * d * tensors["q_over_a"]
+    enc: torch.Tensor | None = None
+    if eps is not None:
+        # the latent comes from the history before k, or before an earlier step j
+        s = tensors["start"].index_select(0, flat)
+        earlier = uniform[:, 0].reshape(-1) < recipe.earlier_prefix
+        frac = uniform[:, 1].reshape(-1)
+        j = torch.where(earlier, s + (frac * (k - s + 1)).long(), k)
+        enc = feats.index_select(0, j).view(n, batch, -1)
+        x = torch.cat([q_in, torch.empty(len(flat), latent)], dim=1)
+    elif history:
+        x = torch.cat([q_in, feats.index_select(0, k)], dim=1)
+    else:
+        x = q_in.contiguous()
+    return x.view(n, batch, -1), target.reshape(n, batch, n_q), enc
