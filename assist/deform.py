@@ -249,8 +249,10 @@ def redirected(
     tail = a_new[switch:]
     tail[:] = np.linalg.norm(tail, axis=1, keepdims=True) * (d / norm)
     q_new = q.copy()
-    for k in range(switch, len(q) - 1):
-        q_new[k + 1] = q_new[k] + dt * a_new[k]
+    # q[k + 1] = q[k] + dt a[k] from the switch on: a sequential running sum (np.cumsum
+    # adds in order), the step-by-step recursion's values bit for bit (tested)
+    steps = np.concatenate([q_new[switch : switch + 1], dt * a_new[switch:-1]])
+    q_new[switch:] = np.cumsum(steps, axis=0)
     return q_new, a_new
 
 

@@ -510,6 +510,19 @@ def test_redirected_keeps_the_prefix_and_speed_and_follows_the_new_direction() -
         redirected(q, a_h, 5, np.zeros(7))
 
 
+@pytest.mark.parametrize("switch", [0, 1, 17, 58, 59])
+def test_redirected_positions_are_the_step_by_step_recursion_bit_for_bit(switch: int) -> None:
+    rng = np.random.default_rng(switch)
+    q = np.cumsum(rng.normal(0, 0.01, (60, 7)), axis=0)
+    a_h = rng.normal(0, 0.3, (60, 7))
+    a_h[[10, 30, 31]] = 0.0
+    q2, a2 = redirected(q, a_h, switch, rng.normal(size=7), dt=0.013)
+    want = q.copy()
+    for k in range(switch, len(q) - 1):
+        want[k + 1] = want[k] + 0.013 * a2[k]
+    np.testing.assert_array_equal(q2, want)
+
+
 def test_deformed_redirects_with_the_configured_probability() -> None:
     rng = np.random.default_rng(8)
     q = np.cumsum(rng.normal(0, 0.01, (80, 7)), axis=0)
