@@ -59,21 +59,35 @@ class LeanMLP:
         # the transposed weight views the forward pass multiplies by, made once
         self._forward = [[(w.t(), b) for w, b, _, _ in views] for views in self.layers]
 
-    def forward(self, net: int, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
-        """Output of network ``net`` on ``x`` and the inputs of each of its layers."""
+    def forward(
+        self, net: int, x: torch.Tensor, out: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """Output of network ``net`` on ``x`` and the inputs of each of its layers.
+
+        Args:
+            net: Which network.
+            x: Its input (rows are samples).
+            out: Where to write the output (a new tensor if None).
+        """
         inputs = [x]
         h = x
         layers = self._forward[net]
         last = len(layers) - 1
         for i, (w_t, b) in enumerate(layers):
-            h = torch.addmm(b, h, w_t)
             if i < last:
-                h = torch.tanh(h)
+                h = torch.tanh(torch.addmm(b, h, w_t))
                 inputs.append(h)
+            else:
+                h = torch.addmm(b, h, w_t, out=out)
         return h, inputs
 
     def backward(
-        self, net: int, inputs: list[torch.Tensor], d_out: torch.Tensor, need_input: bool = False
+        self,
+        net: int,
+        inputs: list[torch.Tensor],
+        d_out: torch.Tensor,
+        need_input: bool = False,
+        input_out: torch.Tensor | None = None,
     ) -> torch.Tensor | None:
         """Write the gradient of network ``net`` into the buffer, from the output's gradient.
 
@@ -82,6 +96,7 @@ class LeanMLP:
             inputs: Its layers' inputs from :meth:`forward`.
             d_out: Gradient of the loss with respect to the output.
             need_input: Also return the gradient with respect to the input.
+            input_out: Where to write that gradient (a new tensor if None).
         """
         layers = self.layers[net]
         d = d_out
@@ -94,7 +109,7 @@ class LeanMLP:
                 # through the layer, then through the tanh that made its input
                 d = _TANH_BACKWARD(torch.mm(d, w), h)
             elif need_input:
-                return torch.mm(d, w)
+                return torch.mm(d, w, out=input_out)
         return None
 
     def write_back(self) -> None:

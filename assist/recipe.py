@@ -284,8 +284,12 @@ def policy_loop(
     latent = 0 if encoder is None else encoder.sizes[-1] // 2
     n_q = tensors["q"].shape[1]
     c_mean, c_lv = recipe.kl_weight / batch, 0.5 * recipe.kl_weight / batch
+    # buffers every step writes into, and their column views, made once
+    enc_out, log_var = torch.empty(batch, 2 * latent), torch.empty(batch, latent)
+    mean, raw = enc_out[:, :latent], enc_out[:, latent:]
+    grad_x = torch.empty(batch, n_q + latent)
     grad_z = torch.empty(batch, 2 * latent)
-    grad_mean, grad_lv = grad_z[:, :latent], grad_z[:, latent:]
+    d_z, grad_mean, grad_lv = grad_x[:, n_q:], grad_z[:, :latent], grad_z[:, latent:]
     squares: list[torch.Tensor] = []  # each step's summed squared error
     for first in range(0, steps, POLICY_CHUNK):
         n = min(POLICY_CHUNK, steps - first)
@@ -296,18 +300,19 @@ def policy_loop(
             encs, epss, zs = enc_all.unbind(0), draws[2].unbind(0), x_all[:, :, n_q:].unbind(0)
         for i in range(n):
             if enc_all is not None:
-                out, enc_in = lean.forward(1, encs[i])
-                mean, raw = out[:, :latent], out[:, latent:]
-                log_var = raw.clamp(-6.0, 2.0)
+                _, enc_in = lean.forward(1, encs[i], out=enc_out)
+                torch.clamp(raw, -6.0, 2.0, out=log_var)
                 noise = epss[i] * torch.exp(0.5 * log_var)
                 torch.add(mean, noise, out=zs[i])  # z, the decoder's latent input
             y, dec_in = lean.forward(0, xs[i])
             err = y - targets[i]
             squares.append((err * err).sum())
             # d recon / d y of the mean over the batch of the summed squared error
-            d_x = lean.backward(0, dec_in, err.mul_(2.0 / batch), need_input=enc_all is not None)
-            if enc_all is not None and d_x is not None:
-                d_z = d_x[:, n_q:]
+            err.mul_(2.0 / batch)
+            if enc_all is None:
+                lean.backward(0, dec_in, err)
+            else:
+                lean.backward(0, dec_in, err, need_input=True, input_out=grad_x)
                 # z = mean + eps * exp(log_var / 2); kl = mean over rows of 0.5 * sum(...)
                 torch.add(d_z, mean * c_mean, out=grad_mean)
                 torch.add(d_z * noise * 0.5, (torch.exp(log_var) - 1.0) * c_lv, out=grad_lv)
