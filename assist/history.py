@@ -86,7 +86,9 @@ def _inputs(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
     return np.concatenate([norm.q(q), norm.a(a_h)], axis=-1)
 
 
-def batch_features(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
+def batch_features(
+    norm: Normalizer, q: np.ndarray, a_h: np.ndarray, out: np.ndarray | None = None
+) -> np.ndarray:
     """History summaries *before* each step of a recorded interaction.
 
     Row ``k`` summarizes the human's input steps ``0 .. k-1`` (row 0 is the empty
@@ -96,27 +98,39 @@ def batch_features(norm: Normalizer, q: np.ndarray, a_h: np.ndarray) -> np.ndarr
         norm: Scaling of the inputs.
         q: Joint positions (T, 7) [rad].
         a_h: Human commands (T, 7) [rad/s]; all-zero rows are idle.
+        out: Where to write the summaries, a float64 array (T, :data:`FEATURES`)
+            (a new one if None; :func:`assist.steps.stack` writes into its table).
 
     Returns:
         Summaries (T, :data:`FEATURES`).
+
+    Raises:
+        AssistError: If ``out`` has the wrong shape or type.
     """
-    x = _inputs(norm, q, a_h)
+    if out is None:
+        out = np.empty((len(q), FEATURES))
+    elif out.shape != (len(q), FEATURES) or out.dtype != np.float64:
+        raise AssistError(
+            f"batch_features: out must be float64 of shape {(len(q), FEATURES)}, "
+            f"got {out.dtype} {out.shape}"
+        )
     active = np.any(a_h != 0.0, axis=1)
-    xa = x[active]
+    n_active = int(np.count_nonzero(active))
     # Filter the sequence of input steps only, then hold each value over idle steps:
     # state_j = d * state_(j-1) + (1 - d) * x_j from a zero state, per decay d (the
     # same products and sums as the step-by-step recursion, so equal bit for bit; tested)
-    if len(xa):
-        filtered = np.concatenate([lfilter([1.0 - d], [1.0, -d], xa, axis=0) for d in DECAYS], 1)
-    else:
-        filtered = np.zeros((0, 2 * N_JOINTS * len(DECAYS)))
-    tail = np.log1p(np.arange(1, len(xa) + 1))[:, None] / 5.0
-    after = np.concatenate([filtered, tail], axis=1)
-    # index of the last input step strictly before k
-    count_before = np.concatenate([[0], np.cumsum(active)[:-1]])
-    out = np.zeros((len(q), FEATURES))
-    has = count_before > 0
-    out[has] = after[count_before[has] - 1]
+    after = np.empty((n_active, FEATURES))
+    if n_active:
+        xa = _inputs(norm, q[active], a_h[active])
+        width = xa.shape[1]
+        for m, d in enumerate(DECAYS):
+            after[:, width * m : width * (m + 1)] = lfilter([1.0 - d], [1.0, -d], xa, axis=0)
+        after[:, -1] = np.log1p(np.arange(1, n_active + 1)) / 5.0
+    # the number of input steps strictly before k: none up to the first input step
+    count_before = np.cumsum(active) - active
+    first = int(np.argmax(active)) + 1 if n_active else len(q)
+    out[:first] = 0.0
+    np.take(after, count_before[first:] - 1, axis=0, out=out[first:])
     return out
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from assist.history import Normalizer, batch_features
+from assist.history import FEATURES, Normalizer, batch_features
 
 Pair = tuple[np.ndarray, np.ndarray]
 """One interaction's joint positions q (T, 7) [rad] and human actions a_H (T, 7) [rad/s]."""
@@ -39,17 +39,21 @@ class Steps:
 
 
 def stack(norm: Normalizer, pairs: Sequence[Pair], onsets: Sequence[int] | None = None) -> Steps:
-    """Stack interactions; with ``onsets``, steps before each onset count as inactive."""
-    feats, qs, acts, active, start = [], [], [], [], []
-    offset = 0
-    for i, (q, a_h) in enumerate(pairs):
-        feats.append(batch_features(norm, q, a_h))
-        qs.append(norm.q(q))
-        acts.append(norm.a(a_h))
-        mask = np.any(a_h != 0.0, axis=1)
-        if onsets is not None:
-            mask[: onsets[i]] = False
-        active.append(mask)
-        start.append(np.full(len(q), offset))
-        offset += len(q)
-    return Steps(*(np.concatenate(x) for x in (feats, qs, acts, active, start)))
+    """Stack interactions; with ``onsets``, steps before each onset count as inactive.
+
+    The normalized states and actions are computed on all rows at once and the
+    history summaries written into the table in place (the values of stacking
+    each interaction's own, bit for bit; tested).
+    """
+    lengths = np.array([len(q) for q, _ in pairs], dtype=np.int64)
+    q_all = np.concatenate([q for q, _ in pairs])
+    a_all = np.concatenate([a_h for _, a_h in pairs])
+    starts = np.cumsum(lengths) - lengths
+    feats = np.empty((len(q_all), FEATURES))
+    for (q, a_h), first, length in zip(pairs, starts, lengths, strict=True):
+        batch_features(norm, q, a_h, out=feats[first : first + length])
+    active = np.any(a_all != 0.0, axis=1)
+    if onsets is not None:
+        for i, (first, length) in enumerate(zip(starts, lengths, strict=True)):
+            active[first : first + length][: onsets[i]] = False
+    return Steps(feats, norm.q(q_all), norm.a(a_all), active, np.repeat(starts, lengths))
