@@ -20,8 +20,9 @@ from torch import nn
 
 from assist.networks import MLP
 
-_TANH_BACKWARD = torch.ops.aten.tanh_backward
-"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs)."""
+_TANH_BACKWARD = torch.ops.aten.tanh_backward.grad_input
+"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs),
+written into a given tensor."""
 
 
 class LeanMLP:
@@ -58,28 +59,47 @@ class LeanMLP:
             self.layers.append(views)
         # the transposed weight views the forward pass multiplies by, made once
         self._forward = [[(w.t(), b) for w, b, _, _ in views] for views in self.layers]
+        self._work: dict[tuple[int, int], tuple[list[torch.Tensor], ...]] = {}
+
+    def _workspace(self, net: int, rows: int) -> tuple[list[torch.Tensor], ...]:
+        """Network ``net``'s hidden activations and gradients for ``rows`` samples, made once.
+
+        Returns:
+            The activations, the gradients at them and those gradients' transposes,
+            one per hidden layer.
+        """
+        key = (net, rows)
+        if key not in self._work:
+            widths = [w.shape[0] for w, _, _, _ in self.layers[net][:-1]]
+            acts = [torch.empty(rows, width) for width in widths]
+            grads = [torch.empty(rows, width) for width in widths]
+            self._work[key] = (acts, grads, [g.t() for g in grads])
+        return self._work[key]
 
     def forward(
         self, net: int, x: torch.Tensor, out: torch.Tensor | None = None
     ) -> tuple[torch.Tensor, list[torch.Tensor]]:
         """Output of network ``net`` on ``x`` and the inputs of each of its layers.
 
+        The hidden activations live in a workspace per network and batch size:
+        they stay valid until the next forward pass of the same network on as
+        many rows (what a gradient step needs).
+
         Args:
             net: Which network.
             x: Its input (rows are samples).
             out: Where to write the output (a new tensor if None).
         """
-        inputs = [x]
+        acts = self._workspace(net, len(x))[0]
         h = x
         layers = self._forward[net]
         last = len(layers) - 1
         for i, (w_t, b) in enumerate(layers):
             if i < last:
-                h = torch.tanh(torch.addmm(b, h, w_t))
-                inputs.append(h)
+                h = torch.addmm(b, h, w_t, out=acts[i]).tanh_()
             else:
                 h = torch.addmm(b, h, w_t, out=out)
-        return h, inputs
+        return h, [x, *acts]
 
     def backward(
         self,
@@ -98,16 +118,19 @@ class LeanMLP:
             need_input: Also return the gradient with respect to the input.
             input_out: Where to write that gradient (a new tensor if None).
         """
+        _, grads, grads_t = self._workspace(net, len(d_out))
         layers = self.layers[net]
-        d = d_out
+        d, d_t = d_out, d_out.t()
         for i in range(len(layers) - 1, -1, -1):
             w, _, gw, gb = layers[i]
             h = inputs[i]
-            torch.mm(d.t(), h, out=gw)
+            torch.mm(d_t, h, out=gw)
             torch.sum(d, dim=0, out=gb)
             if i > 0:
-                # through the layer, then through the tanh that made its input
-                d = _TANH_BACKWARD(torch.mm(d, w), h)
+                # through the layer, then through the tanh that made its input (in place)
+                below = torch.mm(d, w, out=grads[i - 1])
+                _TANH_BACKWARD(below, h, grad_input=below)
+                d, d_t = below, grads_t[i - 1]
             elif need_input:
                 return torch.mm(d, w, out=input_out)
         return None

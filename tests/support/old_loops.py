@@ -1,8 +1,8 @@
-"""The lean loops before their draws were batched: the oracles of tests/test_lean_loops.py.
+"""The lean loops and layers before the draws were batched: oracles of tests/test_lean_loops.py.
 
 Copied from assist/recipe.py and assist/lean.py as they were at main 253ba0b (one
-draw, one gather, one ``float`` per step); the batched loops must give the same
-weights, losses and generator state.
+draw, one gather, one ``float`` per step, new tensors for every layer); the
+batched loops must give the same weights, losses and generator state.
 """
 
 from __future__ import annotations
@@ -10,9 +10,93 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from assist.lean import FlatAdam, LeanMLP
+from assist.lean import FlatAdam
 from assist.networks import MLP
 from assist.recipe import Recipe, schedule
+
+_TANH_BACKWARD = torch.ops.aten.tanh_backward
+"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs)."""
+
+
+class OldLeanMLP:
+    """The layers of a dropout-free :class:`MLP` as views into one flat parameter buffer.
+
+    Args:
+        mlps: The networks trained together; their parameters are copied into
+            the buffer in order (write them back with :meth:`write_back`).
+    """
+
+    def __init__(self, mlps: list[MLP]) -> None:
+        linears = [[m for m in mlp.net if isinstance(m, nn.Linear)] for mlp in mlps]
+        self._modules = [lin for group in linears for lin in group]
+        total = sum(lin.weight.numel() + lin.bias.numel() for lin in self._modules)
+        self.flat = torch.empty(total, dtype=torch.float32)
+        self.grad = torch.zeros(total, dtype=torch.float32)
+        self.layers: list[list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]] = []
+        offset = 0
+        for group in linears:
+            views = []
+            for lin in group:
+                shapes = (lin.weight.shape, lin.bias.shape)
+                views_of = []
+                for buf in (self.flat, self.grad):
+                    n_w = lin.weight.numel()
+                    w = buf[offset : offset + n_w].view(shapes[0])
+                    b = buf[offset + n_w : offset + n_w + lin.bias.numel()].view(shapes[1])
+                    views_of.append((w, b))
+                with torch.no_grad():
+                    views_of[0][0].copy_(lin.weight)
+                    views_of[0][1].copy_(lin.bias)
+                views.append((views_of[0][0], views_of[0][1], views_of[1][0], views_of[1][1]))
+                offset += lin.weight.numel() + lin.bias.numel()
+            self.layers.append(views)
+
+    def forward(self, net: int, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """Output of network ``net`` on ``x`` and the inputs of each of its layers."""
+        inputs = [x]
+        h = x
+        layers = self.layers[net]
+        last = len(layers) - 1
+        for i, (w, b, _, _) in enumerate(layers):
+            h = torch.addmm(b, h, w.t())
+            if i < last:
+                h = torch.tanh(h)
+                inputs.append(h)
+        return h, inputs
+
+    def backward(
+        self, net: int, inputs: list[torch.Tensor], d_out: torch.Tensor, need_input: bool = False
+    ) -> torch.Tensor | None:
+        """Write the gradient of network ``net`` into the buffer, from the output's gradient.
+
+        Args:
+            net: Which network.
+            inputs: Its layers' inputs from :meth:`forward`.
+            d_out: Gradient of the loss with respect to the output.
+            need_input: Also return the gradient with respect to the input.
+        """
+        layers = self.layers[net]
+        d = d_out
+        for i in range(len(layers) - 1, -1, -1):
+            w, _, gw, gb = layers[i]
+            h = inputs[i]
+            torch.mm(d.t(), h, out=gw)
+            torch.sum(d, dim=0, out=gb)
+            if i > 0:
+                # through the layer, then through the tanh that made its input
+                d = _TANH_BACKWARD(torch.mm(d, w), h)
+            elif need_input:
+                return torch.mm(d, w)
+        return None
+
+    def write_back(self) -> None:
+        """Copy the buffer into the modules' parameters."""
+        with torch.no_grad():
+            for lin, (w, b, _, _) in zip(
+                self._modules, [v for group in self.layers for v in group], strict=True
+            ):
+                lin.weight.copy_(w)
+                lin.bias.copy_(b)
 
 
 def old_policy_loop(
@@ -50,7 +134,7 @@ def old_policy_loop(
     qa_rows = torch.cat([q, a], dim=1).index_select(0, rows_t)
     steps_rows = torch.stack([rows_t, start, rows_t - start + 1], dim=1)
     nets = [decoder] if encoder is None else [decoder, encoder]
-    lean = LeanMLP(nets)
+    lean = OldLeanMLP(nets)
     adam = FlatAdam(lean.flat, lean.grad)
     rates = schedule(recipe.lr, steps, recipe.lr_final)
     batch = recipe.batch
@@ -123,7 +207,7 @@ def old_discriminator_loop(
     Returns:
         The smoothed loss at the last step.
     """
-    lean = LeanMLP([discriminator])
+    lean = OldLeanMLP([discriminator])
     adam = FlatAdam(lean.flat, lean.grad)
     half = batch // 2
     targets = torch.cat([torch.ones(half), torch.zeros(half)]).unsqueeze(1)
