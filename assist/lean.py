@@ -65,16 +65,23 @@ class LeanMLP:
         """Network ``net``'s hidden activations and gradients for ``rows`` samples, made once.
 
         Returns:
-            The activations, the gradients at them and those gradients' transposes,
-            one per hidden layer.
+            The activations (one per hidden layer), the gradients at them and at
+            the output (:meth:`output_grad`), and those gradients' transposes.
         """
         key = (net, rows)
         if key not in self._work:
-            widths = [w.shape[0] for w, _, _, _ in self.layers[net][:-1]]
-            acts = [torch.empty(rows, width) for width in widths]
+            widths = [w.shape[0] for w, _, _, _ in self.layers[net]]
+            acts = [torch.empty(rows, width) for width in widths[:-1]]
             grads = [torch.empty(rows, width) for width in widths]
             self._work[key] = (acts, grads, [g.t() for g in grads])
         return self._work[key]
+
+    def output_grad(self, net: int, rows: int) -> torch.Tensor:
+        """A buffer for the gradient at network ``net``'s output, (rows, outputs).
+
+        :meth:`backward` from this buffer skips transposing it (made once).
+        """
+        return self._workspace(net, rows)[1][-1]
 
     def forward(
         self, net: int, x: torch.Tensor, out: torch.Tensor | None = None
@@ -120,7 +127,7 @@ class LeanMLP:
         """
         _, grads, grads_t = self._workspace(net, len(d_out))
         layers = self.layers[net]
-        d, d_t = d_out, d_out.t()
+        d, d_t = d_out, grads_t[-1] if d_out is grads[-1] else d_out.t()
         for i in range(len(layers) - 1, -1, -1):
             w, _, gw, gb = layers[i]
             h = inputs[i]
@@ -219,6 +226,7 @@ def discriminator_loop(
     targets = torch.cat([torch.ones(half), torch.zeros(half)]).unsqueeze(1)
     kept: list[torch.Tensor] = []
     steps = len(rates)
+    d_top = lean.output_grad(0, 2 * half)
     for first in range(0, steps, DISCRIMINATOR_CHUNK):
         n = min(DISCRIMINATOR_CHUNK, steps - first)
         ip = torch.empty(n, half, dtype=torch.long)
@@ -236,7 +244,7 @@ def discriminator_loop(
         for i, x in enumerate(x_all.unbind(0)):
             logits, inputs = lean.forward(0, x)
             kept.append(logits)
-            d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
+            d_logits = torch.sigmoid(logits, out=d_top).sub_(targets).div_(2 * half)
             lean.backward(0, inputs, d_logits)
             adam.step(rates[first + i])
     lean.write_back()

@@ -287,8 +287,9 @@ def policy_loop(
     # buffers every step writes into, and their column views, made once
     enc_out, log_var = torch.empty(batch, 2 * latent), torch.empty(batch, latent)
     mean, raw = enc_out[:, :latent], enc_out[:, latent:]
-    grad_x = torch.empty(batch, n_q + latent)
-    grad_z = torch.empty(batch, 2 * latent)
+    grad_x = torch.empty(batch, n_q + latent)  # at the decoder's input
+    y_out, d_y = torch.empty(batch, n_q), lean.output_grad(0, batch)  # its output, the gradient
+    grad_z = lean.output_grad(1, batch) if encoder is not None else torch.empty(batch, 0)
     d_z, grad_mean, grad_lv = grad_x[:, n_q:], grad_z[:, :latent], grad_z[:, latent:]
     squares: list[torch.Tensor] = []  # each step's summed squared error
     for first in range(0, steps, POLICY_CHUNK):
@@ -304,8 +305,8 @@ def policy_loop(
                 torch.clamp(raw, -6.0, 2.0, out=log_var)
                 noise = epss[i] * torch.exp(0.5 * log_var)
                 torch.add(mean, noise, out=zs[i])  # z, the decoder's latent input
-            y, dec_in = lean.forward(0, xs[i])
-            err = y - targets[i]
+            y, dec_in = lean.forward(0, xs[i], out=y_out)
+            err = torch.sub(y, targets[i], out=d_y)
             squares.append((err * err).sum())
             # d recon / d y of the mean over the batch of the summed squared error
             err.mul_(2.0 / batch)
