@@ -288,7 +288,7 @@ def policy_loop(
     enc_out, log_var = torch.empty(batch, 2 * latent), torch.empty(batch, latent)
     mean, raw = enc_out[:, :latent], enc_out[:, latent:]
     grad_x = torch.empty(batch, n_q + latent)  # at the decoder's input
-    y_out, d_y = torch.empty(batch, n_q), lean.output_grad(0, batch)  # its output, the gradient
+    y_out, d_y = torch.empty(batch, decoder.sizes[-1]), lean.output_grad(0, batch)
     grad_z = lean.output_grad(1, batch) if encoder is not None else torch.empty(batch, 0)
     d_z, grad_mean, grad_lv = grad_x[:, n_q:], grad_z[:, :latent], grad_z[:, latent:]
     squares: list[torch.Tensor] = []  # each step's summed squared error
@@ -297,8 +297,9 @@ def policy_loop(
         draws = _draws(gen, n, batch, len(tensors["rows"]), latent, n_q, recipe.state_noise > 0)
         x_all, target_all, enc_all = _minibatches(tensors, draws, recipe, latent, history)
         xs, targets = x_all.unbind(0), target_all.unbind(0)
-        if enc_all is not None:
-            encs, epss, zs = enc_all.unbind(0), draws[2].unbind(0), x_all[:, :, n_q:].unbind(0)
+        eps = draws[2]
+        if enc_all is not None and eps is not None:
+            encs, epss, zs = enc_all.unbind(0), eps.unbind(0), x_all[:, :, n_q:].unbind(0)
         for i in range(n):
             if enc_all is not None:
                 _, enc_in = lean.forward(1, encs[i], out=enc_out)
