@@ -5,7 +5,8 @@ Inside: ``base`` (the :class:`Assistant` interface, :class:`FitReport`,
 (MLPs, the encoder, their numpy twins, checkpoints), ``history`` (the summary of
 the human's inputs so far and the :class:`Normalizer`), ``steps`` and
 ``recipe`` (the training steps and the one :class:`Recipe` every learner is
-fit with), ``deform`` (unseen behaviour made from seen), ``arbitration``
+fit with; ``lean`` and ``minibatches``, its gradient step without autograd and
+the draws of a chunk of steps at once), ``deform`` (unseen behaviour made from seen), ``arbitration``
 (confidence to beta), ``kinematics`` (the :class:`Kinematics` an end-effector
 assistant asks), ``sari`` (the paper's method, :class:`SariAssistant`), and the
 baselines ``bayes`` (:class:`Bayes`), ``dagger`` (:class:`DAgger`, the same
