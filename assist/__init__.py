@@ -6,8 +6,8 @@ Inside: ``base`` (the :class:`Assistant` interface, :class:`FitReport`,
 the human's inputs so far and the :class:`Normalizer`), ``steps`` and
 ``recipe`` (the training steps and the one :class:`Recipe` every learner is
 fit with; ``lean`` and ``minibatches``, its gradient step without autograd and
-the draws of a chunk of steps at once), ``deform`` (unseen behaviour made from seen), ``arbitration``
-(confidence to beta), ``kinematics`` (the :class:`Kinematics` an end-effector
+the draws of a chunk of steps at once), ``deform`` (unseen behaviour made from
+seen), ``arbitration`` (confidence to beta), ``kinematics`` (the :class:`Kinematics` an end-effector
 assistant asks), ``sari`` (the paper's method, :class:`SariAssistant`), and the
 baselines ``bayes`` (:class:`Bayes`), ``dagger`` (:class:`DAgger`, the same
 recipe without the latent) and ``dropout`` (:class:`DropoutDAgger`, the learned
