@@ -33,10 +33,28 @@ def discriminator_inputs(
     q = torch.as_tensor(data.q[rows], dtype=torch.float32)
     a = torch.as_tensor(data.a[rows], dtype=torch.float32)
     with torch.no_grad():
-        mean, _ = encoder(feats)
-        predicted = decoder(torch.cat([q, mean], dim=1))
+        mean = evaluate(encoder.mlp, feats)[:, : encoder.latent]  # Encoder's mean half
+        predicted = evaluate(decoder, torch.cat([q, mean], dim=1))
     gap = a - predicted if residual else torch.zeros_like(a)
     return torch.cat([feats, q, a, gap], dim=1)
+
+
+def evaluate(mlp: MLP, x: torch.Tensor) -> torch.Tensor:
+    """``mlp(x)`` without dropout, each hidden activation computed in place.
+
+    The same kernels as the module's forward pass (``nn.Linear`` is ``addmm``),
+    so the same values bit for bit (tested), with one large temporary less per
+    hidden layer; a network training with dropout is called as it is.
+    """
+    if mlp.training and mlp.dropout > 0:
+        return mlp(x)
+    linears = [m for m in mlp.net if isinstance(m, nn.Linear)]
+    h = x
+    for i, lin in enumerate(linears):
+        h = torch.addmm(lin.bias, h, lin.weight.t())
+        if i < len(linears) - 1:
+            h.tanh_()
+    return h
 
 
 def fit_discriminator(
