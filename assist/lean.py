@@ -20,8 +20,9 @@ from torch import nn
 
 from assist.networks import MLP
 
-_TANH_BACKWARD = torch.ops.aten.tanh_backward
-"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs)."""
+_TANH_BACKWARD = torch.ops.aten.tanh_backward.grad_input
+"""``g * (1 - y * y)`` for the output ``y`` of a tanh, in one kernel (what autograd runs),
+written into a given tensor."""
 
 
 class LeanMLP:
@@ -56,22 +57,64 @@ class LeanMLP:
                 views.append((views_of[0][0], views_of[0][1], views_of[1][0], views_of[1][1]))
                 offset += lin.weight.numel() + lin.bias.numel()
             self.layers.append(views)
+        # the transposed weight views the forward pass multiplies by, made once
+        self._forward = [[(w.t(), b) for w, b, _, _ in views] for views in self.layers]
+        self._work: dict[tuple[int, int], tuple[list[torch.Tensor], ...]] = {}
 
-    def forward(self, net: int, x: torch.Tensor) -> tuple[torch.Tensor, list[torch.Tensor]]:
-        """Output of network ``net`` on ``x`` and the inputs of each of its layers."""
-        inputs = [x]
+    def _workspace(self, net: int, rows: int) -> tuple[list[torch.Tensor], ...]:
+        """Network ``net``'s hidden activations and gradients for ``rows`` samples, made once.
+
+        Returns:
+            The activations (one per hidden layer), the gradients at them and at
+            the output (:meth:`output_grad`), and those gradients' transposes.
+        """
+        key = (net, rows)
+        if key not in self._work:
+            widths = [w.shape[0] for w, _, _, _ in self.layers[net]]
+            acts = [torch.empty(rows, width) for width in widths[:-1]]
+            grads = [torch.empty(rows, width) for width in widths]
+            self._work[key] = (acts, grads, [g.t() for g in grads])
+        return self._work[key]
+
+    def output_grad(self, net: int, rows: int) -> torch.Tensor:
+        """A buffer for the gradient at network ``net``'s output, (rows, outputs).
+
+        :meth:`backward` from this buffer skips transposing it (made once).
+        """
+        return self._workspace(net, rows)[1][-1]
+
+    def forward(
+        self, net: int, x: torch.Tensor, out: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, list[torch.Tensor]]:
+        """Output of network ``net`` on ``x`` and the inputs of each of its layers.
+
+        The hidden activations live in a workspace per network and batch size:
+        they stay valid until the next forward pass of the same network on as
+        many rows (what a gradient step needs).
+
+        Args:
+            net: Which network.
+            x: Its input (rows are samples).
+            out: Where to write the output (a new tensor if None).
+        """
+        acts = self._workspace(net, len(x))[0]
         h = x
-        layers = self.layers[net]
+        layers = self._forward[net]
         last = len(layers) - 1
-        for i, (w, b, _, _) in enumerate(layers):
-            h = torch.addmm(b, h, w.t())
+        for i, (w_t, b) in enumerate(layers):
             if i < last:
-                h = torch.tanh(h)
-                inputs.append(h)
-        return h, inputs
+                h = torch.addmm(b, h, w_t, out=acts[i]).tanh_()
+            else:
+                h = torch.addmm(b, h, w_t, out=out)
+        return h, [x, *acts]
 
     def backward(
-        self, net: int, inputs: list[torch.Tensor], d_out: torch.Tensor, need_input: bool = False
+        self,
+        net: int,
+        inputs: list[torch.Tensor],
+        d_out: torch.Tensor,
+        need_input: bool = False,
+        input_out: torch.Tensor | None = None,
     ) -> torch.Tensor | None:
         """Write the gradient of network ``net`` into the buffer, from the output's gradient.
 
@@ -80,19 +123,23 @@ class LeanMLP:
             inputs: Its layers' inputs from :meth:`forward`.
             d_out: Gradient of the loss with respect to the output.
             need_input: Also return the gradient with respect to the input.
+            input_out: Where to write that gradient (a new tensor if None).
         """
+        _, grads, grads_t = self._workspace(net, len(d_out))
         layers = self.layers[net]
-        d = d_out
+        d, d_t = d_out, grads_t[-1] if d_out is grads[-1] else d_out.t()
         for i in range(len(layers) - 1, -1, -1):
             w, _, gw, gb = layers[i]
             h = inputs[i]
-            torch.mm(d.t(), h, out=gw)
+            torch.mm(d_t, h, out=gw)
             torch.sum(d, dim=0, out=gb)
             if i > 0:
-                # through the layer, then through the tanh that made its input
-                d = _TANH_BACKWARD(torch.mm(d, w), h)
+                # through the layer, then through the tanh that made its input (in place)
+                below = torch.mm(d, w, out=grads[i - 1])
+                _TANH_BACKWARD(below, h, grad_input=below)
+                d, d_t = below, grads_t[i - 1]
             elif need_input:
-                return torch.mm(d, w)
+                return torch.mm(d, w, out=input_out)
         return None
 
     def write_back(self) -> None:
@@ -148,6 +195,10 @@ def lean_ok(*mlps: MLP) -> bool:
     return all(mlp.dropout == 0 for mlp in mlps)
 
 
+DISCRIMINATOR_CHUNK = 100
+"""Steps of :func:`discriminator_loop` whose draws and minibatches are made at once."""
+
+
 def discriminator_loop(
     discriminator: MLP,
     xp: torch.Tensor,
@@ -160,7 +211,11 @@ def discriminator_loop(
 
     Same draws in the same order as the autograd loop; binary cross-entropy of
     the logits against 1 for the positives and 0 for the negatives; one step
-    per learning rate of ``rates`` (:func:`assist.recipe.schedule`).
+    per learning rate of ``rates`` (:func:`assist.recipe.schedule`). The draws
+    of :data:`DISCRIMINATOR_CHUNK` steps are made first (nothing between them
+    reads ``gen``) and their minibatches gathered at once; the losses, which
+    only the returned running mean reads, are computed from the kept logits
+    after the last step.
 
     Returns:
         The smoothed loss at the last step.
@@ -169,16 +224,36 @@ def discriminator_loop(
     adam = FlatAdam(lean.flat, lean.grad)
     half = batch // 2
     targets = torch.cat([torch.ones(half), torch.zeros(half)]).unsqueeze(1)
-    running = 0.0
-    for it in range(len(rates)):
-        ip = torch.randint(len(xp), (half,), generator=gen)
-        ineg = torch.randint(len(xn), (half,), generator=gen)
-        x = torch.cat([xp.index_select(0, ip), xn.index_select(0, ineg)])
-        logits, inputs = lean.forward(0, x)
-        value = float(nn.functional.binary_cross_entropy_with_logits(logits, targets))
-        d_logits = torch.sigmoid(logits).sub_(targets).div_(2 * half)
-        lean.backward(0, inputs, d_logits)
-        adam.step(rates[it])
-        running = value if it == 0 else 0.98 * running + 0.02 * value
+    kept: list[torch.Tensor] = []
+    steps = len(rates)
+    d_top = lean.output_grad(0, 2 * half)
+    for first in range(0, steps, DISCRIMINATOR_CHUNK):
+        n = min(DISCRIMINATOR_CHUNK, steps - first)
+        ip = torch.empty(n, half, dtype=torch.long)
+        ineg = torch.empty(n, half, dtype=torch.long)
+        for p_i, n_i in zip(ip.unbind(0), ineg.unbind(0), strict=True):
+            torch.randint(len(xp), (half,), generator=gen, out=p_i)
+            torch.randint(len(xn), (half,), generator=gen, out=n_i)
+        x_all = torch.cat(
+            [
+                xp.index_select(0, ip.reshape(-1)).view(n, half, -1),
+                xn.index_select(0, ineg.reshape(-1)).view(n, half, -1),
+            ],
+            dim=1,
+        )
+        for i, x in enumerate(x_all.unbind(0)):
+            logits, inputs = lean.forward(0, x)
+            kept.append(logits)
+            d_logits = torch.sigmoid(logits, out=d_top).sub_(targets).div_(2 * half)
+            lean.backward(0, inputs, d_logits)
+            adam.step(rates[first + i])
     lean.write_back()
+    if not kept:
+        return 0.0
+    values = nn.functional.binary_cross_entropy_with_logits(
+        torch.stack(kept), targets.expand(len(kept), -1, -1), reduction="none"
+    )
+    running = 0.0
+    for it, value in enumerate(values.mean(dim=(1, 2)).tolist()):
+        running = value if it == 0 else 0.98 * running + 0.02 * value
     return running
