@@ -84,17 +84,12 @@ def rotation_error(
     return np.array([x, y, z]) * (angle / s)
 
 
-Svd = tuple[np.ndarray, np.ndarray, np.ndarray]
-"""``np.linalg.svd(jac, full_matrices=False)``: ``(u, s, vt)``."""
-
-
 def damped_least_squares(
     jac: np.ndarray,
     twist: np.ndarray,
     damping: float,
     band: float,
     pull: np.ndarray | None,
-    svd: Svd | None = None,
 ) -> np.ndarray:
     """Joint velocity ``J^T (J J^T + lambda^2 I)^-1 twist``, plus ``pull`` in the null space.
 
@@ -111,9 +106,8 @@ def damped_least_squares(
         band: Smallest singular value [m/rad] below which damping starts.
         pull: Joint velocity (7,) [rad/s] projected onto the null space (``I - J^+ J``) of the
             same damped inverse, or None.
-        svd: The SVD of ``jac`` when the caller has it already (None: computed here).
     """
-    u, sv, vt = np.linalg.svd(jac, full_matrices=False) if svd is None else svd
+    u, sv, vt = np.linalg.svd(jac, full_matrices=False)
     lam2 = damping**2 * max(0.0, 1.0 - (float(sv[-1]) / band) ** 2)
     a = vt.T @ ((sv / (sv * sv + lam2)) * (u.T @ twist))
     if pull is not None:
