@@ -84,15 +84,21 @@ def test_shape_equals_the_kkt_solution_of_the_constrained_quadratic_program(leng
     np.testing.assert_allclose(min_accel_shape(length), _kkt_shape(length), rtol=0, atol=1e-9)
 
 
-def _dense_shape(length: int) -> np.ndarray:
-    """The old dense O(length^3) solve of ``A^T A x = impulse`` (the oracle of the closed form)."""
+def _normal_matrix(length: int) -> np.ndarray:
+    """``A^T A`` of :func:`min_accel_shape`'s docstring: the padded fourth difference."""
     n = length - 2
     a = np.zeros((n + 2, n))
     for j in range(n):
         a[j : j + 3, j] = (1.0, -2.0, 1.0)
+    return a.T @ a
+
+
+def _dense_shape(length: int) -> np.ndarray:
+    """The old dense O(length^3) solve of ``A^T A x = impulse`` (the oracle of the closed form)."""
+    n = length - 2
     impulse = np.zeros(n)
     impulse[[(n - 1) // 2, n // 2]] = 1.0
-    x = np.linalg.solve(a.T @ a, impulse)
+    x = np.linalg.solve(_normal_matrix(length), impulse)
     x = 0.5 * (x + x[::-1])
     shape = np.zeros(n + 2)
     shape[1:-1] = x / x.max()
@@ -134,12 +140,17 @@ def test_closed_form_is_the_exact_profile_to_one_rounding() -> None:
 
 
 def test_closed_form_equals_the_old_dense_solve() -> None:
-    # The dense solve carries the round-off of a matrix of condition ~ length^4; it
-    # agrees to 1e-12 up to ~150 waypoints and within a few length^2 ulps beyond.
+    # The two exact-integer tests above are the oracle; this one only checks that the
+    # closed form is what the old dense code computed, to that code's own accuracy. A
+    # backward-stable LU solve has relative forward error of order cond(A^T A) * eps,
+    # and which roundings it makes depends on the BLAS kernel the CPU selects (one AMD
+    # EPYC kernel missed a fixed 1e-12 at 136 waypoints). So the tolerance is the
+    # matrix's own bound, doubled for the division by the peak, not a number read off
+    # one machine.
     eps = np.finfo(np.float64).eps
     for length in [*range(3, 161), *range(161, 801, 31), 800]:
         dense, closed = _dense_shape(length), min_accel_shape(length)
-        tol = 1e-12 if length <= 140 else 10.0 * length**2 * eps
+        tol = 2.0 * np.linalg.cond(_normal_matrix(length)) * eps
         np.testing.assert_allclose(closed, dense, rtol=0, atol=tol, err_msg=str(length))
 
 
