@@ -13,6 +13,16 @@ with the run-wide No-Assist reference time of the paper's effort measure.
   (see :func:`effort` and :func:`reference_times`).
 - ``motion_effort`` [rad]: ``sum_k (1 - beta_k) * ||q_k - q_{k-1}||``, the joint
   motion weighted by the human's share of the arbitration.
+- ``authors_effort`` [rad]: the effort of the paper's authors' analysis code (parts
+  2 and 3 of their study and their simulations). The steps are sampled every
+  :data:`AUTHORS_LOG_PERIOD` (the rate they logged at, first step kept); over every
+  window of :data:`AUTHORS_LOOKAHEAD` samples, ``sum (1 - (beta_k + beta_{k+5}) / 2)
+  * ||q_{k+5} - q_k||_1``: the arm's joint motion over 0.5 s, weighted by the
+  human's share at the window's ends. Not time: it counts how far the human moved
+  the arm.
+- ``authors_command_effort`` [rad/s]: their part-1 measure on the same samples,
+  ``sum over t >= 2 s of (1 - beta) * ||a_H||_1``, the human's joint-velocity
+  command weighted by the human's share.
 - ``final_error_m`` [m]: distance from the last end-effector position to the
   trial's target.
 - ``mean_beta`` [-]: mean arbitration weight of the assistant.
@@ -58,6 +68,8 @@ METRIC_COLUMNS: tuple[str, ...] = (
     "duration_s",
     "effort",
     "motion_effort",
+    "authors_effort",
+    "authors_command_effort",
     "final_error_m",
     "mean_beta",
     "conflict_fraction",
@@ -66,6 +78,13 @@ METRIC_COLUMNS: tuple[str, ...] = (
     "success",
 )
 """Columns of the table returned by :func:`trial_metrics`, in order."""
+
+AUTHORS_LOG_PERIOD = 0.1
+"""Period [s] at which the authors logged their trials (their effort reads those samples)."""
+AUTHORS_LOOKAHEAD = 5
+"""Samples spanned by one window of the authors' effort (0.5 s at their rate)."""
+AUTHORS_START = 2.0
+"""Time [s] before which their part-1 effort counts nothing (their human-only start)."""
 
 _Q = list(field("q").columns)
 _Q_START = list(vector_columns("q_start", N_JOINTS))
@@ -250,6 +269,31 @@ def _validate_trials(trials: pd.DataFrame, trial_ids: np.ndarray) -> pd.DataFram
     return by_trial
 
 
+def _authors_efforts(
+    t: np.ndarray,
+    q: np.ndarray,
+    a_h: np.ndarray,
+    beta: np.ndarray,
+    starts: np.ndarray,
+    dt: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``authors_effort`` and ``authors_command_effort`` of every trial (steps in order)."""
+    ends = np.r_[starts[1:], len(t)]
+    motion = np.zeros(len(starts))
+    command = np.zeros(len(starts))
+    for i, (a, b) in enumerate(zip(starts, ends, strict=True)):
+        stride = max(1, round(AUTHORS_LOG_PERIOD / dt[i]))
+        idx = np.arange(a, b, stride)
+        k = AUTHORS_LOOKAHEAD
+        if len(idx) > k:
+            moved = np.abs(q[idx[k:]] - q[idx[:-k]]).sum(axis=1)
+            share = 1.0 - 0.5 * (beta[idx[:-k]] + beta[idx[k:]])
+            motion[i] = float(np.sum(share * moved))
+        late = idx[t[idx] >= AUTHORS_START]
+        command[i] = float(np.sum((1.0 - beta[late]) * np.abs(a_h[late]).sum(axis=1)))
+    return motion, command
+
+
 def trial_metrics(
     steps: pd.DataFrame,
     trials: pd.DataFrame,
@@ -327,6 +371,8 @@ def trial_metrics(
     motion = (1.0 - beta) * np.linalg.norm(q - q_prev, axis=1)
 
     dt = by_trial["dt"].to_numpy(dtype=float)
+    clock = steps["t"].to_numpy(dtype=float)  # the trial's time [s], from dt at its first step
+    authors, authors_command = _authors_efforts(clock, q, _floats(steps, _A_H), beta, starts, dt)
     n_input = per_trial_sum(active)
     input_time = dt * n_input
     if reference_time_s is not None:
@@ -346,6 +392,8 @@ def trial_metrics(
             "duration_s": dt * n_steps,
             "effort": effort(input_time, reference),
             "motion_effort": per_trial_sum(motion),
+            "authors_effort": authors,
+            "authors_command_effort": authors_command,
             "final_error_m": np.linalg.norm(ee_last - target, axis=1),
             "mean_beta": per_trial_sum(beta) / n_steps,
             "conflict_fraction": conflict_fraction,

@@ -108,6 +108,9 @@ EXPECTED = pd.DataFrame(
         "duration_s": [0.5, 0.2],
         "effort": [0.75, 0.25],
         "motion_effort": [1.375, 0.6],
+        # both trials are shorter than one 0.5 s window and end before 2 s
+        "authors_effort": [0.0, 0.0],
+        "authors_command_effort": [0.0, 0.0],
         "final_error_m": [0.5, 3.0],
         "mean_beta": [0.45, 0.4],
         "conflict_fraction": [1 / 3, 0.5],
@@ -380,3 +383,19 @@ def test_random_recordings_satisfy_the_invariants_and_match_a_loop(
         assert got.loc[trial, "input_time_s"] == pytest.approx(dt[trial] * n_input, abs=1e-12)
         expected = n_conflict / n_input if n_input else 0.0
         assert got.loc[trial, "conflict_fraction"] == pytest.approx(expected, abs=1e-12)
+
+
+def test_authors_effort_samples_at_their_rate_and_weights_by_the_human_share() -> None:
+    # dt 0.05 s: every 2nd step is one of their 0.1 s samples, j = 0..24 at steps 2j.
+    # q_0 = 0.01 k at step k, so sample j is at 0.02 j: every 0.5 s window (5 samples)
+    # moves 0.1 rad; 20 windows, beta 0.5 at both ends -> 20 * 0.5 * 0.1 = 1.0 rad.
+    # a_h = (2, -1): |a_h|_1 = 3; samples at t = 0.05 (2j + 1) >= 2 s are j = 20..24,
+    # so the command form is 5 * 0.5 * 3 = 7.5.
+    rows = [
+        _step(7, 0.05 * (k + 1), (1.0, 0.0, 0.0), (0.01 * k,), 0.5, (2.0, -1.0), (), 0, FAR)
+        for k in range(50)
+    ]
+    trials = make_trials(q_start=False).iloc[:1].assign(trial=7, dt=0.05)
+    got = trial_metrics(pd.DataFrame(rows, columns=list(STEP_COLUMNS)), trials)
+    assert got.loc[7, "authors_effort"] == pytest.approx(1.0, abs=1e-12)
+    assert got.loc[7, "authors_command_effort"] == pytest.approx(7.5, abs=1e-12)

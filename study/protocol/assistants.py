@@ -21,6 +21,14 @@ the overrides (``arbitration.agreement_windw: unknown field (known: ...)``).
 The built-in conditions are variants too (:data:`BUILTIN`), with no overrides.
 The assistant classes are imported only when a config is built, so loading a
 protocol without variants does not load torch.
+
+A variant's ``recipe`` (one of :data:`RECIPES`) picks whose implementation of
+its kind it is: ``sari`` (the default, left out of the resolved protocol) or
+``authors``, what the paper's authors' public code ran (:mod:`assist.authors`:
+``AuthorsConfig`` for ``sari``, ``dagger`` and ``dropout``, whose
+:data:`AUTHORS_PRESETS` make them behaviour cloning and MC dropout, and
+``AuthorsBayesConfig`` for ``bayes``). Its ``config`` then overrides single
+choices of that recipe (``{recipe: authors, kind: sari, config: {gain: 1.0}}``).
 """
 
 from __future__ import annotations
@@ -42,6 +50,19 @@ KINDS = ("sari", "dagger", "dropout", "bayes", "noassist")
 MODEL_KINDS = ("sari", "dagger", "dropout")
 """Kinds fit on recorded interactions (they have a data scope)."""
 
+RECIPES = ("sari", "authors")
+"""Whose implementation a variant runs: sari's (the default) or the paper's authors'."""
+
+AUTHORS_PRESETS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
+    {
+        "sari": MappingProxyType({}),
+        "dagger": MappingProxyType({"policy": "state"}),
+        "dropout": MappingProxyType({"dropout": 0.1}),
+        "bayes": MappingProxyType({}),
+    }
+)
+"""The authors' recipe of each kind, as overrides of their config's defaults."""
+
 VARIANT_SCOPES = ("task", "all")
 """Data scopes a variant may fix (else the phase's ``data_scope`` applies)."""
 
@@ -51,15 +72,19 @@ class AssistantVariant(StrictModel):
 
     Attributes:
         kind: One of :data:`KINDS`.
+        recipe: One of :data:`RECIPES`.
         scope: ``task`` or ``all`` for a model kind; None: the phase's ``data_scope``.
         config: Overrides of the kind's learner config (nested configs as mappings).
         label: Name of the condition in the report (None: the condition's name).
     """
 
     kind: Annotated[str, one_of("kind", KINDS)]
+    recipe: Annotated[str, one_of("recipe", RECIPES)] = "sari"
     scope: Annotated[str, one_of("scope", VARIANT_SCOPES)] | None = None
     config: dict[str, Any] = Field(default_factory=dict)
     label: str | None = None
+
+    omitted_when_default = ("recipe",)
 
     @model_validator(mode="after")
     def _valid_config(self) -> AssistantVariant:
@@ -71,8 +96,12 @@ class AssistantVariant(StrictModel):
             )
         if "seed" in self.config:
             raise Problem("set by the runner for every fit (from the run seed)", "config", "seed")
+        if self.recipe != "sari" and self.kind not in AUTHORS_PRESETS:
+            known = ", ".join(AUTHORS_PRESETS)
+            raise Problem(f"a {self.kind} assistant has one recipe (kinds with two: {known})",
+                          "recipe")
         try:
-            learner_config(self.kind, self.config)
+            learner_config(self.kind, self.config, recipe=self.recipe)
         except Problem as err:
             raise Problem(err.reason, "config", *err.path) from None
         return self
@@ -85,7 +114,9 @@ class AssistantVariant(StrictModel):
 
 def _builtin(kind: str, scope: str | None = None) -> AssistantVariant:
     # constructed without validation: no config to check, and no assistant class to import
-    return AssistantVariant.model_construct(kind=kind, scope=scope, config={}, label=None)
+    return AssistantVariant.model_construct(
+        kind=kind, recipe="sari", scope=scope, config={}, label=None
+    )
 
 
 BUILTIN: Mapping[str, AssistantVariant] = MappingProxyType(
@@ -102,8 +133,14 @@ BUILTIN: Mapping[str, AssistantVariant] = MappingProxyType(
 """Every built-in condition as a variant (the names :data:`analysis.schema.CONDITIONS` lists)."""
 
 
-def config_class(kind: str) -> type | None:
-    """The learner config dataclass of ``kind`` (None for ``noassist``)."""
+def config_class(kind: str, recipe: str = "sari") -> type | None:
+    """The learner config dataclass of ``kind`` under ``recipe`` (None for ``noassist``)."""
+    if recipe == "authors" and kind in AUTHORS_PRESETS:
+        from assist.authors import AuthorsBayesConfig, AuthorsConfig
+
+        return AuthorsBayesConfig if kind == "bayes" else AuthorsConfig
+    if recipe not in RECIPES:
+        raise Problem(f"unknown recipe {recipe!r} (known: {', '.join(RECIPES)})")
     if kind in ("sari", "dropout"):
         from assist.sari import SariConfig
 
@@ -134,13 +171,15 @@ def merged(*layers: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def learner_config(kind: str, *layers: Mapping[str, Any]) -> Any:
+def learner_config(kind: str, *layers: Mapping[str, Any], recipe: str = "sari") -> Any:
     """The learner config of ``kind`` with the override ``layers`` applied (later wins).
 
     Args:
         kind: One of :data:`KINDS`.
         layers: Mappings of config fields; a nested config (``arbitration``,
             ``deform``) is a nested mapping of its fields.
+        recipe: One of :data:`RECIPES`; ``authors`` starts from the kind's
+            :data:`AUTHORS_PRESETS`.
 
     Returns:
         A ``SariConfig``, ``DaggerConfig`` or ``BayesConfig``; None for ``noassist``.
@@ -150,7 +189,9 @@ def learner_config(kind: str, *layers: Mapping[str, Any]) -> Any:
             known ones listed), a value of the wrong type, or one the config's
             own checks refuse.
     """
-    cls = config_class(kind)
+    cls = config_class(kind, recipe)
+    if recipe == "authors" and kind in AUTHORS_PRESETS:
+        layers = (AUTHORS_PRESETS[kind], *layers)
     values = merged(*layers)
     if cls is None:
         if values:

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors import AuthorsAssistant, AuthorsBayes
 from assist.base import Assistant, NoAssist
 from assist.bayes import Bayes
 from assist.dagger import DAgger
@@ -99,9 +100,14 @@ def new_learner(variant: AssistantVariant, seed: int, train: Mapping[str, Any]) 
             of a model kind (``sari``, ``dagger`` or ``dropout``).
         seed: The fit's seed.
         train: Run-wide overrides ``{"sari": {...SariConfig fields}, "dagger":
-            {...DaggerConfig fields}}`` (nested configs as mappings); the variant's
-            own ``config`` is applied over them.
+            {...DaggerConfig fields}}`` (nested configs as mappings; the authors'
+            recipe reads ``{"authors": {...AuthorsConfig fields}}`` instead); the
+            variant's own ``config`` is applied over them.
     """
+    if variant.recipe == "authors":
+        layer = train.get("authors", {})
+        config = learner_config(variant.kind, layer, variant.config, recipe="authors")
+        return AuthorsAssistant(replace(config, seed=seed))
     layer = train.get("dagger" if variant.kind == "dagger" else "sari", {})
     config = replace(learner_config(variant.kind, layer, variant.config), seed=seed)
     if variant.kind == "sari":
@@ -186,7 +192,8 @@ def assistant_for(
         scene: The scene (Bayes's goal configurations come from it).
         phase: The phase (its known goals).
         bayes: The phase's Bayes assistant of this condition, if one was made already.
-        train: Learner config overrides (``{"bayes": {...}}`` for Bayes).
+        train: Learner config overrides (``{"bayes": {...}}`` for Bayes; the
+            authors' Bayes takes none from the run).
     """
     if model is not None:
         if not model.fitted:
@@ -196,7 +203,11 @@ def assistant_for(
         if bayes is None:
             goals = np.array([scene.target(g) for g in phase.known_goals])
             kinematics = PandaKinematics(scene.panda)
+            names = list(phase.known_goals)
+            if condition.recipe == "authors":
+                config = learner_config("bayes", condition.config, recipe="authors")
+                return AuthorsBayes(goals, names, config, kinematics, scene.panda.dt)
             config = learner_config("bayes", train.get("bayes", {}), condition.config)
-            bayes = Bayes(goals, list(phase.known_goals), config, kinematics)
+            bayes = Bayes(goals, names, config, kinematics)
         return bayes
     return NoAssist()
