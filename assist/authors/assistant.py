@@ -63,7 +63,7 @@ def _epochs(
             loss.backward()
             opt.step()
         decay.step()
-        losses.append(float(loss))
+        losses.append(float(loss.detach()))
     return losses
 
 

@@ -27,6 +27,7 @@ def _flat(config: Mapping[str, Any], prefix: str = "") -> list[str]:
 def variant_summary(variant: AssistantVariant) -> str:
     """One line of what a variant is: kind, scope, overrides (dotted paths) and label."""
     scope = f", scope {variant.scope}" if variant.scope else ""
+    scope = f", {variant.recipe} recipe{scope}" if variant.recipe != "sari" else scope
     overrides = ", ".join(_flat(variant.config)) or "no overrides"
     label = f" ({variant.label!r})" if variant.label else ""
     return f"{variant.kind}{scope}: {overrides}{label}"
