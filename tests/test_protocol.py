@@ -509,13 +509,30 @@ def _paper_data() -> dict[str, Any]:
 
 
 def test_the_shipped_protocols_register_a_plan_and_paper_writes_out_the_default() -> None:
-    from analysis.plan import default_plan, plan_sha256
+    from dataclasses import replace
 
+    from analysis.plan import AnalysisPlan, default_plan, plan_sha256
+
+    secondary = ["H1_authors_effort", "H2_authors_effort", "H3_authors_effort"]
     for path in (PAPER, SMOKE, PAPER_REAL):
         plan = load_protocol(path).plan
-        assert [h.name for h in plan.hypotheses] == ["H1", "H2", "H3", "Likert"]
+        names = [h.name for h in plan.hypotheses]
+        assert [n for n in names if n not in secondary] == ["H1", "H2", "H3", "Likert"]
         assert all(h.alpha == 0.025 and h.sidedness == "one-sided" for h in plan.hypotheses)
-    assert plan_sha256(load_protocol(PAPER).plan) == plan_sha256(default_plan())
+    # paper.yaml: the default plan, and the authors' effort as secondary dvs of H1-H3
+    paper = load_protocol(PAPER).plan
+    primary = AnalysisPlan(tuple(h for h in paper.hypotheses if h.name not in secondary))
+    assert plan_sha256(primary) == plan_sha256(default_plan())
+    for name in secondary:
+        h = paper.hypothesis(name)
+        twin = replace(default_plan().hypothesis(name.split("_")[0]), name=name, dv=h.dv)
+        assert h.dv in ("authors_effort", "authors_command_effort")
+        reasons = {
+            "margin": twin.margin,
+            "min_reduction_reason": twin.min_reduction_reason,
+            "min_complete_reason": twin.min_complete_reason,
+        }
+        assert replace(h, **reasons) == twin  # only the reasons' texts differ ("as H1")
     assert plan_sha256(load_protocol(PAPER_REAL).plan) == plan_sha256(default_plan())
 
 
