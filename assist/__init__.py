@@ -11,7 +11,9 @@ seen), ``arbitration`` (confidence to beta), ``kinematics`` (the :class:`Kinemat
 assistant asks), ``sari`` (the paper's method, :class:`SariAssistant`), and the
 baselines ``bayes`` (:class:`Bayes`), ``dagger`` (:class:`DAgger`, the same
 recipe without the latent) and ``dropout`` (:class:`DropoutDAgger`, the learned
-encoder-decoder with MC dropout); ``errors`` holds the root :class:`AssistError`.
+encoder-decoder with MC dropout); ``authors`` holds the second recipe of every
+method, what the paper's authors' public code ran (:mod:`assist.authors`);
+``errors`` holds the root :class:`AssistError`.
 """
 
 from assist.arbitration import Arbiter, ArbitrationConfig

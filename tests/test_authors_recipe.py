@@ -234,3 +234,27 @@ def test_the_default_recipe_leaves_every_recorded_protocol_and_learner_as_it_was
     learner = new_learner(_variant(kind="sari"), 3, {"sari": {"steps": 5}})
     assert isinstance(learner, SariAssistant)
     assert learner.config == learner_config("sari", {"steps": 5, "seed": 3})
+
+
+def test_the_recognition_table_decides_the_authors_rows_on_their_own_seeds() -> None:
+    from study.experiments.recognition import recognition_table
+
+    def seed(k: int) -> dict[str, Any]:
+        base = {"3": [0.10 + 0.01 * k] * 3, "5": [0.08 + 0.01 * k] * 3}
+        worse = {n: [v + 0.05 + 0.002 * k for v in vs] for n, vs in base.items()}
+        return {"errors": {"sari": base, "dagger": worse, "authors": base, "authors_bc": worse}}
+
+    table = recognition_table([seed(k) for k in range(4)])
+    claims = table["claims"]
+    # authors' Ours is 0.05 + 0.002 k below their BC on every seed: a mean difference
+    # of -0.053 m, and 2 cm better with 5 demonstrations than with 3
+    assert claims["authors_below_bc_at_3"]["estimate"] == pytest.approx(-0.053)
+    assert claims["authors_improves_with_demos"]["estimate"] == pytest.approx(-0.02)
+    assert table["final_error_m"]["authors_bc"]["5"] == pytest.approx(0.08 + 0.015 + 0.053)
+    older = recognition_table(
+        [
+            {"errors": {"sari": base, "dagger": base}}
+            for base in [seed(0)["errors"]["sari"], seed(1)["errors"]["sari"]]
+        ]
+    )
+    assert "authors_below_bc_at_3" not in older["claims"]

@@ -122,7 +122,10 @@ class AuthorsConfig:
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> AuthorsConfig:
         """Inverse of :meth:`to_dict`."""
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in data.items()})
+        fields: dict[str, Any] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in data.items()
+        }
+        return cls(**fields)
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,12 @@ at test time the participant pushes for 0.5 s of input, then lets go, and the
 robot moves alone for the rest of an 8 s trial. Measured: the distance
 between the goal and the hand at the end [m], averaged over the three goals,
 one value per seed and model and number of demonstrations.
+
+Beside sari's learned assistant and DAgger, the authors' recipe
+(:mod:`assist.authors`): their Ours (``authors``) and their behaviour cloning on
+the start and current pose (``authors_bc``), untuned, each scaled by
+:data:`AUTHORS_E1_GAIN` once the robot acts alone, as their E1 script scales
+its policy.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors import AuthorsAssistant, AuthorsConfig
 from assist.base import Assistant
 from assist.dagger import DAgger, DaggerConfig
 from assist.sari import SariAssistant, SariConfig
@@ -31,6 +38,10 @@ DEMO_TOLERANCE = 0.002
 """Distance to the goal at which a demonstration ends [m] (the tasks' success radius is 2 cm)."""
 HORIZON = 8.0
 """Length of a test trial [s]."""
+AUTHORS_E1_GAIN = 4.0
+"""Factor on the authors' policies when the robot acts alone (their E1 script's)."""
+MODELS = ("sari", "dagger", "authors", "authors_bc")
+"""The rows of the table."""
 PERSON = SimulatedConfig(sigma=0.1, delay=0.0)
 """The participant who demonstrates and leads."""
 
@@ -79,16 +90,19 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     from robot.scene import Scene
 
     rng = np.random.default_rng([seed, 1])
-    errors: dict[str, dict[str, list[float]]] = {"sari": {}, "dagger": {}}
+    errors: dict[str, dict[str, list[float]]] = {m: {} for m in MODELS}
     with Scene() as scene:
         demos = record_goal_demos(scene, 5, rng)
         test_seeds = rng.integers(2**31, size=len(GOALS))
         for n in (3, 5):
             data = [d for g in GOALS for d in demos[g][:n]]
             sari_config, dagger_config = configs(seed, quick)
+            theirs = AuthorsConfig(seed=seed, gain=AUTHORS_E1_GAIN)
             models: dict[str, Assistant] = {
                 "sari": SariAssistant(sari_config),
                 "dagger": DAgger(dagger_config),
+                "authors": AuthorsAssistant(theirs),
+                "authors_bc": AuthorsAssistant(dataclasses.replace(theirs, policy="state")),
             }
             for name, model in models.items():
                 model.fit(data)
@@ -100,7 +114,8 @@ def recognition_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Means, per-seed values and the claims of Fig. 6."""
     err = {
         m: {n: [float(np.mean(r["errors"][m][n])) for r in per_seed] for n in ("3", "5")}
-        for m in ("sari", "dagger")
+        for m in MODELS
+        if all(m in r["errors"] for r in per_seed)
     }
     return {
         "final_error_m": {m: {n: float(np.mean(v)) for n, v in d.items()} for m, d in err.items()},
@@ -109,5 +124,18 @@ def recognition_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "sari_below_dagger_at_3": paired(err["sari"]["3"], err["dagger"]["3"], "less"),
             "sari_below_dagger_at_5": paired(err["sari"]["5"], err["dagger"]["5"], "less"),
             "sari_improves_with_demos": paired(err["sari"]["5"], err["sari"]["3"], "less"),
+            **_authors_claims(err),
         },
+    }
+
+
+def _authors_claims(err: dict[str, dict[str, list[float]]]) -> dict[str, Any]:
+    """The same claims of the authors' recipe (seeds recorded before it had none)."""
+    if "authors" not in err:
+        return {}
+    a, bc = err["authors"], err["authors_bc"]
+    return {
+        "authors_below_bc_at_3": paired(a["3"], bc["3"], "less"),
+        "authors_below_bc_at_5": paired(a["5"], bc["5"], "less"),
+        "authors_improves_with_demos": paired(a["5"], a["3"], "less"),
     }

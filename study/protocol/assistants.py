@@ -98,8 +98,9 @@ class AssistantVariant(StrictModel):
             raise Problem("set by the runner for every fit (from the run seed)", "config", "seed")
         if self.recipe != "sari" and self.kind not in AUTHORS_PRESETS:
             known = ", ".join(AUTHORS_PRESETS)
-            raise Problem(f"a {self.kind} assistant has one recipe (kinds with two: {known})",
-                          "recipe")
+            raise Problem(
+                f"a {self.kind} assistant has one recipe (kinds with two: {known})", "recipe"
+            )
         try:
             learner_config(self.kind, self.config, recipe=self.recipe)
         except Problem as err:
