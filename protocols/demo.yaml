@@ -179,6 +179,57 @@ analysis:
         reason: >-
           the demo runs 8 participants; at most 2 may be incomplete, and the sensitivity
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
+    # --- secondary dependent variables: the authors' effort measures -------------
+    # Registered with the plan and reported beside the paper's time-based effort;
+    # not part of the paper's claims. H1-H3 as above with another dv
+    # (analysis/metrics.py): authors_command_effort, the authors' part-1 measure
+    # (human command, t >= 2 s), and authors_effort, their part-2/3 measure (joint
+    # motion over 0.5 s windows), both weighted by (1 - beta).
+    H1_authors_effort:
+      rule: noninferiority
+      phase: known
+      noassist_phase: known_demos
+      conditions: {new: sari, reference: bayes, noassist: noassist}
+      dv: authors_command_effort
+      test: t
+      sidedness: one-sided
+      alpha: 0.025
+      correction: holm
+      margin: {kind: share, value: 0.2, reason: as H1}
+      sensitivity: [0.1, 0.3, 0.5]
+      magnitude: {min_reduction: 0.0, reason: as H1}
+      min_complete: {n: 6, reason: as H1}
+    H2_authors_effort:
+      rule: learning
+      phase: learn
+      noassist_phase: learn
+      conditions: {new: sari, noassist: noassist}
+      dv: authors_effort
+      test: t
+      sidedness: one-sided
+      alpha: 0.025
+      correction: holm
+      margin: {kind: ratio, value: 1.2, reason: as H2}
+      sensitivity: [1.1, 1.3, 1.5]
+      magnitude: {min_reduction: 0.2, reason: as H2}
+      min_complete: {n: 6, reason: as H2}
+      trend: slopes
+      rounds: {size: 2, count: 2}
+    H3_authors_effort:
+      rule: noninferiority
+      phase: revisit
+      noassist_phase: revisit
+      conditions: {new: sari_all, reference: sari_task, noassist: noassist}
+      dv: authors_effort
+      test: t
+      sidedness: one-sided
+      alpha: 0.025
+      correction: holm
+      margin: {kind: ratio, value: 1.2, reason: as H3}
+      sensitivity: [1.1, 1.5, 2.0]
+      magnitude: {min_reduction: 0.0, reason: as H3}
+      min_complete: {n: 6, reason: as H3}
+    # --- end of the secondary dependent variables ---------------------------------
     Likert:
       rule: likert                      # every scale above the neutral point
       test: wilcoxon

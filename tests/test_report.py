@@ -294,7 +294,8 @@ def test_another_plan_is_marked_as_a_deviation(tmp_path: Path) -> None:
     assert "DEVIATION from the registered plan" in index.read_text()
     # six participants are fewer than the other plan's eight; the survey is synthetic
     verdicts = [h["verdict"] for h in stats["hypotheses"]]
-    assert verdicts == ["not evaluable"] * 3 + ["not evidence"]
+    # (H1-H3, then the authors' effort as the secondary dv of each)
+    assert verdicts == ["not evaluable"] * 6 + ["not evidence"]
 
 
 def test_a_run_without_a_plan_is_analysed_with_the_default_plan_and_says_so(
