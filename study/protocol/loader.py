@@ -1,5 +1,10 @@
 """Reading a protocol: YAML with duplicate keys refused, validation errors as one line each.
 
+Numbers are read as people write them: besides YAML 1.1's floats (``0.05``,
+``1.0e+9``), the YAML 1.2 core schema's (``5e-2``, ``1e9``, ``1.0e9``), which
+PyYAML would otherwise read as text. :func:`yaml_value` reads one value the
+same way (``sari sweep --vary sigma=5e-2``).
+
 Every failure is a :class:`~study.protocol.ProtocolError` naming the file, the
 key path and the reason: a missing or unreadable file, invalid YAML (with its
 line and column), a key given twice in one mapping, or a value the models of
@@ -11,6 +16,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+import re
 
 import yaml
 from pydantic import ValidationError
@@ -45,6 +52,19 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[
 
 
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+_YAML12_FLOAT = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?$")
+"""The YAML 1.2 core schema's float (after YAML 1.1's int and float rules, so ``12`` stays an int)."""
+_UniqueKeyLoader.add_implicit_resolver("tag:yaml.org,2002:float", _YAML12_FLOAT, list("-+0123456789."))
+
+
+def yaml_value(text: str) -> Any:
+    """One YAML value (a scalar or a flow collection), numbers read as a protocol reads them.
+
+    Raises:
+        yaml.YAMLError: If ``text`` is not YAML.
+    """
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
 
 
 def _error_line(err: Mapping[str, Any]) -> tuple[str, str]:

@@ -5,7 +5,7 @@ A key is a dotted path of :func:`study.protocol.with_overrides`
 ``interface.max_speed``...). A bare name of a simulated participant's setting
 (a field of :class:`~study.protocol.SimulatedSpec`: ``agree_cos``,
 ``patience``, ``sigma``...) stands for ``participants.simulated.<name>``.
-Values are YAML scalars or flow lists, separated by commas outside brackets:
+Values are YAML scalars or flow lists (numbers read as in a protocol: ``5e-2``), separated by commas outside brackets:
 ``--vary style_pool=[direct],[direct,arc]``. The grid is the product of the
 keys' values, the first key varying slowest.
 """
@@ -20,6 +20,7 @@ import yaml
 
 from study.errors import UsageError
 from study.protocol import SimulatedSpec
+from study.protocol.loader import yaml_value
 
 SIMULATED = "participants.simulated"
 """Where a bare participant setting's name points."""
@@ -67,7 +68,7 @@ def parse_vary(option: str) -> tuple[str, list[Any]]:
         if not raw:
             raise UsageError(f"--vary {option!r}: an empty value")
         try:
-            value = yaml.safe_load(raw)
+            value = yaml_value(raw)
         except yaml.YAMLError as exc:
             raise UsageError(f"--vary {option!r}: {raw!r} is not a YAML value ({exc})") from None
         if value in values:
