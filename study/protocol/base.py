@@ -17,9 +17,9 @@ from study.protocol.errors import Problem
 
 
 class StrictModel(BaseModel):
-    """Frozen, strict, and unknown keys are named with the known ones."""
+    """Frozen, strict, numbers finite, and unknown keys are named with the known ones."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True)
+    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, allow_inf_nan=False)
 
     omitted_when_default: ClassVar[tuple[str, ...]] = ()
     """Fields left out of a dump while they hold their default: keys added after runs

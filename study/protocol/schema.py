@@ -90,6 +90,7 @@ from study.protocol.names import (
     TaskName,
 )
 from study.protocol.participants import InterfaceSpec, Participants
+from study.protocol.plausible import check_plausible
 from study.protocol.responder import EXPERIENCE_SCALES, Responder
 from study.protocol.scene import resolve_scene
 
@@ -284,6 +285,7 @@ class Protocol(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> Protocol:
+        check_plausible(self)  # every number finite and inside its bounds (bounds.py)
         check_phase_conditions(self.phases, self.assistants)
         index: dict[str, int] = {}
         for i, phase in enumerate(self.phases):

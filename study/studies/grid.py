@@ -5,7 +5,8 @@ A key is a dotted path of :func:`study.protocol.with_overrides`
 ``interface.max_speed``...). A bare name of a simulated participant's setting
 (a field of :class:`~study.protocol.SimulatedSpec`: ``agree_cos``,
 ``patience``, ``sigma``...) stands for ``participants.simulated.<name>``.
-Values are YAML scalars or flow lists (numbers read as in a protocol: ``5e-2``), separated by commas outside brackets:
+Values are YAML scalars or flow lists (numbers read as in a protocol:
+``5e-2``), separated by commas outside brackets:
 ``--vary style_pool=[direct],[direct,arc]``. The grid is the product of the
 keys' values, the first key varying slowest.
 """
