@@ -3,6 +3,9 @@
 Start-up imports only :mod:`argparse` and the study's errors; each command's
 module (:mod:`study.commands`) and everything it needs load when it runs, so
 ``sari --help`` and ``sari validate`` stay fast.
+
+Every number given on the command line is checked before the command runs
+(:func:`study.commands.flags.check_numbers`).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import importlib
 import sys
 from collections.abc import Sequence
 
+from study.commands.flags import check_numbers, renamed, workers_option
 from study.errors import StudyError
 
 _ERROR_ROOTS = {
@@ -69,7 +73,7 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
         help="learned-assistant training profile of every study (default fast)",
     )
     p.add_argument("--seed", type=int, default=None, help="base seed (default: the protocol's)")
-    p.add_argument("--workers", type=int, default=1, help="studies at once (default 1)")
+    workers_option(p, "studies at once")
     p.add_argument(
         "--out", default=None, help="results folder (default runs/power-STUDY, runs/sweep-STUDY)"
     )
@@ -87,17 +91,22 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="sari", description="Study harness for learned shared autonomy."
     )
+    parser.add_argument("--version", action="version", version=f"sari {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser(
         "demo", help="a short simulated study end to end (protocols/demo.yaml), then its report"
     )
     p.add_argument("--out", default="runs/demo", help="run folder (default: runs/demo)")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    workers_option(p)
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
     p.set_defaults(func="study:demo")
 
-    p = sub.add_parser("reach", help="scripted reach through the safety filter; writes a picture")
+    p = sub.add_parser(
+        "reach",
+        help="scripted reach through the safety filter, down to the table's margin and held "
+        "there; writes a picture with the margin drawn",
+    )
     p.add_argument("--out", default="runs/reach", help="output folder (default: runs/reach)")
     p.set_defaults(func="sim:reach")
 
@@ -116,7 +125,24 @@ def build_parser() -> argparse.ArgumentParser:
         "--deadband", type=float, default=0.05, help="joystick deadband [full deflection]"
     )
     p.add_argument("--delay", type=float, default=0.2, help="reaction delay [s]")
-    p.add_argument("--speed", type=float, default=0.15, help="hand speed at full deflection [m/s]")
+    p.add_argument(
+        "--max-speed",
+        type=float,
+        default=0.15,
+        help="hand speed at full deflection [m/s] (protocol: interface.max_speed; the "
+        "participant's cruise deflection is participants.simulated.speed)",
+    )
+    p.add_argument(
+        "--speed",
+        nargs="?",
+        action=renamed(
+            "--speed",
+            "--max-speed",
+            "the hand's speed at full deflection [m/s] (protocol interface.max_speed), "
+            "not participants.simulated.speed, which is a deflection in (0, 1]",
+        ),
+        help=argparse.SUPPRESS,
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--input", choices=["simulated", "keyboard", "joystick"], default="simulated")
     p.add_argument(
@@ -134,12 +160,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--gif", default=None, help="write an animated GIF of the trial (rendered headless)"
     )
-    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second")
+    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second (> 0)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func="sim:trial")
 
-    p = sub.add_parser("validate", help="check a study protocol (YAML) and summarize it")
-    p.add_argument("file", help="protocol file, e.g. protocols/paper.yaml")
+    p = sub.add_parser(
+        "validate",
+        help="check a study protocol (YAML) with every check `sari run` makes, and summarize it",
+    )
+    p.add_argument("file", nargs="?", default=None, help="protocol file, e.g. protocols/paper.yaml")
+    p.add_argument(
+        "--bounds",
+        action="store_true",
+        help="print the table of plausible values with their units (Markdown) instead",
+    )
     p.set_defaults(func="study:validate")
 
     p = sub.add_parser("experiment", help="the paper's simulations: recognition, return, new-tasks")
@@ -147,9 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--seeds", type=int, default=10, help="independent evaluation seeds (default 10)"
     )
-    p.add_argument(
-        "--workers", type=int, default=None, help="worker processes (default: all cores)"
-    )
+    workers_option(p)
     p.add_argument(
         "--out", default="runs/experiments", help="folder for the JSON table and PNG figure"
     )
@@ -163,7 +195,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("method", choices=["bayes", "dagger", "dropout", "sari"])
     p.add_argument("--trials", type=int, default=8, help="configurations tried (default 8)")
     p.add_argument("--seeds", type=int, default=3, help="tuning seeds used (default 3)")
-    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    workers_option(p)
     p.add_argument("--out", default="runs/tune", help="folder for tune_METHOD.json")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.set_defaults(func="tune:tune")
@@ -200,8 +232,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("run", help="run a protocol's simulated participants into a run folder")
     p.add_argument("protocol", help="protocol file, e.g. protocols/smoke.yaml")
     p.add_argument("--participants", type=int, default=None, help="participants to run")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    workers_option(p)
     p.add_argument("--out", default=None, help="run folder (default runs/<study>)")
+    p.add_argument(
+        "--force", action="store_true", help="replace a run the folder already holds (deletes it)"
+    )
     p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
     p.add_argument(
         "--training",
@@ -256,7 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("resume", help="continue a stopped run")
     p.add_argument("folder", help="the run folder")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    workers_option(p)
     _batch_options(p)
     p.set_defaults(func="study:resume")
 
@@ -270,12 +305,23 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("replay", help="show a recorded trial again (GIF or window)")
     p.add_argument("run", help="the run folder")
-    p.add_argument("--trial", required=True, help="trial id, e.g. learn-004")
+    p.add_argument(
+        "--trial",
+        required=True,
+        help="trial id, e.g. learn-004; in a run of several participants, theirs too: "
+        "S02/learn-004 (or --participant S02)",
+    )
     p.add_argument("--participant", default=None, help="pseudonym (when several have the id)")
     p.add_argument("--gif", default=None, help="write an annotated GIF here (headless)")
     p.add_argument("--gui", action="store_true", help="play it in the PyBullet window")
     p.add_argument("--fps", type=float, default=10.0, help="GIF pictures per second of trial")
-    p.add_argument("--speed", type=float, default=1.0, help="--gui: times real time")
+    p.add_argument("--rate", type=float, default=1.0, help="--gui: times real time")
+    p.add_argument(
+        "--speed",
+        nargs="?",
+        action=renamed("--speed", "--rate", "the pace of the replay, times real time"),
+        help=argparse.SUPPRESS,
+    )
     p.set_defaults(func="export:replay")
 
     p = sub.add_parser(
@@ -315,11 +361,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("sari-study")
+    except PackageNotFoundError:
+        return "unknown (not installed)"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``sari``; errors of the harness become one line on stderr and exit status 2."""
-    args = build_parser().parse_args(argv)
-    module, name = args.func.split(":")
     try:
+        args = build_parser().parse_args(argv)
+        check_numbers(args)
+        module, name = args.func.split(":")
         func = getattr(importlib.import_module(f"study.commands.{module}"), name)
         code: int = func(args)
     except KeyboardInterrupt:

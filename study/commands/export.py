@@ -41,10 +41,16 @@ def replay(args: argparse.Namespace) -> int:
 
     if bool(args.gif) == bool(args.gui):
         raise UsageError("choose one of --gif OUT.gif and --gui")
-    trial = load_trial(args.run, args.trial, args.participant)
+    participant, sep, trial_id = args.trial.rpartition("/")
+    if sep and args.participant is not None and participant != args.participant:
+        raise UsageError(
+            f"--trial {args.trial!r} names participant {participant!r}, "
+            f"--participant {args.participant!r}: give one"
+        )
+    trial = load_trial(args.run, trial_id, participant or args.participant)
     who = f"{trial.row['participant']}/{trial.row['trial_id']}"
     if args.gui:
-        replay_gui(trial, speed=args.speed)
+        replay_gui(trial, speed=args.rate)
         print(f"replayed {who} ({len(trial.steps)} steps)")
         return 0
     path, frames = replay_gif(trial, args.gif, fps=args.fps)

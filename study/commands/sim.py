@@ -27,7 +27,12 @@ def render(args: argparse.Namespace) -> int:
 
 
 def reach(args: argparse.Namespace) -> int:
-    """The scripted reach through the safety filter, with a picture and a summary."""
+    """The scripted reach through the safety filter, with a picture and a summary.
+
+    The reach pushes 10 cm into the table below the notepad; the picture draws the
+    filter's table margin there (a square at ``table_z + table_margin``), where the
+    hand must stop.
+    """
     from robot.render import render, save_png
     from robot.safety import SafetyFilter
     from robot.scene import Scene
@@ -40,12 +45,28 @@ def reach(args: argparse.Namespace) -> int:
         summary = log.summary(scene, flt)
         import numpy as np
 
-        picture = render(scene.client, trajectories=[np.array(log.ee)], labels=["end effector"])
+        margin = flt.config.table_margin
+        x, y, _ = scene.target("notepad")
+        z = scene.panda.table_z + margin
+        half = 0.12
+        square = np.array(
+            [[x - half, y - half, z], [x + half, y - half, z], [x + half, y + half, z],
+             [x - half, y + half, z], [x - half, y - half, z]]
+        )  # fmt: skip
+        picture = render(
+            scene.client,
+            trajectories=[np.array(log.ee), square],
+            labels=["end effector", f"table margin ({100 * margin:.0f} cm above the top)"],
+        )
         path = save_png(picture, out / "demo.png")
     (out / "demo.json").write_text(json.dumps(summary, indent=2) + "\n")
     print("Scripted reach through the safety filter (notepad, into the table, open the drawer)")
     for key, value in summary.items():
         print(f"  {key:>22}: {value}")
+    print(
+        f"  the reach aimed 10 cm below the table top; the filter held the hand "
+        f"{summary['min_ee_height_m']} m above it (table margin {margin} m, drawn in the picture)"
+    )
     print(f"picture: {path}")
     print(f"summary: {out / 'demo.json'}")
     return 0
@@ -69,7 +90,7 @@ def trial(args: argparse.Namespace) -> int:
     config = SimulatedConfig(
         style=args.style, sigma=args.sigma, deadband=args.deadband, delay=args.delay
     )
-    interface = InterfaceConfig(max_speed=args.speed)
+    interface = InterfaceConfig(max_speed=args.max_speed)
     if args.input != "simulated" and not args.gui and args.input == "keyboard":
         raise UsageError("--input keyboard reads keys from the PyBullet window: add --gui")
     with Scene(gui=args.gui) as scene:

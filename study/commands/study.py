@@ -3,17 +3,38 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+
+from study.errors import UsageError
 
 
 def validate(args: argparse.Namespace) -> int:
-    """Check a protocol and print its summary."""
-    from study.protocol import describe, load_protocol, protocol_sha256
+    """Check a protocol with every check ``sari run`` makes, and print its summary and warnings.
 
+    The checks: the schema, every number against the bounds table, the derived
+    quantities, the scene's layout on the table and, with the arm loaded headless,
+    every target's reach (:func:`study.protocol.scene.check_reachable`).
+    """
+    from study.protocol import describe, load_protocol, protocol_sha256
+    from study.protocol.plausible import unusual
+    from study.protocol.scene import check_reachable
+
+    if args.bounds:
+        from study.protocol.bounds import markdown_table
+
+        print(markdown_table())
+        return 0
+    if args.file is None:
+        raise UsageError("sari validate: give a protocol file (or --bounds for the table)")
     protocol = load_protocol(args.file)
+    check_reachable(protocol.scene, protocol.source)
     print(describe(protocol))
     print(f"sha256: {protocol_sha256(protocol)}")
-    print(f"{args.file}: valid")
+    warnings = unusual(protocol)
+    for line in warnings:
+        print(f"warning: {line}")
+    print(f"{args.file}: valid" + (f" ({len(warnings)} warning(s))" if warnings else ""))
     return 0
 
 
@@ -21,17 +42,46 @@ def _phases(text: str | None) -> list[str] | None:
     return None if text is None else [name.strip() for name in text.split(",") if name.strip()]
 
 
+def _free(out: Path, force: bool) -> None:
+    """Make sure ``out`` holds no run: refuse one (naming resume and --force), or delete it."""
+    import shutil
+
+    from study.store import JOURNAL, META
+
+    held = [out / name for name in (META, JOURNAL) if (out / name).is_file()]
+    if not held:
+        return
+    if not force:
+        raise UsageError(
+            f"{out} already holds a run ({held[0].name}): `sari resume {out}` continues it, "
+            f"`sari run ... --out {out} --force` replaces it, or choose another --out"
+        )
+    shutil.rmtree(out)
+    print(f"deleted the run in {out} (--force)", file=sys.stderr)
+
+
+def _count(folder: Path) -> int:
+    """Trials journaled in a run folder (0 when it holds none yet)."""
+    from study.store import RunReader
+
+    return len(RunReader.open(folder).done()) if (folder / "meta.json").is_file() else 0
+
+
 def run(args: argparse.Namespace) -> int:
-    """Run a protocol with simulated participants."""
+    """Run a protocol with simulated participants (everything checked before the folder is made)."""
+    from study.protocol import load_protocol, with_overrides
+    from study.protocol.plausible import unusual
     from study.run.runner import run
 
-    out = args.out
-    if out is None:
-        from study.protocol import load_protocol
-
-        out = Path("runs") / load_protocol(args.protocol).study
+    protocol = load_protocol(args.protocol)
+    if args.participants is not None:  # refused here, before any folder exists
+        with_overrides(protocol, **{"participants.simulated.count": args.participants})
+    for line in unusual(protocol):
+        print(f"sari: warning: {line}", file=sys.stderr)
+    out = Path(args.out) if args.out is not None else Path("runs") / protocol.study
+    _free(out, args.force)
     folder = run(
-        args.protocol,
+        protocol,
         out,
         args.participants,
         args.workers,
@@ -41,14 +91,19 @@ def run(args: argparse.Namespace) -> int:
         phases=_phases(args.phases),
         train={"profile": args.training} if getattr(args, "training", None) else None,
     )
+    picked = set(_phases(args.phases) or [p.name for p in protocol.phases])
+    per = sum(p.trials for p in protocol.phases if p.name in picked)
+    planned = per * (args.participants or protocol.participants.count)
+    print(f"trials recorded: {_count(folder)} of {planned} planned")
     print(f"run folder: {folder}")
     return 0
 
 
 def resume(args: argparse.Namespace) -> int:
-    """Continue a stopped run."""
+    """Continue a stopped run; prints the trials found recorded and the trials run now."""
     from study.run.runner import resume
 
+    before = _count(Path(args.folder))
     folder = resume(
         args.folder,
         workers=args.workers,
@@ -56,6 +111,8 @@ def resume(args: argparse.Namespace) -> int:
         address=args.address,
         phases=_phases(args.phases),
     )
+    after = _count(folder)
+    print(f"trials recorded: {after} ({before} found recorded, {after - before} run now)")
     print(f"run folder: {folder}")
     return 0
 

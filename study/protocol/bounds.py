@@ -169,6 +169,12 @@ BOUNDS: dict[str, Bound] = {
     "--countdown": Bound("s", 0, 60, (0, 10), "wait before a trial"),
     "--hold": Bound("s", 0, 60, (0, 10), "end message on screen"),
     "--rate": Bound("times real time", 0, 100, (0.1, 10), "replay pace", low_open=True),
+    "--studies": Bound("studies", 1, 10_000, (1, 200), "simulated studies per cell"),
+    "--seeds": Bound("seeds", 1, 1000, (1, 50), "evaluation or tuning seeds"),
+    "--trials": Bound("configurations", 1, 1000, (1, 100), "tried by the search"),
+    "--width": Bound("pixels", 16, 4096, (64, 1920), "picture size"),
+    "--height": Bound("pixels", 16, 4096, (64, 1080), "picture size"),
+    "--recovery": Bound("participants", 1, 10_000, (1, 200), "simulated for recovery"),
 }
 """Every bounded parameter: protocol key paths, then command-line flags."""
 

@@ -42,6 +42,7 @@ from study.protocol import (
     trial_schedule,
     with_overrides,
 )
+from study.protocol.scene import check_reachable
 from study.run.hooks import SessionHooks, check_phases
 from study.run.learners import DEFAULT_PROFILE
 from study.run.messages import Done, StoreSink, TrialRecord, record
@@ -248,10 +249,18 @@ def run(
         The run folder.
 
     Raises:
+        UsageError, ProtocolError: For arguments or a scene that cannot run, before
+            the folder is created.
         RunFailed: If a participant raised (after the others ran and the tables
-            were written).
+            were written); the folder can be resumed once the cause is fixed.
     """
     _refuse_in_spawned_worker("run")
+    if workers < 1:
+        raise UsageError(f"workers must be >= 1, got {workers}")
+    if backend not in ("process", "ray"):
+        raise UsageError(f"unknown backend {backend!r} (choices: process, ray)")
+    if seed is not None and not 0 <= seed < 2**63:
+        raise UsageError(f"seed must be a non-negative 64-bit integer, got {seed}")
     protocol = (
         protocol_path if isinstance(protocol_path, Protocol) else load_protocol(protocol_path)
     )
@@ -271,10 +280,9 @@ def run(
     }
     if protocol.analysis is not None:  # the registered plan's identity, read by the report
         meta["plan_sha256"] = plan_sha256(protocol.plan)
-    if backend not in ("process", "ray"):
-        raise UsageError(f"unknown backend {backend!r} (choices: process, ray)")
     if phases is not None:
         check_phases(protocol, "every participant", list(phases), set())
+    check_reachable(protocol.scene, protocol.source)  # the checks that need the arm
     store = RunStore.create(out, meta, protocol_sha256(protocol))
     return _run_all(
         store, protocol, workers, backend, address=address, phases=phases, progress=progress
