@@ -1,4 +1,10 @@
-"""The base of every protocol model: frozen, strict, and unknown keys named with the known ones."""
+"""The base of every protocol model: frozen, strict, finite, bounded, unknown keys named.
+
+A model whose fields have rows in the bounds table (:mod:`study.protocol.bounds`)
+says where they sit (:attr:`StrictModel.bounds_prefix`); its numbers are then
+checked against their rows before any other check of the model, so a value that
+cannot be meant is told with its bound and unit, not through a check it upsets.
+"""
 
 from __future__ import annotations
 
@@ -13,6 +19,7 @@ from pydantic import (
     model_validator,
 )
 
+from study.protocol.bounds import bound_of
 from study.protocol.errors import Problem
 
 
@@ -33,6 +40,24 @@ class StrictModel(BaseModel):
             default = type(self).model_fields[key].get_default(call_default_factory=True)
             if isinstance(data, dict) and key in data and getattr(self, key) == default:
                 del data[key]
+        return data
+
+    bounds_prefix: ClassVar[str | None] = None
+    """Key path of this model's fields in the bounds table (``participants.simulated.``);
+    None: its numbers are only checked finite."""
+
+    @model_validator(mode="before")
+    @classmethod
+    def _within_bounds(cls, data: Any) -> Any:
+        if cls.bounds_prefix is None or not isinstance(data, Mapping):
+            return data
+        for key, value in data.items():
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                continue  # not a number: the field's type check tells
+            row = bound_of(f"{cls.bounds_prefix}{key}")
+            reason = row.refusal(value) if row is not None else None
+            if reason:
+                raise Problem(reason, str(key))
         return data
 
     @model_validator(mode="before")

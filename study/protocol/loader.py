@@ -21,7 +21,9 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from study.protocol.bounds import bound_of
 from study.protocol.errors import Problem, ProtocolError, format_path
+from study.protocol.plausible import template
 from study.protocol.schema import SOURCE, Protocol
 
 
@@ -68,6 +70,12 @@ def yaml_value(text: str) -> Any:
     return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
 
 
+_RANGE_ERRORS = frozenset(
+    ("greater_than", "greater_than_equal", "less_than", "less_than_equal", "finite_number")
+)
+"""Pydantic's errors of a number out of its field's range (told with the bounds table's row)."""
+
+
 def _error_line(err: Mapping[str, Any]) -> tuple[str, str]:
     """(path, reason) of one pydantic error, in protocol terms."""
     loc = tuple(err["loc"])
@@ -80,6 +88,10 @@ def _error_line(err: Mapping[str, Any]) -> tuple[str, str]:
     if kind == "extra_forbidden":
         return format_path(loc[:-1]), f"unknown key {loc[-1]!r}"
     value = err.get("input")
+    row = bound_of(template(loc)) if kind in _RANGE_ERRORS else None
+    if row is not None and isinstance(value, int | float) and not isinstance(value, bool):
+        reason = row.refusal(value) or f"{err['msg']} [{row.unit}] (got {value!r})"
+        return format_path(loc), reason  # the bound and its unit from the bounds table
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         reason = "expected a mapping"
     elif kind == "list_type":

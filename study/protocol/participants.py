@@ -111,6 +111,8 @@ class InterfaceSpec(StrictModel):
         max_speed: End-effector speed at full joystick deflection [m/s].
     """
 
+    bounds_prefix = "interface."
+
     max_speed: float = Field(default=InterfaceConfig().max_speed, gt=0)
 
     def config(self) -> InterfaceConfig:
@@ -146,6 +148,7 @@ class SimulatedSpec(StrictModel):
             times the participant's own time; 0: accepted until the timeout.
     """
 
+    bounds_prefix = "participants.simulated."  # rows in study/protocol/bounds.py
     count: int = Field(ge=1)
     style: StyleName = _SIM.style
     styles: dict[TaskName, StyleName] = {}

@@ -34,6 +34,7 @@ class Responder(StrictModel):
         improve_gain: Likert points per unit effort taken off over the rounds.
     """
 
+    bounds_prefix = "survey.responder."
     model: Literal["experience", "uniform"] = "uniform"
     bias_sd: float = Field(default=_DEFAULT.bias_sd, ge=0, allow_inf_nan=False)
     noise_sd: float = Field(default=_DEFAULT.noise_sd, ge=0, allow_inf_nan=False)

@@ -134,6 +134,7 @@ class Phase(StrictModel):
     share_data: bool = True
 
     omitted_when_default = ("share_data",)
+    bounds_prefix = "phases[]."
 
     @property
     def practice(self) -> bool:
@@ -188,6 +189,8 @@ class Survey(StrictModel):
     high: int = 7
     synthetic: bool = False
     responder: Responder = Responder()
+
+    bounds_prefix = "survey."
 
     @model_validator(mode="after")
     def _range(self) -> Survey:
@@ -259,6 +262,7 @@ class Protocol(StrictModel):
 
     _source: str = PrivateAttr(default="<dict>")
     omitted_when_default = ("assistants",)
+    bounds_prefix = ""
 
     @field_validator("scene")
     @classmethod
