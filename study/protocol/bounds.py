@@ -63,7 +63,7 @@ class Bound:
         above = value > self.high or (self.high_open and value == self.high)
         if below or above:
             got = _unit(_num(value), self.unit)
-            return f"{got} is outside the plausible range {self.allowed()} ({self.why})"
+            return f"{got} is outside {self.allowed()}, the plausible range ({self.why})"
         return None
 
     def remark(self, value: float) -> str | None:
