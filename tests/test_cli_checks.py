@@ -27,7 +27,7 @@ def _error(capsys: pytest.CaptureFixture[str], argv: list[str]) -> str:
     [
         (["trial", "--task", "cup", "--fps", "0"], ["--fps", "(0, 120] frames/s"]),
         (["trial", "--task", "cup", "--sigma", "-1"], ["--sigma", "participants.simulated.sigma"]),
-        (["trial", "--task", "cup", "--max-speed", "100"], ["--max-speed", "(0, 2] m/s"]),
+        (["trial", "--task", "cup", "--max-speed", "100"], ["--max-speed", "[0.005, 2] m/s"]),
         (["trial", "--task", "cup", "--delay", "10"], ["--delay", "[0, 5] s"]),
         (["trial", "--task", "cup", "--speed", "100"], ["--max-speed", "deflection"]),
         (["trial", "--task", "cup", "--sigma", "nan"], ["--sigma", "finite"]),

@@ -230,7 +230,7 @@ BAD_TABLE = [
     ("unknown_data_scope.yaml", "phases[0].data_scope", "(known: all, task, phase)"),
     ("sigma_negative.yaml", "participants.simulated.sigma", "outside [0, 2] full deflection"),
     ("probe_max_below_probe_after.yaml", "participants.simulated.probe_max", ">= probe_after"),
-    ("interface_zero_speed.yaml", "interface.max_speed", "0 m/s is outside (0, 2] m/s"),
+    ("interface_zero_speed.yaml", "interface.max_speed", "0 m/s is outside [0.005, 2] m/s"),
     ("version_not_string.yaml", "version", "expected a string (quote it in YAML) (got 1.0)"),
     ("no_such_file.yaml", "", "no such file"),
 ]

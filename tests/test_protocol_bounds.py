@@ -76,8 +76,8 @@ def test_a_protocol_accepts_sigma_5e_2(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("top", "simulated", "key", "needle"),
     [
-        ("interface: {max_speed: 1e9}", "", "interface.max_speed", "(0, 2] m/s"),
-        ("interface: {max_speed: 100}", "", "interface.max_speed", "(0, 2] m/s"),
+        ("interface: {max_speed: 1e9}", "", "interface.max_speed", "[0.005, 2] m/s"),
+        ("interface: {max_speed: 100}", "", "interface.max_speed", "[0.005, 2] m/s"),
         ("interface: {max_speed: .inf}", "", "interface.max_speed", "finite"),
         ("", "    delay: 10\n", "participants.simulated.delay", "[0, 5] s"),
         ("", "    sigma_x: 1\n", "participants.simulated", "unknown key 'sigma_x'"),
@@ -85,6 +85,7 @@ def test_a_protocol_accepts_sigma_5e_2(tmp_path: Path) -> None:
         ("", "    arc_rise: -5\n", "participants.simulated.arc_rise", "[0, 0.6] m"),
         ("", "    cautious_height: -3\n", "participants.simulated.cautious_height", "[0, 0.6] m"),
         ("", "    deadband: 0.5\n    speed: 0.3\n", "participants.simulated.speed", "deadband"),
+        ("", "    deadband: 0\n    speed: 0.001\n", "participants.simulated.speed", "m/s"),
         ("scene: {cup: {x: 5.0}}", "", "scene.cup.x", "[-3, 3] m"),
         ("scene: {cup: {x: 0.99, y: 0.0}}", "", "scene", "not entirely on the table"),
         ("scene: {cup: {x: 0.42, y: 0.30}}", "", "scene", "notepad and cup overlap"),

@@ -99,7 +99,11 @@ BOUNDS: dict[str, Bound] = {
     "seed": Bound("", 0, 2**63 - 1, (0, 2**63 - 1), "a seed is a non-negative 64-bit integer"),
     # ---------------------------------------------------------------- interface
     "interface.max_speed": Bound(
-        "m/s", 0, 2.0, (0.05, 0.5), "the Panda's hand moves at most 1.7 m/s", low_open=True
+        "m/s",
+        0.005,
+        2.0,
+        (0.05, 0.5),
+        "the Panda's hand moves at most 1.7 m/s; at 5 mm/s a 25 s trial moves it 12 cm",
     ),
     # ---------------------------------------------------------------- simulated participants
     _SIM + "count": Bound(
@@ -113,7 +117,9 @@ BOUNDS: dict[str, Bound] = {
     _SIM + "speed": Bound(
         _DEFLECTION, 0, 1, (0.2, 1), "a cruise deflection; the stick ends at 1", low_open=True
     ),
-    _SIM + "gain": Bound("1/s", 0, 100, (0.5, 10), "approach rate near the target", low_open=True),
+    _SIM + "gain": Bound(
+        "1/s", 0.05, 100, (0.5, 10), "approach rate near the target; 1/gain is a time constant"
+    ),
     _SIM + "agree_cos": Bound("cosine", -1, 1, (0, 1), "a cosine"),
     _SIM + "agree_speed": Bound(
         "share of the wanted speed", 0, 10, (0, 2), "the robot is capped at the hand's speed"
@@ -124,7 +130,7 @@ BOUNDS: dict[str, Bound] = {
     _SIM + "patience": Bound("s", 0, 60, (0, 5), "trials time out after 25 s"),
     _SIM + "arc_rise": Bound("m", 0, 0.6, (0.02, 0.3), _FLOOR),
     _SIM + "cautious_speed": Bound(
-        "factor", 0, 1, (0.1, 1), "a factor on the cruise deflection", low_open=True
+        "factor", 0.02, 1, (0.1, 1), "a factor on the cruise deflection"
     ),
     _SIM + "cautious_height": Bound("m", 0, 0.6, (0.03, 0.3), _FLOOR),
     _SIM + "trust_rate": Bound("share", 0, 1, (0, 0.5), "a share of the remaining trust"),
@@ -156,7 +162,7 @@ BOUNDS: dict[str, Bound] = {
     ),
     "scene.clearance": Bound("m", 0, 0.3, (0.005, 0.1), "gap between two objects"),
     "scene.path_separation": Bound("m", 0, 0.5, (0.02, 0.2), "targets on a 1.6 m table"),
-    "scene.view.distance": Bound("m", 0, 10, (0.5, 3), "camera to target", low_open=True),
+    "scene.view.distance": Bound("m", 0.05, 10, (0.5, 3), "camera to target"),
     "scene.view.yaw": Bound("deg", -360, 360, (-180, 180), "degrees"),
     "scene.view.pitch": Bound(
         "deg", -90, 90, (-89, 10), "degrees; -90 looks straight down", low_open=True, high_open=True
@@ -168,7 +174,7 @@ BOUNDS: dict[str, Bound] = {
     "--fps": Bound("frames/s", 0, 120, (1, 60), "pictures per second of trial", low_open=True),
     "--countdown": Bound("s", 0, 60, (0, 10), "wait before a trial"),
     "--hold": Bound("s", 0, 60, (0, 10), "end message on screen"),
-    "--rate": Bound("times real time", 0, 100, (0.1, 10), "replay pace", low_open=True),
+    "--rate": Bound("times real time", 0.01, 100, (0.1, 10), "replay pace"),
     "--studies": Bound("studies", 1, 10_000, (1, 200), "simulated studies per cell"),
     "--seeds": Bound("seeds", 1, 1000, (1, 50), "evaluation or tuning seeds"),
     "--trials": Bound("configurations", 1, 1000, (1, 100), "tried by the search"),

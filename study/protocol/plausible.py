@@ -5,9 +5,10 @@ a mapping, overrides, a sweep's grid point, a recorded run's protocol): every
 number must be finite and, where :data:`~study.protocol.bounds.BOUNDS` has its
 row, inside the row's plausible range; then the derived quantities
 (:func:`_derived`): trials in total under :data:`~study.protocol.bounds.MAX_TRIALS`,
-a cruise deflection above the deadband. :func:`unusual` lists the values
-outside their usual range, and unusual derived quantities (the hand's cruise
-speed), as warnings ``sari validate`` and ``sari run`` print.
+a cruise deflection above the deadband, a cruise speed of at least 2 mm/s.
+:func:`unusual` lists the values outside their usual range, and unusual derived
+quantities (the hand's cruise speed), as warnings ``sari validate`` and
+``sari run`` print.
 :func:`check_flag` does the same for one command-line value.
 """
 
@@ -26,6 +27,8 @@ if TYPE_CHECKING:
 
 _CRUISE_USUAL = (0.02, 0.5)
 """Usual hand speed while cruising (max_speed times the cruise deflection) [m/s]."""
+_CRUISE_MIN = 0.002
+"""Slowest hand speed while cruising that can be meant [m/s]: 5 cm in a 25 s trial."""
 
 
 def numbers(
@@ -85,6 +88,15 @@ def _derived(protocol: Protocol) -> None:
         raise Problem(
             f"the cruise deflection ({sim.speed:g}) must exceed the deadband "
             f"({sim.deadband:g} full deflection), or the participant's pushes never register",
+            "participants",
+            "simulated",
+            "speed",
+        )
+    cruise = protocol.interface.max_speed * sim.speed
+    if cruise < _CRUISE_MIN:
+        raise Problem(
+            f"the hand would cruise at {cruise:.3g} m/s (interface.max_speed x speed), below "
+            f"{_CRUISE_MIN} m/s: 5 cm in a 25 s trial",
             "participants",
             "simulated",
             "speed",
