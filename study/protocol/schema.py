@@ -60,13 +60,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import (
-    Field,
-    PrivateAttr,
-    ValidationInfo,
-    field_validator,
-    model_validator,
-)
+from pydantic import Field, PrivateAttr, ValidationInfo, field_validator, model_validator
 
 from analysis.plan import AnalysisPlan, default_plan, plan_from_mapping
 from analysis.schema import MODEL_CONDITIONS
@@ -81,14 +75,7 @@ from study.protocol.assistants import (
 )
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem
-from study.protocol.names import (
-    GoalName,
-    Name,
-    OrderName,
-    PhaseKind,
-    ScopeName,
-    TaskName,
-)
+from study.protocol.names import GoalName, Name, OrderName, PhaseKind, ScopeName, TaskName
 from study.protocol.participants import InterfaceSpec, Participants
 from study.protocol.plausible import check_plausible
 from study.protocol.responder import EXPERIENCE_SCALES, Responder
