@@ -171,3 +171,16 @@ def test_replay_takes_the_participant_in_the_trial_id(
     with pytest.raises(SystemExit):
         command(args)
     assert asked == {"trial": "learn-004", "participant": "S02"}
+
+
+def test_sweep_reads_numbers_as_written_and_refuses_the_implausible(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from study.studies.grid import parse_vary
+
+    assert parse_vary("sigma=5e-2,1e-1") == ("participants.simulated.sigma", [0.05, 0.1])
+    out = tmp_path / "sweep"
+    argv = ["sweep", str(SMOKE), "--vary", "interface.max_speed=0.1,1e9", "--n", "2"]
+    line = _error(capsys, [*argv, "--out", str(out)])
+    assert "interface.max_speed: 1000000000 m/s is outside [0.005, 2] m/s" in line
+    assert not out.exists()

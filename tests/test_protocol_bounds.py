@@ -226,11 +226,9 @@ def test_a_bound_refuses_exactly_the_values_outside_its_interval(
 
 
 def _leaves(protocol: Protocol) -> list[tuple[str, str, str]]:
-    """(override path, row key, path in messages) of every number outside ``analysis``."""
+    """(override path, row key, path in messages) of every number of the protocol."""
     out = []
     for loc, _ in numbers(protocol.model_dump(mode="python")):
-        if loc[0] == "analysis":
-            continue  # the analysis plan's own checks (analysis.plan) read it
         dotted = ".".join(str(part) for part in loc)
         out.append((dotted, template(loc), format_path(loc)))
     return out
@@ -246,6 +244,8 @@ def test_every_number_of_a_protocol_refuses_infinity_and_its_row_the_implausible
             with pytest.raises(ProtocolError) as err:
                 with_overrides(smoke, **{dotted: bad})
             assert "\n" not in str(err.value)
+        if dotted.startswith("analysis."):
+            continue  # the plan's ranges are the analysis plan's own (analysis.plan)
         row = bound_of(key)
         assert row is not None, key
         beyond = row.high + max(1.0, abs(row.high))
