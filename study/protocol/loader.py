@@ -1,5 +1,10 @@
 """Reading a protocol: YAML with duplicate keys refused, validation errors as one line each.
 
+Numbers are read as people write them: besides YAML 1.1's floats (``0.05``,
+``1.0e+9``), the YAML 1.2 core schema's (``5e-2``, ``1e9``, ``1.0e9``), which
+PyYAML would otherwise read as text. :func:`yaml_value` reads one value the
+same way (``sari sweep --vary sigma=5e-2``).
+
 Every failure is a :class:`~study.protocol.ProtocolError` naming the file, the
 key path and the reason: a missing or unreadable file, invalid YAML (with its
 line and column), a key given twice in one mapping, or a value the models of
@@ -8,6 +13,7 @@ line and column), a key given twice in one mapping, or a value the models of
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -15,7 +21,9 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
+from study.protocol.bounds import bound_of
 from study.protocol.errors import Problem, ProtocolError, format_path
+from study.protocol.plausible import template
 from study.protocol.schema import SOURCE, Protocol
 
 
@@ -46,6 +54,27 @@ def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode) -> dict[
 
 _UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
+_YAML12_FLOAT = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?$")
+"""The YAML 1.2 core schema's float (tried after YAML 1.1's int rule: ``12`` stays an int)."""
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", _YAML12_FLOAT, list("-+0123456789.")
+)
+
+
+def yaml_value(text: str) -> Any:
+    """One YAML value (a scalar or a flow collection), numbers read as a protocol reads them.
+
+    Raises:
+        yaml.YAMLError: If ``text`` is not YAML.
+    """
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+
+
+_RANGE_ERRORS = frozenset(
+    ("greater_than", "greater_than_equal", "less_than", "less_than_equal", "finite_number")
+)
+"""Pydantic's errors of a number out of its field's range (told with the bounds table's row)."""
+
 
 def _error_line(err: Mapping[str, Any]) -> tuple[str, str]:
     """(path, reason) of one pydantic error, in protocol terms."""
@@ -59,6 +88,10 @@ def _error_line(err: Mapping[str, Any]) -> tuple[str, str]:
     if kind == "extra_forbidden":
         return format_path(loc[:-1]), f"unknown key {loc[-1]!r}"
     value = err.get("input")
+    row = bound_of(template(loc)) if kind in _RANGE_ERRORS else None
+    if row is not None and isinstance(value, int | float) and not isinstance(value, bool):
+        reason = row.refusal(value) or f"{err['msg']} [{row.unit}] (got {value!r})"
+        return format_path(loc), reason  # the bound and its unit from the bounds table
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         reason = "expected a mapping"
     elif kind == "list_type":

@@ -60,13 +60,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from pydantic import (
-    Field,
-    PrivateAttr,
-    ValidationInfo,
-    field_validator,
-    model_validator,
-)
+from pydantic import Field, PrivateAttr, ValidationInfo, field_validator, model_validator
 
 from analysis.plan import AnalysisPlan, default_plan, plan_from_mapping
 from analysis.schema import MODEL_CONDITIONS
@@ -81,15 +75,9 @@ from study.protocol.assistants import (
 )
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem
-from study.protocol.names import (
-    GoalName,
-    Name,
-    OrderName,
-    PhaseKind,
-    ScopeName,
-    TaskName,
-)
+from study.protocol.names import GoalName, Name, OrderName, PhaseKind, ScopeName, TaskName
 from study.protocol.participants import InterfaceSpec, Participants
+from study.protocol.plausible import check_plausible
 from study.protocol.responder import EXPERIENCE_SCALES, Responder
 from study.protocol.scene import resolve_scene
 
@@ -133,6 +121,7 @@ class Phase(StrictModel):
     share_data: bool = True
 
     omitted_when_default = ("share_data",)
+    bounds_prefix = "phases[]."
 
     @property
     def practice(self) -> bool:
@@ -187,6 +176,8 @@ class Survey(StrictModel):
     high: int = 7
     synthetic: bool = False
     responder: Responder = Responder()
+
+    bounds_prefix = "survey."
 
     @model_validator(mode="after")
     def _range(self) -> Survey:
@@ -258,6 +249,7 @@ class Protocol(StrictModel):
 
     _source: str = PrivateAttr(default="<dict>")
     omitted_when_default = ("assistants",)
+    bounds_prefix = ""
 
     @field_validator("scene")
     @classmethod
@@ -284,6 +276,7 @@ class Protocol(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> Protocol:
+        check_plausible(self)  # every number finite and inside its bounds (bounds.py)
         check_phase_conditions(self.phases, self.assistants)
         index: dict[str, int] = {}
         for i, phase in enumerate(self.phases):
