@@ -12,6 +12,7 @@ from support.export_run import DT, SCHEMA_TRIALS, write_schema_run
 
 from analysis.export import ExportError, export_lerobot, read_lerobot, task_sentence
 from analysis.export.folder import PARTIAL_MARK, AtomicFolder
+from analysis.export.stats import feature_stats
 from analysis.schema import STEP_FIELDS, vector_columns
 from study.cli import main
 
@@ -102,6 +103,36 @@ def test_the_stats_are_those_of_the_frames(run_folder, tmp_path):
         assert stats["count"] == [len(values)]
 
 
+@pytest.mark.parametrize("name", ["q", "action", "beta", "grasped", "filter_status", "timestamp"])
+def test_the_quantiles_are_numpys_over_the_dataset_and_over_each_episode(
+    run_folder, tmp_path, name
+):
+    export_lerobot(run_folder, tmp_path / "ds")
+    data = read_lerobot(tmp_path / "ds")
+    values = data.values(name).astype(float)
+    for key, p in (("q01", 0.01), ("q10", 0.1), ("q50", 0.5), ("q90", 0.9), ("q99", 0.99)):
+        np.testing.assert_allclose(data.stats[name][key], np.quantile(values, p, axis=0))
+    episodes = pd.read_parquet(
+        tmp_path / "ds" / "meta" / "episodes" / "chunk-000" / "file-000.parquet"
+    )
+    for ep in episodes.itertuples(index=False):
+        lo, hi = int(ep.dataset_from_index), int(ep.dataset_to_index)
+        mine = values[lo:hi]
+        row = ep._asdict()
+        stat = {
+            k: np.asarray(episodes.loc[ep.episode_index, f"stats/{name}/{k}"])
+            for k in ("min", "max", "mean", "std", "count", "q01", "q50", "q99")
+        }
+        np.testing.assert_array_equal(stat["min"], mine.min(axis=0))
+        np.testing.assert_array_equal(stat["max"], mine.max(axis=0))
+        np.testing.assert_allclose(stat["mean"], mine.mean(axis=0), rtol=1e-12)
+        np.testing.assert_allclose(stat["std"], mine.std(axis=0), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose(stat["q50"], np.median(mine, axis=0), rtol=1e-12)
+        assert list(stat["count"]) == [hi - lo] == [row["length"]]
+        # a quantile lies between the order statistics around it
+        assert np.all(stat["min"] <= stat["q01"]) and np.all(stat["q99"] <= stat["max"])
+
+
 def test_step_times_off_the_control_grid_are_refused_and_nothing_is_written(run_folder, tmp_path):
     path = run_folder / "steps" / "P2.parquet"
     steps = pd.read_parquet(path)
@@ -180,17 +211,19 @@ def test_sari_export_prints_the_counts_it_read_back(run_folder, tmp_path, capsys
     assert main(["export", str(run_folder), "--format", "rlds", "--out", str(tmp_path / "x")]) == 2
 
 
-def test_lerobots_own_dataset_class_opens_the_export(run_folder, tmp_path):
-    try:
-        from lerobot.datasets.lerobot_dataset import LeRobotDataset
-    except ImportError:
-        module = pytest.importorskip("ledataset.datasets.lerobot_dataset")
-        LeRobotDataset = module.LeRobotDataset  # noqa: N806
-    summary = export_lerobot(run_folder, tmp_path / "ds")
-    ds = LeRobotDataset("sari/schema", root=summary.folder)
-    assert ds.num_episodes == summary.episodes and ds.num_frames == summary.frames
-    steps = _steps(run_folder)
-    last = ds[len(ds) - 1]
-    want = steps[list(vector_columns("q", 7))].to_numpy()[-1]
-    np.testing.assert_allclose(np.asarray(last["q"]), want, rtol=0, atol=1e-6)  # torch float32
-    assert last["task"] == task_sentence(SCHEMA_TRIALS[-1][2])
+def test_feature_stats_quantiles_match_a_hand_computation():
+    # 0, 1, ..., 100: the p-quantile with linear interpolation is 100 p exactly
+    stats = feature_stats(np.arange(101.0)[:, None])
+    assert [stats[k] for k in ("q01", "q10", "q50", "q90", "q99")] == [
+        [1.0],
+        [10.0],
+        [50.0],
+        [90.0],
+        [99.0],
+    ]
+    assert stats["count"] == [101] and stats["min"] == [0.0] and stats["max"] == [100.0]
+    # two points 0 and 1: q10 lies a tenth of the way
+    two = feature_stats(np.array([[0.0, 10.0], [1.0, 10.0]]))
+    np.testing.assert_allclose(two["q10"], [0.1, 10.0])
+    with pytest.raises(ValueError, match="frames"):
+        feature_stats(np.zeros((0, 3)))

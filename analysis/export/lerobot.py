@@ -3,9 +3,10 @@
 Layout written (LeRobot's ``codebase_version`` ``v3.0``)::
 
     meta/info.json                          fps, features, totals, path templates, "sari" block
-    meta/stats.json                         per feature: mean, std, min, max, count
+    meta/stats.json                         per feature: min, max, mean, std, count, q01..q99
     meta/tasks.parquet                      task sentence (index) -> task_index
-    meta/episodes/chunk-000/file-000.parquet one row per episode, with the trial's metadata
+    meta/episodes/chunk-000/file-000.parquet one row per episode: the trial's metadata
+                                            and the episode's stats/<feature>/<stat>
     data/chunk-CCC/file-FFF.parquet         the frames, episodes never split across files
 
 Frames come from ``steps/<participant>.parquet`` with the values as recorded
@@ -39,6 +40,7 @@ import pyarrow.parquet as pq
 
 from analysis.export.features import DONE, FEATURES, INDEX_FEATURES, STATE, info_features
 from analysis.export.folder import AtomicFolder, ExportError
+from analysis.export.stats import episode_stat_columns, feature_stats
 from analysis.export.tasks import task_sentence
 from analysis.load import load
 from analysis.schema import N_JOINTS, vector_columns
@@ -148,17 +150,6 @@ def _column(values: np.ndarray) -> pa.Array:
         return pa.array(values[:, 0])
     flat = pa.array(np.ascontiguousarray(values).reshape(-1))
     return pa.FixedSizeListArray.from_arrays(flat, values.shape[1])
-
-
-def _stats(values: np.ndarray) -> dict[str, list[float] | list[int]]:
-    x = values.astype(np.float64)
-    return {
-        "mean": x.mean(axis=0).tolist(),
-        "std": x.std(axis=0).tolist(),
-        "min": x.min(axis=0).tolist(),
-        "max": x.max(axis=0).tolist(),
-        "count": [len(x)],
-    }
 
 
 def _parquet_bytes(table: pa.Table) -> bytes:
@@ -275,10 +266,10 @@ def export_lerobot(
             )
             for e in eps:
                 rows[e]["data/chunk_index"], rows[e]["data/file_index"] = chunk, file
-        folder.write_bytes(EPISODES_PATH, _parquet_bytes(_episode_table(rows)))
+        folder.write_bytes(EPISODES_PATH, _parquet_bytes(_episode_table(rows, per_episode, names)))
         tasks = pd.DataFrame({"task_index": list(sentences.values())}, index=list(sentences))
         folder.write_bytes(TASKS_PATH, _parquet_bytes(pa.Table.from_pandas(tasks)))
-        stats = {k: _stats(np.concatenate([a[k] for a in per_episode])) for k in names}
+        stats = {k: feature_stats(np.concatenate([a[k] for a in per_episode])) for k in names}
         folder.write_bytes(STATS_PATH, _json_bytes(stats))
         info = {
             "codebase_version": CODEBASE_VERSION,
@@ -312,8 +303,10 @@ def export_lerobot(
     return ExportSummary(path, len(rows), total, fps, tuple(sentences), tuple(left_out))
 
 
-def _episode_table(rows: list[dict[str, Any]]) -> pa.Table:
-    """The episodes table: LeRobot's columns, then the trials' metadata."""
+def _episode_table(
+    rows: list[dict[str, Any]], per_episode: list[dict[str, np.ndarray]], names: list[str]
+) -> pa.Table:
+    """The episodes table: LeRobot's columns, the trials' metadata, each episode's stats."""
 
     def values(key: str) -> list[Any]:
         out = [r.get(key) for r in rows]
@@ -337,4 +330,5 @@ def _episode_table(rows: list[dict[str, Any]]) -> pa.Table:
         elif kind == pa.int64():
             vals = [None if v is None else int(v) for v in vals]
         columns[key] = pa.array(vals, kind)
+    columns.update(episode_stat_columns(per_episode, names))
     return pa.table(columns)
