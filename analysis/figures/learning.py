@@ -29,6 +29,10 @@ def learning_curve_figure(
 ) -> Figure:
     """Effort over the repetitions of a phase per task: mean and 95 % CI over participants.
 
+    Every trial is drawn too (a small faint dot), and the shared y axis runs
+    from 0 to above the largest plotted value (trial, mean or CI end), so no
+    trial and no interval is cut off.
+
     Args:
         data: The run, or its trials table.
         phase: The phase whose repetitions make the x axis.
@@ -55,6 +59,7 @@ def learning_curve_figure(
     tasks = ordered(rows["task"])
     conds = phase_conditions(data, trials, phase)
     n_max = int(rows["n"].max())
+    plotted: list[float] = [0.0]
     fig, axes = subplots(
         1,
         len(tasks),
@@ -72,8 +77,11 @@ def learning_curve_figure(
             x = per.index.to_numpy(dtype=float) + offset
             mu_a = np.array([c[0] for c in ci])
             half_a = np.array([c[1] for c in ci])
+            for col in per.columns:
+                ax.plot(x, per[col].to_numpy(float), ".", color=colour(cond), alpha=0.3, ms=3)
             ax.plot(x, mu_a, "o-", color=colour(cond), label=label(cond), lw=1.6, ms=4)
             ok = np.isfinite(half_a)
+            plotted += [*per.to_numpy(float).ravel(), *(mu_a[ok] + half_a[ok]), *mu_a]
             ax.errorbar(
                 x[ok], mu_a[ok], yerr=half_a[ok], fmt="none", ecolor=colour(cond), capsize=3
             )
@@ -88,8 +96,11 @@ def learning_curve_figure(
         ax.set_xlim(0.5, n_max + 0.5)
         ax.set_xlabel("trial of the task [-]")
         ax.set_title(f"task: {task}")
-        ax.set_ylim(bottom=0)
         ax.grid(axis="y", color="0.9", lw=0.6)
+    # limits from the data, set once all panels are drawn (a limit set while drawing
+    # freezes the shared axis at the panels drawn so far)
+    top = float(np.nanmax(plotted))
+    axes[0][0].set_ylim(0.0, top * 1.08 if top > 0 else 1.0)
     axes[0][0].set_ylabel("human effort [-]" if value == "effort" else value)
     axes[0][0].legend(frameon=False, fontsize=8, loc="best")
     fig.suptitle(

@@ -22,6 +22,10 @@ from analysis.schema import SURVEY_COLUMNS
 
 META, TRIALS, SURVEY, STEPS = "meta.json", "trials.parquet", "survey.parquet", "steps"
 
+FINISHED = "finished.json"
+"""When the run last finished (``{"finished": ISO time, "trials": n}``), written by the
+runner once every participant ran (absent in runs that stopped, or made before it existed)."""
+
 KEYS: tuple[str, ...] = ("participant", "trial_id")
 """The key of a trial in a run (also in front of every step row)."""
 

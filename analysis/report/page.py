@@ -36,6 +36,7 @@ from analysis.figures import (
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
 from analysis.report.document import Statistics
+from analysis.report.finished import finished_text
 from analysis.report.variants import variants_html
 
 HYPOTHESIS_PHASES: Mapping[str, tuple[str, ...]] = {
@@ -185,7 +186,7 @@ def _run_info(run: Run) -> str:
         ("phases", ", ".join(run.phases)),
         ("trials", f"{len(trials)} ({int(success.sum())} successful)"),
         ("created", run.meta.get("created", "?")),
-        ("finished", run.meta.get("finished", "not recorded")),
+        ("finished", finished_text(run)),
         ("training overrides", json.dumps(run.meta.get("train") or {})),
     ]
     versions = run.meta.get("versions") or {}

@@ -26,6 +26,10 @@ REPORT_DIR = "report"
 
 _PROTECTED = (STEPS, "models", "parts")
 
+FILE_MODE = 0o644
+"""Mode of the written report files: readable by everyone who can reach the folder
+(the temp file ``mkstemp`` makes is owner-only, 0600)."""
+
 
 class ReportError(AnalysisError):
     """The report cannot be written (a bad output folder...)."""
@@ -37,6 +41,7 @@ def _atomic_write_text(path: Path, text: str) -> None:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
             handle.write(text)
             handle.flush()
+            os.fchmod(handle.fileno(), FILE_MODE)
             os.fsync(handle.fileno())
         os.replace(tmp, path)
     except BaseException:

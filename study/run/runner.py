@@ -42,6 +42,7 @@ from study.protocol import (
     trial_schedule,
     with_overrides,
 )
+from study.run.finished import mark_finished
 from study.run.hooks import SessionHooks, check_phases
 from study.run.learners import DEFAULT_PROFILE
 from study.run.messages import Done, StoreSink, TrialRecord, record
@@ -190,6 +191,7 @@ def _run_all(
             f"{len(failures)} participant(s) failed in {store.folder} (the others are "
             "recorded; `sari resume` re-runs what is missing):\n" + "\n".join(failures)
         )
+    mark_finished(store.folder, len(store.done()))
     return store.folder
 
 

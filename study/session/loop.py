@@ -20,6 +20,7 @@ from typing import Any, TextIO
 
 from study.errors import UsageError
 from study.protocol import INPUTS, Protocol, load_protocol
+from study.run.finished import mark_finished
 from study.run.hooks import PhaseOrderError, SessionStopped
 from study.run.runner import run_participant
 from study.session.hooks import ExperimenterHooks, ParticipantFactory
@@ -156,6 +157,8 @@ def run_session(
     finally:
         hooks.close()
         store.finalize()
+        if complete:
+            mark_finished(folder, len(store.done()))
         trials = sum(1 for p, _ in store.done() if p == participant)
         _report(console_out, loaded, folder, participant, kind, complete, resumable, store)
     return SessionResult(folder, participant, index, complete, hooks.stopped_at, trials)
