@@ -53,7 +53,8 @@ class SeatView:
     The default sits behind the robot's base, off to its right and above, looking
     across the table roughly along +x (the direction the up arrow moves the hand),
     so that the keys' directions match what the person sees and the arm does not
-    hide the table.
+    hide the table. It looks at the middle of the objects of the default layout,
+    from close enough that they fill the window's middle rather than a fifth of it.
 
     Attributes:
         distance: Distance of the camera from ``target`` [m].
@@ -62,10 +63,10 @@ class SeatView:
         target: The point looked at [m].
     """
 
-    distance: float = 1.6
+    distance: float = 1.1
     yaw: float = -60.0
-    pitch: float = -45.0
-    target: tuple[float, float, float] = (0.42, 0.0, 0.05)
+    pitch: float = -50.0
+    target: tuple[float, float, float] = (0.47, -0.03, 0.10)
 
     def __post_init__(self) -> None:
         """Refuse a camera that cannot frame anything."""

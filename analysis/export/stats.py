@@ -17,7 +17,7 @@ values are what a test can check.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 
 import numpy as np
@@ -61,7 +61,7 @@ def feature_stats(values: np.ndarray) -> dict[str, list[float] | list[int]]:
 
 
 def episode_stat_columns(
-    per_episode: list[Mapping[str, np.ndarray]], names: list[str]
+    per_episode: Sequence[Mapping[str, np.ndarray]], names: Sequence[str]
 ) -> dict[str, pa.Array]:
     """The ``stats/<feature>/<stat>`` columns of ``meta/episodes``, one row per episode.
 

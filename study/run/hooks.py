@@ -87,7 +87,12 @@ class SessionHooks:
         return "start"
 
     def after(self, info: TrialInfo, row: Mapping[str, Any]) -> bool:
-        """After a trial is recorded: True to run it again (a redo; both are kept)."""
+        """After a trial is recorded: True to run it again (a redo; both are kept).
+
+        ``row`` is the recorded trial row with the trial's own measures
+        (:meth:`study.trial.loop.TrialResult.metrics`: ``input_time_s``,
+        ``mean_beta``...) under it, for a summary of the trial.
+        """
         return False
 
     def survey(self, participant: str, survey: Survey) -> pd.DataFrame | None:

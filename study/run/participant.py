@@ -303,10 +303,11 @@ class ParticipantSession:
             self.sink.record_trial(
                 info.participant, tid, seed, result.step_frame(trial=first.index), row
             )
+            metrics = result.metrics()  # the trial's measures, for the hooks' summary too
             if self._reads_experience:
-                self._experience(p, row, result.metrics())
+                self._experience(p, row, metrics)
             last = result.interaction()
-            if not self.hooks.after(info, row):
+            if not self.hooks.after(info, {**metrics, **row}):
                 return last
             attempt += 1
 

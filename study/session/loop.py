@@ -24,6 +24,7 @@ from study.run.finished import mark_finished
 from study.run.hooks import PhaseOrderError, SessionStopped
 from study.run.runner import run_participant
 from study.session.hooks import ExperimenterHooks, ParticipantFactory
+from study.session.quiet import native_output_to_log
 from study.session.run_folder import check_pseudonym, open_store, participant_index, ran_phases
 from study.store import RunStore
 from study.trial.devices import JoystickDevice
@@ -114,7 +115,6 @@ def run_session(
     if countdown < 0:
         raise UsageError(f"countdown must be >= 0 s, got {countdown}")
     folder = Path(out) if out is not None else Path("runs") / loaded.study
-    console_out = stdout or sys.stdout
     joystick = JoystickDevice() if kind == "joystick" and make_participant is None else None
     try:
         store, recorded_train = open_store(loaded, folder, participant, kind, resume, train)
@@ -122,45 +122,49 @@ def run_session(
         if joystick is not None:
             joystick.close()
         raise
-    hooks = ExperimenterHooks(
-        loaded,
-        kind,
-        stdin or sys.stdin,
-        console_out,
-        ran=ran_phases(store, participant),
-        gui=gui,
-        paced=paced,
-        countdown=countdown,
-        make_participant=make_participant,
-        joystick=joystick,
-    )
-    complete, resumable = False, True
-    try:
-        run_participant(
+    with native_output_to_log(gui and stdout is None) as log:
+        console_out = stdout or sys.stdout  # inside: the terminal, PyBullet's C output aside
+        if log is not None:
+            console_out.write(f"(PyBullet's own messages go to {log})\n")
+        hooks = ExperimenterHooks(
             loaded,
-            index,
-            store,
-            int(store.meta["seed"]),
-            train=recorded_train,
-            participant=participant,
-            hooks=hooks,
+            kind,
+            stdin or sys.stdin,
+            console_out,
+            ran=ran_phases(store, participant),
+            gui=gui,
+            paced=paced,
+            countdown=countdown,
+            make_participant=make_participant,
+            joystick=joystick,
         )
-        complete = True
-    except SessionStopped:
-        pass
-    except PhaseOrderError as exc:
-        resumable = False
-        raise PhaseOrderError(
-            f"{exc}. The skipped trials stand as recorded in {folder}, so this session of "
-            f"{participant} cannot go on"
-        ) from None
-    finally:
-        hooks.close()
-        store.finalize()
-        if complete:
-            mark_finished(folder, len(store.done()))
-        trials = sum(1 for p, _ in store.done() if p == participant)
-        _report(console_out, loaded, folder, participant, kind, complete, resumable, store)
+        complete, resumable = False, True
+        try:
+            run_participant(
+                loaded,
+                index,
+                store,
+                int(store.meta["seed"]),
+                train=recorded_train,
+                participant=participant,
+                hooks=hooks,
+            )
+            complete = True
+        except SessionStopped:
+            pass
+        except PhaseOrderError as exc:
+            resumable = False
+            raise PhaseOrderError(
+                f"{exc}. The skipped trials stand as recorded in {folder}, so this session of "
+                f"{participant} cannot go on"
+            ) from None
+        finally:
+            hooks.close()
+            store.finalize()
+            if complete:
+                mark_finished(folder, len(store.done()))
+            trials = sum(1 for p, _ in store.done() if p == participant)
+            _report(console_out, loaded, folder, participant, kind, complete, resumable, store)
     return SessionResult(folder, participant, index, complete, hooks.stopped_at, trials)
 
 

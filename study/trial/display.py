@@ -5,10 +5,13 @@
 cup"), the time left, trial k of n (and "practice"), the keys, a countdown
 before the first step, a message at the end that stays until the next trial,
 and, when the protocol asks for it (``display.show_beta``), how much the robot
-is helping as a bar. When the machine cannot keep the control rate in real time
-(software rendering, a busy machine) the window says so and the experimenter's
-terminal (standard error) gets one line per trial. The experimenter's camera
-key (:data:`robot.view.FREE_CAMERA_KEY`) switches to a free camera and back.
+is helping as a bar. The trial's target is marked in the scene: an arrow
+pointing down at it and its name beside it, so that the plain shapes on the
+table need no guessing ("which cylinder is the cup?"). When the machine cannot
+keep the control rate in real time (software rendering, a busy machine) the
+experimenter's terminal (standard error) gets one line per trial; the
+participant's window says nothing of it. The experimenter's camera key
+(:data:`robot.view.FREE_CAMERA_KEY`) switches to a free camera and back.
 """
 
 from __future__ import annotations
@@ -40,6 +43,28 @@ SLOW_FRACTION = 0.95
 """A paced trial below this share of its control rate runs slower than real time."""
 _SLOW_AFTER_S = 1.0
 _REFRESH_S = 0.2
+
+MARKER_COLOUR = (0.95, 0.4, 0.0)
+"""Colour of the target's arrow and name (orange: none of the objects is)."""
+MARKER_HEIGHT = 0.18
+"""Length of the arrow above the target point [m]."""
+MARKER_GAP = 0.03
+"""Gap between the arrow's tip and the target point [m]."""
+
+
+def marker_lines(
+    target: tuple[float, float, float],
+) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+    """The segments of the arrow that points down at ``target`` [m]: the shaft and two barbs."""
+    x, y, z = target
+    tip = (x, y, z + MARKER_GAP)
+    top = (x, y, z + MARKER_GAP + MARKER_HEIGHT)
+    barb = 0.35 * MARKER_HEIGHT
+    return [
+        (top, tip),
+        ((x - barb * 0.5, y, tip[2] + barb), tip),
+        ((x + barb * 0.5, y, tip[2] + barb), tip),
+    ]
 
 
 def instruction(task: Task) -> str:
@@ -100,16 +125,20 @@ class TrialDisplay:
         width, height = window_size(client) if self.drawn else WINDOW
         self.anchor = ScreenAnchor(scene.config.view, width, height)
         self.camera = CameraToggle(client, scene.config.view)
-        ink, red = (0.05, 0.05, 0.1), (0.8, 0.05, 0.05)
+        ink = (0.05, 0.05, 0.1)
         self.title = DebugText(client, (0, 0, 0), color=ink, size=2.4)
         self.counter = DebugText(client, (0, 0, 0), color=ink, size=1.5)
         self.clock = DebugText(client, (0, 0, 0), color=ink, size=1.5)
         self.centre = DebugText(client, (0, 0, 0), color=(0.0, 0.25, 0.7), size=8.0)
         self.keys = DebugText(client, (0, 0, 0), color=(0.25, 0.25, 0.3), size=1.2)
-        self.warning = DebugText(client, (0, 0, 0), color=red, size=1.3)
         self.beta_label = DebugText(client, (0, 0, 0), color=ink, size=1.3)
         self.bar_back = DebugLine(client, color=(0.8, 0.8, 0.8), width=12)
         self.bar = DebugLine(client, color=(0.0, 0.45, 0.75), width=12)
+        x, y, z = (float(v) for v in scene.target(task.name))
+        self.target = (x, y, z)
+        """The point the arrow points at [m] (the task's end-effector target)."""
+        self.marker = [DebugLine(client, color=MARKER_COLOUR, width=6) for _ in range(3)]
+        self.marker_label = DebugText(client, (0, 0, 0), color=MARKER_COLOUR, size=1.6)
         self.last = -1.0
         self.slow = False
         if self.drawn:
@@ -130,6 +159,15 @@ class TrialDisplay:
         self.keys.show(self.spec.keys, self._at(-0.95, -0.93))
         if self.spec.show_beta:
             self.beta_label.show("robot's help", self._at(0.45, -0.80))
+        self._draw_marker()
+
+    def _draw_marker(self) -> None:
+        lines = marker_lines(self.target)
+        for line, (start, end) in zip(self.marker, lines, strict=True):
+            line.show(start, end)
+        top = lines[0][0]
+        name = self.task.name.replace("_", " ")
+        self.marker_label.show(name, (top[0], top[1], top[2] + 0.02))
 
     def countdown(self) -> None:
         """Count down in the window before the first step (nothing for a zero countdown)."""
@@ -170,14 +208,11 @@ class TrialDisplay:
             self.bar_back.show(tip, full)
         rate = pacer.achieved_hz(steps)
         if t >= _SLOW_AFTER_S and rate < SLOW_FRACTION * pacer.target_hz:
-            text = (
-                f"slower than real time: {rate:.0f} of {pacer.target_hz:.0f} steps/s "
-                "(the robot moves in slow motion)"
-            )
-            self.warning.show(text, self._at(-0.95, 0.70))
-            if not self.slow:
+            if not self.slow:  # to the experimenter only: the participant is not told
                 self.say(
-                    f"sari: warning: {self.task.name} trial runs slower than real time ({text})"
+                    f"sari: warning: this {self.task.name} trial runs slower than real time "
+                    f"({rate:.0f} of {pacer.target_hz:.0f} steps/s: the robot moves in slow "
+                    "motion)"
                 )
             self.slow = True
 
