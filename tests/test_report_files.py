@@ -51,3 +51,62 @@ def test_a_finished_run_records_when_it_finished_and_how_many_trials(smoke_run: 
     assert data["trials"] == trials
     created = json.loads((smoke_run / "meta.json").read_text())["created"]
     assert datetime.fromisoformat(created) <= datetime.fromisoformat(data["finished"])
+
+
+def test_conditions_have_one_name_in_figures_and_tables_and_the_papers_once(
+    tmp_path: Path,
+) -> None:
+    import re
+
+    from analysis.figures import PAPER_NAMES, effort_figure, label
+    from analysis.load import load
+
+    run = load(write_tiny_run(tmp_path / "run"))
+    fig = effort_figure(run)
+    ticks = {t.get_text() for ax in fig.axes for t in ax.get_xticklabels()}
+    assert ticks and ticks <= set(run.conditions)  # the protocol's names, as in the tables
+    assert all(label(c) == c for c in run.conditions)
+    page = write_report(tmp_path / "run").read_text()
+    row = re.search(r"<th>conditions</th><td>([^<]*)</td>", page)
+    assert row is not None
+    for condition in run.conditions:  # the page escapes the apostrophe
+        assert f"{condition} (the paper&#x27;s {PAPER_NAMES[condition]})" in row.group(1)
+
+
+def test_exact_ties_are_counted_by_hand() -> None:
+    import pandas as pd
+
+    from analysis.report.ties import paired_ties
+
+    rows = [
+        # P1 known: sari and bayes both 0.5 (a tie), noassist 1.0
+        ("P1", "known", "sari", 0.5),
+        ("P1", "known", "bayes", 0.25),
+        ("P1", "known", "bayes", 0.75),
+        ("P1", "known", "noassist", 1.0),
+        # P2 known: no ties
+        ("P2", "known", "sari", 0.4),
+        ("P2", "known", "bayes", 0.6),
+        ("P2", "known", "noassist", 1.0),
+        # P1 learn: sari = noassist
+        ("P1", "learn", "sari", 0.9),
+        ("P1", "learn", "noassist", 0.9),
+    ]
+    trials = pd.DataFrame(rows, columns=["participant", "phase", "condition", "effort"])
+    # pairs: known 3 condition pairs x 2 participants = 6, learn 1 pair x 1 participant = 1
+    assert paired_ties(trials) == (2, 7)
+
+
+def test_the_report_explains_ties_with_the_probe_timer(smoke_run: Path, tmp_path: Path) -> None:
+    from support.smoke_run import copy_run
+
+    from analysis.load import load
+    from analysis.report.ties import paired_ties
+
+    run = copy_run(smoke_run, tmp_path / "run")
+    ties, pairs = paired_ties(load(run).trials)
+    page = write_report(run).read_text()
+    if ties:
+        assert f"{ties} of {pairs} paired means" in page and "probe_after" in page
+    else:
+        assert "Why paired efforts tie" not in page

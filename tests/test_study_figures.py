@@ -176,7 +176,7 @@ def test_effort_figure_has_a_panel_per_phase_and_the_marks_of_the_tests(study: R
     assert "n.s. (p = .400)" in texts
     assert any("human effort [-]" in t for t in texts)
     known = fig.axes[0]
-    assert [t.get_text() for t in known.get_xticklabels()] == ["Bayes", "Ours"]
+    assert [t.get_text() for t in known.get_xticklabels()] == ["bayes", "sari"]
     # One paired line per participant in every panel, under the boxes.
     grey = [ln for ln in known.lines if ln.get_color() == "0.55"]
     assert len(grey) == len(study.participants)
@@ -214,7 +214,7 @@ def test_learning_curve_marks_retraining_after_trials_3_and_6(study: Run) -> Non
         assert vertical == [3.5, 6.5]
         assert ax.get_xlim() == (0.5, 9.5)
         assert ax.get_xlabel() == "trial of the task [-]"
-    ours = [ln for ln in fig.axes[0].lines if ln.get_label() == "Ours"][0]
+    ours = [ln for ln in fig.axes[0].lines if ln.get_label() == "sari"][0]
     assert list(ours.get_xdata().round()) == list(range(1, 10))
     # The mean over participants of the first repetition, by hand.
     trials = study.trials
@@ -242,7 +242,7 @@ def test_beta_figure_has_a_line_per_assisted_condition_in_each_phase(smoke: Run)
     fig = beta_figure(smoke)
     assert [ax.get_title() for ax in fig.axes] == ["Known tasks", "New tasks", "Revisited tasks"]
     labels = [[ln.get_label().rsplit(" (", 1)[0] for ln in ax.lines] for ax in fig.axes]
-    assert labels == [["Bayes", "Ours"], ["Ours"], ["Ours (task)", "Ours (all)"]]
+    assert labels == [["bayes", "sari"], ["sari"], ["sari_task", "sari_all"]]
     for ax in fig.axes:
         assert ax.get_ylim() == (-0.02, 1.02)
         for line in ax.lines:

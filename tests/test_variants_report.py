@@ -69,7 +69,7 @@ def test_a_variant_is_labelled_by_its_name_or_label() -> None:
         "phases": [{"conditions": ["sari", "v1", "v2"]}],
         "assistants": {"v1": {"kind": "sari"}, "v2": {"kind": "sari", "label": "Gate only"}},
     }
-    assert labels_of(protocol) == {"sari": "Ours", "v1": "v1", "v2": "Gate only"}
+    assert labels_of(protocol) == {"sari": "sari", "v1": "v1", "v2": "Gate only"}
 
 
 def test_hypotheses_group_into_families_by_name() -> None:
@@ -136,7 +136,7 @@ def test_the_report_renders_the_section_and_stats_json_holds_it(variant_run: Pat
     index = write_report(variant_run)
     page = index.read_text()
     assert '<h2 id="variants">Assistant variants</h2>' in page
-    assert "round-1 effort / No Assist" in page and VARIANT in page
+    assert "round-1 effort / noassist" in page and VARIANT in page
     stats = json.loads((index.parent / "stats.json").read_text())
     assert {f["family"] for f in stats["variants"]["families"]} == {"shipped", "nogate"}
 
@@ -145,7 +145,7 @@ def test_the_variants_figure_draws_a_line_per_assistant(variant_run: Path) -> No
     fig = variants_figure(load(variant_run), labels={VARIANT: "No gate"})
     ax = fig.axes[0]
     names = [t.get_text() for t in ax.get_legend().get_texts()]
-    assert sorted(names) == ["No Assist", "No gate", "Ours"]
+    assert sorted(names) == ["No gate", "noassist", "sari"]
     assert len(ax.containers) == 2  # an error-bar line per assisted condition
 
 

@@ -101,6 +101,6 @@ def effort_figure(
         ax.grid(axis="y", color="0.9", lw=0.6)
         ax.set_axisbelow(True)
     axes[0][0].set_ylim(0, ceiling)  # shared: room for every panel's brackets
-    axes[0][0].set_ylabel("human effort [-]\n(input time / No-Assist time)")
+    axes[0][0].set_ylabel("human effort [-]\n(input time / noassist time)")
     fig.suptitle("Human effort per condition (grey lines: one participant)", fontsize=10)
     return fig

@@ -25,16 +25,18 @@ COLOURS: Mapping[str, str] = {
 }
 """Colour of each condition (Okabe-Ito)."""
 
-LABELS: Mapping[str, str] = {
+PAPER_NAMES: Mapping[str, str] = {
     "sari": "Ours",
     "dagger": "DAgger",
     "dropout": "DropoutDAgger",
     "noassist": "No Assist",
     "bayes": "Bayes",
-    "sari_task": "Ours (task)",
-    "sari_all": "Ours (all)",
 }
-"""Name of each condition in words."""
+"""What the paper calls each condition (the report says it once, beside the protocol's names)."""
+
+LABELS: Mapping[str, str] = {name: name for name in (*COLOURS, *PAPER_NAMES)}
+"""Name of each condition in figures: its protocol name, as the report's text and tables
+write it, so that one condition has one name everywhere (see :data:`PAPER_NAMES`)."""
 
 PHASE_TITLES: Mapping[str, str] = {
     "known_demos": "Demonstrations (known tasks)",
@@ -68,7 +70,7 @@ def colour(condition: str) -> str:
 
 
 def label(condition: str) -> str:
-    """Name of a condition in words (the condition itself if unknown)."""
+    """Name of a condition in figures: its protocol name (see :data:`LABELS`)."""
     return LABELS.get(condition, condition)
 
 

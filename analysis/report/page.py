@@ -37,6 +37,8 @@ from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
 from analysis.report.document import Statistics
 from analysis.report.finished import finished_text
+from analysis.report.names import conditions_text
+from analysis.report.ties import ties_note
 from analysis.report.variants import variants_html
 
 HYPOTHESIS_PHASES: Mapping[str, tuple[str, ...]] = {
@@ -184,6 +186,7 @@ def _run_info(run: Run) -> str:
         ("seed", run.seed),
         ("participants", f"{len(run.participants)}: {', '.join(run.participants)}"),
         ("phases", ", ".join(run.phases)),
+        ("conditions", conditions_text(run)),
         ("trials", f"{len(trials)} ({int(success.sum())} successful)"),
         ("created", run.meta.get("created", "?")),
         ("finished", finished_text(run)),
@@ -278,8 +281,8 @@ def render_html(run: Run, stats: Statistics, extra: str = "") -> str:
         f"<h2>Further figures</h2>{further}"
         "<h2>Effort per phase and condition</h2>"
         "<p>Human effort: time with joystick input divided by the participant's mean "
-        "successful No-Assist completion time of the task, over the whole run.</p>"
-        f"{_frame_table(stats.effort)}"
+        "successful noassist completion time of the task, over the whole run.</p>"
+        f"{_frame_table(stats.effort)}{ties_note(run)}"
         "<h2>Power</h2><p>Of each hypothesis' whole decision rule (every test, the "
         "correction, all must pass), by resampling the observed participants:</p>"
         f"{_frame_table(stats.rule_power)}<p>Of each single test (closed form):</p>"

@@ -229,7 +229,7 @@ def _html_table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 def _families_table(record: Mapping[str, Any]) -> str:
     bases = list(dict.fromkeys(b for f in record["families"] for b in f["verdicts"]))
-    head = ["assistant", "condition", *bases, "round-1 effort / No Assist [95 % CI]"]
+    head = ["assistant", "condition", *bases, "round-1 effort / noassist [95 % CI]"]
     head += ["round-1 success [95 % CI]", "bar met"]
     rows = []
     for f in record["families"]:
@@ -301,7 +301,7 @@ def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResu
         img = (
             f'<figure><img src="data:image/png;base64,{base64.b64encode(data).decode()}" '
             'alt="effort per round and assistant"><figcaption>Effort per retraining round of '
-            "every assistant (mean over participants, 95 % CI); No Assist dashed, its CI "
+            "every assistant (mean over participants, 95 % CI); noassist dashed, its CI "
             "shaded.</figcaption></figure>"
         )
     except AnalysisError as exc:
@@ -311,7 +311,7 @@ def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResu
         f"<p>The protocol's <code>assistants:</code> section:</p><ul>{spec}</ul>"
         f"<p>Verdicts of each assistant's hypotheses (H1-H3 with it in the role of Ours) "
         f"and issue 12's bar on the first round of the new tasks: effort at most "
-        f"{BAR_RATIO:g} times No Assist's and success at least {BAR_SUCCESS:.0%} (point "
+        f"{BAR_RATIO:g} times noassist's and success at least {BAR_SUCCESS:.0%} (point "
         "estimates; ratio interval: percentile bootstrap over participants; success "
         "interval: Wilson, over trials).</p>"
         f"{_families_table(record)}"
