@@ -4,8 +4,10 @@ Inside: ``features`` (the exported features, built from the recording schema),
 ``folder`` (:class:`AtomicFolder`: a dataset written whole or not at all, and
 :class:`ExportError`), ``lerobot`` (:func:`export_lerobot`, the writer),
 ``reader`` (:func:`read_lerobot`, a reader of the documented layout that checks
-it) and ``tasks`` (the task sentence of an episode, the replay command of a
-trial). No robot: rendered videos are made by :mod:`study.replay`.
+it), ``stats`` (LeRobot's per-feature statistics, quantiles included),
+``video`` (episode videos from a frame source, encoded with PyAV) and ``tasks``
+(the task sentence of an episode, the replay command of a trial). No robot: the
+pictures of rendered videos come from :mod:`study.replay.video`.
 """
 
 from __future__ import annotations

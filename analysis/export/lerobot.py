@@ -8,6 +8,7 @@ Layout written (LeRobot's ``codebase_version`` ``v3.0``)::
     meta/episodes/chunk-000/file-000.parquet one row per episode: the trial's metadata
                                             and the episode's stats/<feature>/<stat>
     data/chunk-CCC/file-FFF.parquet         the frames, episodes never split across files
+    videos/<key>/chunk-CCC/file-FFF.mp4     with a frame source: one video per episode
 
 Frames come from ``steps/<participant>.parquet`` with the values as recorded
 (the features are those of :mod:`analysis.export.features`); ``fps`` is
@@ -42,6 +43,14 @@ from analysis.export.features import DONE, FEATURES, INDEX_FEATURES, STATE, info
 from analysis.export.folder import AtomicFolder, ExportError
 from analysis.export.stats import episode_stat_columns, feature_stats
 from analysis.export.tasks import task_sentence
+from analysis.export.video import (
+    VIDEO_KEY,
+    FrameSource,
+    episode_video_columns,
+    pick_codec,
+    video_feature,
+    write_videos,
+)
 from analysis.load import load
 from analysis.schema import N_JOINTS, vector_columns
 
@@ -53,7 +62,7 @@ CHUNKS_SIZE = 1000
 DATA_FILE_MB = 100
 """Largest data file [MiB of uncompressed values] (LeRobot's default)."""
 VIDEO_FILE_MB = 200
-"""Largest video file [MiB] (LeRobot's default; no videos are written here)."""
+"""Largest video file [MiB] (LeRobot's default; videos are written one per episode)."""
 
 DATA_PATH = "data/chunk-{chunk_index:03d}/file-{file_index:03d}.parquet"
 VIDEO_PATH = "videos/{video_key}/chunk-{chunk_index:03d}/file-{file_index:03d}.mp4"
@@ -192,6 +201,7 @@ def export_lerobot(
     *,
     overwrite: bool = False,
     exported_by: Mapping[str, Any] | None = None,
+    video: FrameSource | None = None,
 ) -> ExportSummary:
     """Export a run folder as a LeRobot v3.0 dataset in ``out_dir``.
 
@@ -201,6 +211,8 @@ def export_lerobot(
         overwrite: Replace an existing ``out_dir``.
         exported_by: Provenance of the exporting code (e.g. its code revision),
             recorded under ``info["sari"]["exported_by"]``.
+        video: Pictures of each trial, one per frame, written as the video
+            feature :data:`~analysis.export.video.VIDEO_KEY` (needs PyAV).
 
     Returns:
         What was written.
@@ -217,6 +229,7 @@ def export_lerobot(
         raise ExportError(f"{run_dir}: no trial with recorded steps to export")
     meta = json.loads((run_dir / "meta.json").read_text(encoding="utf-8"))
     dt, fps = _fps(trials)
+    codec = pick_codec() if video is not None else ""  # before anything is written
     needed = [c for f in FEATURES for c in f.columns]
     sample = next(iter(steps.values()))
     missing = [c for c in ("t", *needed) if c not in sample.columns]
@@ -266,10 +279,19 @@ def export_lerobot(
             )
             for e in eps:
                 rows[e]["data/chunk_index"], rows[e]["data/file_index"] = chunk, file
+        video_stats = (
+            write_videos(folder, rows, video, fps, codec, VIDEO_PATH, CHUNKS_SIZE)
+            if video is not None
+            else None
+        )
         folder.write_bytes(EPISODES_PATH, _parquet_bytes(_episode_table(rows, per_episode, names)))
         tasks = pd.DataFrame({"task_index": list(sentences.values())}, index=list(sentences))
         folder.write_bytes(TASKS_PATH, _parquet_bytes(pa.Table.from_pandas(tasks)))
         stats = {k: feature_stats(np.concatenate([a[k] for a in per_episode])) for k in names}
+        features = info_features()
+        if video is not None and video_stats is not None:
+            stats[VIDEO_KEY] = video_stats
+            features[VIDEO_KEY] = video_feature(video.height, video.width, fps, codec)
         folder.write_bytes(STATS_PATH, _json_bytes(stats))
         info = {
             "codebase_version": CODEBASE_VERSION,
@@ -283,8 +305,8 @@ def export_lerobot(
             "fps": fps,
             "splits": {"train": f"0:{len(rows)}"},
             "data_path": DATA_PATH,
-            "video_path": None,
-            "features": info_features(),
+            "video_path": VIDEO_PATH if video is not None else None,
+            "features": features,
             "sari": {
                 "run": run_dir.name,
                 "study": (meta.get("protocol") or {}).get("study"),
@@ -331,4 +353,5 @@ def _episode_table(
             vals = [None if v is None else int(v) for v in vals]
         columns[key] = pa.array(vals, kind)
     columns.update(episode_stat_columns(per_episode, names))
+    columns.update(episode_video_columns(rows))
     return pa.table(columns)

@@ -15,16 +15,29 @@ def export(args: argparse.Namespace) -> int:
 
     if args.format != "lerobot":
         raise UsageError(f"unknown export format {args.format!r} (known: lerobot)")
+    video = None
     if args.video:
-        raise UsageError(
-            "--video needs a video encoder (PyAV or imageio-ffmpeg), which this install lacks"
+        import importlib.util
+
+        if importlib.util.find_spec("av") is None:
+            raise UsageError(
+                "--video needs PyAV to encode the episodes, which this install lacks: "
+                "pip install -e '.[video]'"
+            )
+        from study.replay.video import RenderedTrials
+
+        video = RenderedTrials(args.run)
+    try:
+        summary = export_lerobot(
+            args.run,
+            args.out,
+            overwrite=args.force,
+            exported_by={"code_revision": code_revision(), "versions": versions()},
+            video=video,
         )
-    summary = export_lerobot(
-        args.run,
-        args.out,
-        overwrite=args.force,
-        exported_by={"code_revision": code_revision(), "versions": versions()},
-    )
+    finally:
+        if video is not None:
+            video.close()
     back = read_lerobot(summary.folder)
     print(f"wrote {summary.folder} (LeRobot {back.info['codebase_version']}, {summary.fps} fps)")
     print(f"  episodes: {len(back.episodes)} (trials that ran)")

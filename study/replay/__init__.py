@@ -3,7 +3,8 @@
 Inside: ``recorded`` (:func:`load_trial` reads one trial of a run folder) and
 ``player`` (:class:`Replayer` poses the scene step by step; :func:`replay_gif`
 writes the annotated pictures as a GIF, :func:`replay_gui` plays them in the
-window).
+window); ``video`` (:class:`~study.replay.video.RenderedTrials`, the pictures of
+``sari export --video``).
 """
 
 from __future__ import annotations
