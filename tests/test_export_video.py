@@ -117,3 +117,23 @@ def test_without_pyav_video_export_names_the_extra(tmp_path: Path, monkeypatch, 
     assert code == 2
     assert ".[video]" in capsys.readouterr().err
     assert not (tmp_path / "ds").exists()
+
+
+def test_rendered_pictures_are_held_between_renders(tmp_path: Path) -> None:
+    from study.replay.video import RenderedTrials
+
+    run = write_schema_run(tmp_path / "run")
+    participant, trial_id, _, _, n = SCHEMA_TRIALS[0]
+    held = RenderedTrials(run, width=64, height=48, every=5)
+    fresh = RenderedTrials(run, width=64, height=48, every=1)
+    try:
+        a = list(held.frames(participant, trial_id, n))
+        b = list(fresh.frames(participant, trial_id, n))
+    finally:
+        held.close()
+        fresh.close()
+    assert len(a) == len(b) == n and a[0].shape == (48, 64, 3)
+    for k in range(n):  # frame k shows the picture rendered at the last multiple of 5
+        np.testing.assert_array_equal(a[k], b[k - k % 5])
+    with pytest.raises(ValueError, match="every"):
+        RenderedTrials(run, every=0)

@@ -18,6 +18,7 @@ sampled pictures scaled to [0, 1], with shape ``(3, 1, 1)``; so does
 from __future__ import annotations
 
 import io
+import os
 from collections.abc import Iterable, Iterator
 from typing import Any, Protocol
 
@@ -110,6 +111,7 @@ def encode(pictures: Iterable[np.ndarray], fps: int | float, codec: str) -> tupl
     av = _av()
     from fractions import Fraction
 
+    os.environ.setdefault("SVT_LOG", "1")  # SVT-AV1 prints ~20 lines per encoder otherwise
     buffer = io.BytesIO()
     count = 0
     with av.open(buffer, mode="w", format="mp4") as container:
