@@ -31,8 +31,10 @@ from analysis.export.stats import QUANTILES, feature_stats
 VIDEO_KEY = "observation.images.front"
 """The exported camera's feature name (LeRobot's ``observation.images.*``)."""
 
-CODECS = ("libsvtav1", "libx264")
-"""Encoders tried in order (LeRobot's default first); the first PyAV has is used."""
+CODECS = ("libx264", "libsvtav1")
+"""Encoders tried in order; the first PyAV has is used. H.264 first: on 320x240 pictures
+it encoded ten times faster than SVT-AV1 (LeRobot's own default), whose setup alone took
+0.7 s per episode; LeRobot's decoders read both."""
 
 PIX_FMT = "yuv420p"
 """Pixel format of the written videos (what LeRobot's decoders expect)."""
