@@ -119,7 +119,7 @@ def test_the_window_marks_the_target_and_the_terminal_stays_quiet(
     protocol = tmp_path / "protocol.yaml"
     protocol.write_text(ONE_TRIAL)
     folder = tmp_path / "run"
-    command = [sys.executable, "-m", "study.cli", "session", str(protocol), "--countdown", "0"]
+    command = [sys.executable, "-m", "study.cli", "session", str(protocol), "--countdown", "1"]
     proc = subprocess.Popen(
         [*command, "--participant", "P07", "--input", "keyboard", "--out", str(folder)],
         cwd=REPO,

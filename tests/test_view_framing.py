@@ -1,4 +1,4 @@
-"""The seat camera frames the workspace; the target's arrow points at the target."""
+"""The seat camera frames the workspace; the target's pointer stands above the target."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from robot.layout import SceneConfig, SeatView
 from robot.scene import Scene
 from robot.view import WINDOW, gui_projection, view_matrix
-from study.trial.display import MARKER_GAP, MARKER_HEIGHT, marker_lines
+from study.trial.display import MARKER_GAP, MARKER_HEIGHT, marker_line
 
 OBJECTS = ("notepad", "tape", "soup_can", "cup", "glass", "cabinet")
 TARGETS = ("notepad", "tape", "soup_can", "cup", "glass")
@@ -57,12 +57,8 @@ def test_every_object_is_on_screen_and_the_workspace_fills_the_windows_middle(
     assert np.all(span > 1.4 * span_before), (span, span_before)  # 0.48, 0.63 against 0.33, 0.42
 
 
-def test_the_arrow_points_down_at_the_target() -> None:
+def test_the_pointer_stands_straight_above_the_target() -> None:
     target = (0.5, -0.1, 0.15)
-    shaft, left, right = marker_lines(target)
-    tip = (0.5, -0.1, 0.15 + MARKER_GAP)
-    assert shaft[1] == tip and left[1] == tip and right[1] == tip
-    assert shaft[0] == (0.5, -0.1, tip[2] + MARKER_HEIGHT)  # straight above
-    for barb in (left, right):
-        assert barb[0][2] > tip[2] and abs(barb[0][0] - tip[0]) > 0  # up and to the side
-    assert left[0][0] < tip[0] < right[0][0]
+    top, end = marker_line(target)
+    assert end == (0.5, -0.1, 0.15 + MARKER_GAP)  # just above the target point
+    assert top == (0.5, -0.1, 0.15 + MARKER_GAP + MARKER_HEIGHT)  # straight above it

@@ -5,9 +5,10 @@
 cup"), the time left, trial k of n (and "practice"), the keys, a countdown
 before the first step, a message at the end that stays until the next trial,
 and, when the protocol asks for it (``display.show_beta``), how much the robot
-is helping as a bar. The trial's target is marked in the scene: an arrow
-pointing down at it and its name beside it, so that the plain shapes on the
-table need no guessing ("which cylinder is the cup?"). When the machine cannot
+is helping as a bar. With a countdown, the trial's target is marked in the
+scene from its start: an orange pointer down to it with its name on top, so
+that the plain shapes on the table need no guessing ("which cylinder is the
+cup?"). When the machine cannot
 keep the control rate in real time (software rendering, a busy machine) the
 experimenter's terminal (standard error) gets one line per trial; the
 participant's window says nothing of it. The experimenter's camera key
@@ -45,26 +46,24 @@ _SLOW_AFTER_S = 1.0
 _REFRESH_S = 0.2
 
 MARKER_COLOUR = (0.95, 0.4, 0.0)
-"""Colour of the target's arrow and name (orange: none of the objects is)."""
+"""Colour of the target's pointer and name (orange: none of the objects is)."""
 MARKER_HEIGHT = 0.18
-"""Length of the arrow above the target point [m]."""
+"""Length of the pointer above the target point [m]."""
 MARKER_GAP = 0.03
-"""Gap between the arrow's tip and the target point [m]."""
+"""Gap between the pointer's lower end and the target point [m]."""
 
 
-def marker_lines(
+def marker_line(
     target: tuple[float, float, float],
-) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
-    """The segments of the arrow that points down at ``target`` [m]: the shaft and two barbs."""
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """The pointer down at ``target`` [m]: from its top, under the name, to just above it.
+
+    One line and one text, no more: each debug item costs the GUI a round trip
+    (0.3-0.5 s each on a busy machine with software rendering), paid before the
+    trial's first step.
+    """
     x, y, z = target
-    tip = (x, y, z + MARKER_GAP)
-    top = (x, y, z + MARKER_GAP + MARKER_HEIGHT)
-    barb = 0.35 * MARKER_HEIGHT
-    return [
-        (top, tip),
-        ((x - barb * 0.5, y, tip[2] + barb), tip),
-        ((x + barb * 0.5, y, tip[2] + barb), tip),
-    ]
+    return (x, y, z + MARKER_GAP + MARKER_HEIGHT), (x, y, z + MARKER_GAP)
 
 
 def instruction(task: Task) -> str:
@@ -136,11 +135,12 @@ class TrialDisplay:
         self.bar = DebugLine(client, color=(0.0, 0.45, 0.75), width=12)
         x, y, z = (float(v) for v in scene.target(task.name))
         self.target = (x, y, z)
-        """The point the arrow points at [m] (the task's end-effector target)."""
-        self.marker = [DebugLine(client, color=MARKER_COLOUR, width=6) for _ in range(3)]
+        """The point the pointer marks [m] (the task's end-effector target)."""
+        self.marker = DebugLine(client, color=MARKER_COLOUR, width=8)
         self.marker_label = DebugText(client, (0, 0, 0), color=MARKER_COLOUR, size=1.6)
         self.last = -1.0
         self.slow = False
+        self.marked = False
         if self.drawn:
             self._draw_static()
 
@@ -159,19 +159,28 @@ class TrialDisplay:
         self.keys.show(self.spec.keys, self._at(-0.95, -0.93))
         if self.spec.show_beta:
             self.beta_label.show("robot's help", self._at(0.45, -0.80))
-        self._draw_marker()
 
     def _draw_marker(self) -> None:
-        lines = marker_lines(self.target)
-        for line, (start, end) in zip(self.marker, lines, strict=True):
-            line.show(start, end)
-        top = lines[0][0]
+        """The target's pointer, once per trial, when the countdown starts.
+
+        Only with a countdown (``sari session`` counts down 3 s by default): drawn
+        with the rest of the screen or during the trial, its two debug items cost
+        the GUI up to a second on a busy machine with software rendering, and a
+        key held at the trial's start then went unread (tests/test_devices.py).
+        """
+        if self.marked or not self.drawn:
+            return
+        self.marked = True
+        top, end = marker_line(self.target)
+        self.marker.show(top, end)
         name = self.task.name.replace("_", " ")
         self.marker_label.show(name, (top[0], top[1], top[2] + 0.02))
 
     def countdown(self) -> None:
         """Count down in the window before the first step (nothing for a zero countdown)."""
         seconds = self.spec.countdown_s
+        if seconds > 0:
+            self._draw_marker()
         end = time.perf_counter() + seconds
         while seconds > 0 and (left := end - time.perf_counter()) > 0:
             if self.drawn:
