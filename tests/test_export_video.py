@@ -137,3 +137,14 @@ def test_rendered_pictures_are_held_between_renders(tmp_path: Path) -> None:
         np.testing.assert_array_equal(a[k], b[k - k % 5])
     with pytest.raises(ValueError, match="every"):
         RenderedTrials(run, every=0)
+
+
+def test_pictures_are_shrunk_for_their_statistics() -> None:
+    from analysis.export.video import STATS_SIDE, shrink
+
+    picture = np.arange(240 * 320 * 3, dtype=np.int64).reshape(240, 320, 3)
+    small = shrink(picture)
+    assert max(small.shape[:2]) <= STATS_SIDE and small.shape[2] == 3
+    np.testing.assert_array_equal(small, picture[::4, ::4])  # 320 / 80: every 4th pixel
+    tiny = np.zeros((48, 64, 3))
+    assert shrink(tiny).shape == tiny.shape  # already small: unchanged

@@ -12,7 +12,12 @@ the extra before it writes anything.
 
 LeRobot's writer stores a video feature's statistics per colour channel over
 sampled pictures scaled to [0, 1], with shape ``(3, 1, 1)``; so does
-:func:`image_stats` (quantiles included, as for the other features).
+:func:`image_stats` (quantiles included, as for the other features). As
+LeRobot's, the pictures are sampled and shrunk first: :data:`STATS_PICTURES`
+per episode, every ``k``-th pixel so that the longer side is at most
+:data:`STATS_SIDE`, and the whole dataset's statistics from at most
+:data:`DATASET_PICTURES` of them (all pixels of all pictures of a run would
+take gigabytes).
 """
 
 from __future__ import annotations
@@ -41,6 +46,18 @@ PIX_FMT = "yuv420p"
 
 STATS_PICTURES = 100
 """Pictures per episode sampled (evenly) for the video feature's statistics."""
+
+STATS_SIDE = 80
+"""Longest side [px] of a picture as its statistics see it (every k-th pixel)."""
+
+DATASET_PICTURES = 2000
+"""Most sampled pictures the whole dataset's video statistics are computed from."""
+
+
+def shrink(picture: np.ndarray, side: int = STATS_SIDE) -> np.ndarray:
+    """Every k-th pixel of ``picture`` in both directions, the longer side at most ``side``."""
+    k = max(1, -(-max(picture.shape[:2]) // side))
+    return picture[::k, ::k]
 
 
 class FrameSource(Protocol):
@@ -159,7 +176,7 @@ def _sampled(
     """The pictures unchanged; those at ``chosen`` indices also appended to ``kept``."""
     for k, picture in enumerate(pictures):
         if k in chosen:
-            kept.append(picture)
+            kept.append(shrink(picture))
         yield picture
 
 
@@ -190,6 +207,7 @@ def write_videos(
         ExportError: If the source gives another number of pictures than frames.
     """
     everyone: list[np.ndarray] = []
+    share = max(1, DATASET_PICTURES // max(1, len(rows)))  # pictures per episode, overall
     for ep, row in enumerate(rows):
         n = int(row["length"])
         kept: list[np.ndarray] = []
@@ -208,7 +226,7 @@ def write_videos(
         row[prefix + "from_timestamp"], row[prefix + "to_timestamp"] = 0.0, n / fps
         for key, value in image_stats(kept).items():
             row[f"stats/{VIDEO_KEY}/{key}"] = value
-        everyone += kept
+        everyone += kept[:: max(1, -(-len(kept) // share))]
     return image_stats(everyone)
 
 
