@@ -82,9 +82,10 @@ def test_h2_with_rounds_090_085_080_against_noassist_084_is_not_supported() -> N
 
     h2 = by_name(evaluate(make_trials(truth, noise=0.01)))["H2"]
     assert h2.verdict == "not supported"
-    (magnitude,) = h2.checks
-    assert magnitude["met"] is False
-    assert magnitude["value"] == pytest.approx(1 - 0.80 / 0.84, abs=0.02)
+    # the magnitude is a test: round 3 - 0.8 No Assist < 0, here 0.80 - 0.672 > 0
+    (magnitude,) = [t for t in h2.tests if "at least 20% below" in t.comparison]
+    assert magnitude.details.mean == pytest.approx(0.80 - 0.8 * 0.84, abs=0.02)
+    assert "not shown" in magnitude.verdict
 
 
 def test_h2_with_a_costly_first_encounter_is_not_supported() -> None:
@@ -97,7 +98,8 @@ def test_h2_with_a_costly_first_encounter_is_not_supported() -> None:
 
     h2 = by_name(evaluate(make_trials(truth)))["H2"]
     assert h2.verdict == "not supported"
-    assert "round 1 non-inferior to noassist: not shown" in h2.summary
+    for task in ("cup", "drawer"):  # an intersection: each new task's round 1 on its own
+        assert f"round 1 of {task} non-inferior to noassist: not shown" in h2.summary
 
 
 def test_h1_on_3_of_10_participants_is_not_evaluable_and_says_who_is_missing() -> None:

@@ -253,7 +253,9 @@ def test_the_rule_power_counts_every_test_holm_and_all_must_pass() -> None:
     from analysis.power import simulate
 
     h1 = default_plan().hypotheses[0]
-    features = rule_features(make_trials(noise=0.4, n=10), None, h1)
+    trials = make_trials(noise=0.4, n=10)
+    trials["effort"] = trials["effort"].abs()  # effort is never negative: the rules refuse it
+    features = rule_features(trials, None, h1)
     n, n_sim = 8, 4000
     holm = simulate(features, h1, n, n_sim, np.random.default_rng(1))
     plain = simulate(

@@ -9,6 +9,7 @@ simulation (:mod:`analysis.power`).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import Any
@@ -109,13 +110,26 @@ def below_test(
     na: np.ndarray,
     names: tuple[str, str],
     phases: tuple[str, str],
+    reduction: float = 0.0,
 ) -> TestResult:
-    """``cond`` below No Assist (``names``: condition, No Assist; ``phases`` likewise)."""
+    """``cond`` below ``1 - reduction`` times No Assist (``names``: condition, No Assist).
+
+    With ``reduction`` 0 the claim is "less than No Assist"; above 0 it is the magnitude
+    as a test, e.g. 0.2: ``cond - 0.8 na < 0``, "at least 20 % less".
+    """
+    factor = 1.0 - reduction
+    if reduction > 0:
+        formula = f"{names[0]} - {factor:g} {names[1]}"
+        claim = f"{names[0]} needs at least {reduction:.0%} less {h.dv} than {names[1]}"
+        what = f"at least {reduction:.0%} below"
+    else:
+        formula, claim = f"{names[0]} - {names[1]}", f"{names[0]} needs less {h.dv} than {names[1]}"
+        what = "below"
     test = contrast_test(
-        cond - na,
-        comparison=f"{h.dv}: {names[0]} ({phases[0]}) below {names[1]} ({phases[1]})",
-        contrast=f"{names[0]} - {names[1]}",
-        claim=f"{names[0]} needs less {h.dv} than {names[1]}",
+        cond - factor * na,
+        comparison=f"{h.dv}: {names[0]} ({phases[0]}) {what} {names[1]} ({phases[1]})",
+        contrast=formula,
+        claim=claim,
         test=h.test,
         alpha=h.alpha,
         alternative="less" if h.sidedness == "one-sided" else "two-sided",
@@ -147,12 +161,63 @@ def other_p(test: TestResult) -> float:
     return details.wilcoxon_p if details.prespecified == "t" else details.t_p
 
 
+def estimate(test: TestResult) -> float:
+    """The estimate a decision test's claim is about: the mean contrast, else the CI's middle."""
+    details = test.details
+    if isinstance(details, ContrastDetails):
+        return float(details.mean)
+    if test.ci is not None:
+        return 0.5 * (float(test.ci.low) + float(test.ci.high))
+    return float("nan")
+
+
+def claimed_side(test: TestResult) -> str:
+    """``"below"`` or ``"above"``: which side of 0 the claim of ``test`` puts its estimate.
+
+    A one-sided test claims its own side; a two-sided test of this package's rules claims
+    "below" (lower effort is better) unless its contrast is a Likert score minus neutral.
+    """
+    if test.alternative == "greater":
+        return "above"
+    if test.alternative == "less":
+        return "below"
+    return "above" if test.comparison.startswith("Likert ") else "below"
+
+
+def direction_checks(tests: Sequence[TestResult]) -> list[dict[str, Any]]:
+    """One check per decision test: its estimate lies on the side of 0 its claim names.
+
+    A two-sided test is significant wherever the effect points; a verdict counts a test
+    only when the estimate points the claimed way, so "effort rises" never supports
+    "effort falls". A non-finite estimate fails.
+    """
+    out = []
+    for test in tests:
+        value = estimate(test)
+        side = claimed_side(test)
+        met = math.isfinite(value) and (value < 0 if side == "below" else value > 0)
+        out.append(
+            {
+                "criterion": f"direction of {test.comparison}: estimate {side} 0",
+                "value": value,
+                "required": 0.0,
+                "met": bool(met),
+                "reason": "a verdict is directional: the estimate must point the claimed way",
+            }
+        )
+    return out
+
+
 def decide(
     h: HypothesisPlan, tests: Sequence[TestResult], checks: Sequence[dict[str, Any]]
 ) -> tuple[list[TestResult], bool, bool]:
-    """Correct the decision tests; whether the rule holds, and with the other test instead."""
+    """Correct the decision tests; whether the rule holds, and with the other test instead.
+
+    The rule holds when every corrected p is below α, every check is met and every
+    test's estimate points the way its claim says (:func:`direction_checks`).
+    """
     corrected = holm(list(tests)) if h.correction == "holm" else list(tests)
-    met = all(c["met"] for c in checks)
+    met = all(c["met"] for c in checks) and all(c["met"] for c in direction_checks(tests))
     holds = met and all(
         (t.p if t.p_corrected is None else t.p_corrected) < h.alpha for t in corrected
     )

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.hypotheses.decision import margin_contrast
+from analysis.hypotheses.learning import rounds_of
 from analysis.hypotheses.tables import check_trials, complete_table, means, rows_of
 from analysis.plan import HypothesisPlan
 from analysis.stats import likert_differences, participant_slopes
@@ -30,6 +31,9 @@ class RuleFeatures:
         magnitude: Participants x 2 (the condition's and No Assist's means), or None.
         names: The decision tests, in words.
         note: How the rule was reduced (e.g. a model replaced by slopes).
+        claimed_below: Whether the claim puts every contrast below 0 (False: above),
+            whatever the sidedness: a sample counts only when every mean contrast
+            points that way.
     """
 
     contrasts: np.ndarray
@@ -37,6 +41,10 @@ class RuleFeatures:
     magnitude: np.ndarray | None
     names: tuple[str, ...]
     note: str = ""
+    claimed_below: bool = True
+
+
+_NO_SUCCESS = "the success criterion is not simulated (effort tests only)"
 
 
 def _alternative(h: HypothesisPlan, claim_below: bool) -> str:
@@ -74,6 +82,7 @@ def rule_features(
             None,
             tuple(f"{s} above neutral" for s in wide.columns),
             "synthetic answers: the power of the pipeline, not evidence" if synthetic else "",
+            claimed_below=False,
         )
     assert h.margin is not None
     data = check_trials(trials, h.dv)
@@ -88,15 +97,21 @@ def rule_features(
         }
         t = complete_table(cells, everyone, 3, {k: k for k in cells})
         new, ref, na = (t[c].to_numpy() for c in ("new", "ref", "na"))
-        contrasts = np.column_stack([margin_contrast(h.margin, new, ref, na), new - na, ref - na])
-        names = (
-            f"{h.new} non-inferior to {h.reference}",
-            f"{h.new} < {h.noassist}",
+        columns = [margin_contrast(h.margin, new, ref, na)]
+        names = [f"{h.new} non-inferior to {h.reference}"]
+        if h.also_margin is not None:
+            columns.append(margin_contrast(h.also_margin, new, ref, na))
+            names.append(f"{h.new} non-inferior to {h.reference} ({h.also_margin.kind})")
+        columns += [new - (1.0 - h.min_reduction) * na, ref - na]
+        names += [
+            f"{h.new} < {1 - h.min_reduction:g} {h.noassist}",
             f"{h.reference} < {h.noassist}",
+        ]
+        return RuleFeatures(
+            np.column_stack(columns), _alternative(h, True), None, tuple(names), _NO_SUCCESS
         )
-        return RuleFeatures(contrasts, _alternative(h, True), np.column_stack([new, na]), names)
     rows = rows_of(data, h.phase, h.new, h.dv).dropna(subset=[h.dv])
-    rows = rows.assign(round=rows["repetition"].astype(int) // h.round_size + 1)
+    rows = rows.assign(round=rounds_of(rows, h))
     rows = rows[rows["round"] <= h.n_rounds]
     last = h.n_rounds
     cells = {
@@ -104,16 +119,28 @@ def rule_features(
         for r in range(1, last + 1)
     }
     cells["na"] = na_cell
+    na_rows = rows_of(data, na_phase, h.noassist, h.dv)
+    tasks = sorted(map(str, pd.unique(rows["task"])))
+    for task in tasks:
+        first = rows[(rows["round"] == 1) & (rows["task"] == task)]
+        cells[f"r1:{task}"] = first.groupby("participant")[h.dv].mean()
+        cells[f"na:{task}"] = na_rows[na_rows["task"] == task].groupby("participant")[h.dv].mean()
     cells["slope"] = participant_slopes(rows, h.dv, "repetition", "participant")
     t = complete_table(cells, everyone, 3, {k: k for k in cells})
-    first, final, na = (t[c].to_numpy() for c in ("r1", f"r{last}", "na"))
-    contrasts = np.column_stack(
-        [margin_contrast(h.margin, first, na, na), t["slope"].to_numpy(), final - na]
-    )
+    final, na = (t[c].to_numpy() for c in (f"r{last}", "na"))
+    columns = [
+        margin_contrast(h.margin, t[f"r1:{k}"].to_numpy(), t[f"na:{k}"].to_numpy(), na)
+        for k in tasks
+    ]
+    columns += [t["slope"].to_numpy(), final - (1.0 - h.min_reduction) * na]
     note = (
-        "the random-slope model is replaced by per-participant slopes in the simulation"
+        "the random-slope model is replaced by per-participant slopes in the simulation; "
         if h.trend == "random_slope"
         else ""
+    ) + _NO_SUCCESS
+    tail = (
+        *(f"round 1 of {k} non-inferior to {h.noassist}" for k in tasks),
+        "slope < 0",
+        f"round {last} < {1 - h.min_reduction:g} {h.noassist}",
     )
-    names = (f"round 1 non-inferior to {h.noassist}", "slope < 0", f"round {last} < {h.noassist}")
-    return RuleFeatures(contrasts, _alternative(h, True), np.column_stack([final, na]), names, note)
+    return RuleFeatures(np.column_stack(columns), _alternative(h, True), None, tail, note)

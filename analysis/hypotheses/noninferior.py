@@ -12,27 +12,34 @@ import pandas as pd
 from analysis.hypotheses.decision import (
     below_test,
     decide,
-    magnitude_check,
+    direction_checks,
     ni_test,
     verdict_words,
 )
+from analysis.hypotheses.design import Design
 from analysis.hypotheses.spec import HypothesisResult, guard
-from analysis.hypotheses.tables import complete_table, means
-from analysis.hypotheses.wording import mean_text, verdicts
+from analysis.hypotheses.success import success_check
+from analysis.hypotheses.tables import complete_table, means, of_planned, rows_of
+from analysis.hypotheses.wording import checks_text, mean_text, verdicts
 from analysis.plan import HypothesisPlan, decision_rule
 
 
-def noninferior(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> HypothesisResult:
+def noninferior(
+    trials: pd.DataFrame, h: HypothesisPlan, note: str, design: Design | None = None
+) -> HypothesisResult:
     """One non-inferiority hypothesis (H1, H3) of the plan on one run."""
     claim = decision_rule(h)
     na_phase = h.noassist_phase or h.phase
+    planned = None if design is None else design.participants
 
     def run() -> HypothesisResult:
         assert h.margin is not None
+        k_phase = None if design is None else design.planned(h.phase)
+        k_na = None if design is None else design.planned(na_phase)
         cells = {
-            "new": means(trials, h.phase, h.new, h.dv),
-            "ref": means(trials, h.phase, h.reference, h.dv),
-            "na": means(trials, na_phase, h.noassist, h.dv),
+            "new": means(trials, h.phase, h.new, h.dv, k_phase),
+            "ref": means(trials, h.phase, h.reference, h.dv, k_phase),
+            "na": means(trials, na_phase, h.noassist, h.dv, k_na),
         }
         where = {
             "new": f"{h.new} in {h.phase}",
@@ -40,23 +47,32 @@ def noninferior(trials: pd.DataFrame, h: HypothesisPlan, note: str) -> Hypothesi
             "na": f"{h.noassist} in {na_phase}",
         }
         everyone = sorted(map(str, pd.unique(trials["participant"])))
-        table = complete_table(cells, everyone, h.min_complete, where)
+        table = complete_table(cells, everyone, h.min_complete, where, planned)
         new, ref, na = (table[c].to_numpy() for c in ("new", "ref", "na"))
+        kept = trials[trials["participant"].isin(table.index)]
         tests = [
             ni_test(
                 h, h.margin, new, ref, na, (h.new, h.reference, h.noassist), (h.phase, h.phase)
             ),
-            below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase)),
+        ]
+        if h.also_margin is not None:  # the second margin, e.g. a ratio to the reference
+            names = (h.new, h.reference, h.noassist)
+            tests.append(ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase)))
+        tests += [
+            below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase), h.min_reduction),
             below_test(h, ref, na, (h.reference, h.noassist), (h.phase, na_phase)),
         ]
-        checks = [magnitude_check(h, new, na, h.new)] if h.min_reduction > 0 else []
+        checks = []
+        if h.success_margin is not None:
+            rows_new = rows_of(kept, h.phase, h.new, h.dv)
+            rows_ref = rows_of(kept, h.phase, h.reference, h.dv)
+            checks.append(success_check(h, rows_new, rows_ref, (h.new, h.reference)))
+        checks += direction_checks(tests)
         tests, holds, other = decide(h, tests, checks)
         verdict, sensitivity = verdict_words(h, holds, other)
-        magnitude = "".join(
-            f" {c['criterion']}: {c['value']:.0%} (needs {c['required']:.0%})." for c in checks
-        )
+        magnitude = checks_text(checks)
         summary = (
-            f"{h.name} {verdict} (n = {len(table)} complete of {len(everyone)} participants). "
+            f"{h.name} {verdict} (n = {of_planned(len(table), everyone, planned)}). "
             f"Mean {h.dv}: {mean_text(h.new, new)}, {mean_text(h.reference, ref)}, "
             f"{mean_text(h.noassist, na)}. {verdicts(tests)}.{magnitude} {sensitivity}{note}"
         )

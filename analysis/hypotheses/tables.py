@@ -28,6 +28,16 @@ def check_trials(trials: pd.DataFrame, dv: str) -> pd.DataFrame:
     out = trials.copy()
     out["participant"] = out["participant"].astype(str)
     out[dv] = pd.to_numeric(out[dv], errors="coerce").astype(float)
+    values = out[dv].to_numpy()
+    bad = np.isinf(values) | (values < 0)
+    if bad.any():
+        first = out[bad].iloc[0]
+        raise HypothesisError(
+            f"trials table: {int(bad.sum())} trial(s) with a negative or infinite {dv} "
+            f"(first: participant {first['participant']}, phase {first['phase']}, "
+            f"condition {first['condition']}, {dv} = {first[dv]}); {dv} is a share of time "
+            "or a duration, never below 0: the recording or its metric is wrong"
+        )
     return out
 
 
@@ -95,9 +105,37 @@ def rows_of(trials: pd.DataFrame, phase: str, condition: str, dv: str) -> pd.Dat
     return rows
 
 
-def means(trials: pd.DataFrame, phase: str, condition: str, dv: str) -> pd.Series:
-    """Participant means of ``dv`` over the trials of (phase, condition)."""
-    return rows_of(trials, phase, condition, dv).groupby("participant")[dv].mean()
+def means(
+    trials: pd.DataFrame, phase: str, condition: str, dv: str, planned: int | None = None
+) -> pd.Series:
+    """Participant means of ``dv`` over the trials of (phase, condition).
+
+    Args:
+        trials: The trials that count.
+        phase: The phase.
+        condition: The condition.
+        dv: The dependent variable.
+        planned: Kept trials with a value each participant needs in the cell (None:
+            any number); a participant with fewer gets NaN (incomplete).
+    """
+    return planned_means(rows_of(trials, phase, condition, dv), dv, planned)
+
+
+def planned_means(rows: pd.DataFrame, dv: str, planned: int | None) -> pd.Series:
+    """Participant means of ``dv`` in ``rows``, NaN for fewer than ``planned`` values."""
+    grouped = rows.groupby("participant")[dv]
+    out = grouped.mean()
+    if planned is not None:
+        out = out.where(grouped.count() >= planned)
+    return out
+
+
+def of_planned(n_complete: int, everyone: list[str], planned: int | None) -> str:
+    """``"8 complete of 10 planned participants (8 recorded)"``, or of the recorded ones."""
+    if planned is None:
+        return f"{n_complete} complete of {len(everyone)} participants"
+    recorded = "" if len(everyone) == planned else f", {len(everyone)} recorded"
+    return f"{n_complete} complete of {planned} planned participants{recorded}"
 
 
 def pair(s1: pd.Series, s2: pd.Series) -> tuple[np.ndarray, np.ndarray]:
@@ -110,7 +148,11 @@ def pair(s1: pd.Series, s2: pd.Series) -> tuple[np.ndarray, np.ndarray]:
 
 
 def complete_table(
-    cells: dict[str, pd.Series], everyone: list[str], need: int, where: dict[str, str]
+    cells: dict[str, pd.Series],
+    everyone: list[str],
+    need: int,
+    where: dict[str, str],
+    planned: int | None = None,
 ) -> pd.DataFrame:
     """Participants x cells of participant means, complete participants only.
 
@@ -119,6 +161,7 @@ def complete_table(
         everyone: Every participant of the run.
         need: Fewest complete participants the plan accepts.
         where: Each cell's description (``"bayes in known"``) for the message.
+        planned: The planned number of participants; absent ones are told apart.
 
     Returns:
         One row per complete participant (sorted), one column per cell.
@@ -134,9 +177,12 @@ def complete_table(
             f"{who} ({', '.join(where[c] for c in table.columns if pd.isna(table.at[who, c]))})"
             for who in table.index[~complete]
         ]
-        missing = f"; missing: {'; '.join(gaps)}" if gaps else ""
+        missing = f"; missing or short of the planned trials: {'; '.join(gaps)}" if gaps else ""
+        absent = max(0, (planned or 0) - len(index))
+        absent_text = f"; {absent} planned participant(s) not recorded" if absent else ""
+        total = max(len(index), planned or 0)
         raise NotEvaluable(
-            f"{int(complete.sum())} of {len(index)} participants complete, the plan needs "
-            f"{need}{missing}"
+            f"{int(complete.sum())} of {total} participants complete, the plan needs "
+            f"{need}{missing}{absent_text}"
         )
     return table[complete].astype(float)

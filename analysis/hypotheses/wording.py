@@ -17,8 +17,21 @@ def decision(supported: bool) -> str:
 
 
 def verdicts(tests: Sequence[TestResult]) -> str:
-    """Every test's verdict with its Holm-corrected p."""
-    return "; ".join(f"{t.verdict} [Holm p {holm_text(t)}]" for t in tests)
+    """Every test's verdict with its estimate, its CI and its Holm-corrected p."""
+    return "; ".join(f"{t.verdict} [{estimate_text(t)}, Holm p {holm_text(t)}]" for t in tests)
+
+
+def estimate_text(test: TestResult) -> str:
+    """``"estimate -0.12, 95 % CI [-0.20, -0.04]"``: what the claim is about, with its interval."""
+    details = test.details
+    value = getattr(details, "mean", None)
+    if value is None and test.ci is not None:
+        value = 0.5 * (test.ci.low + test.ci.high)
+    head = "estimate n/a" if value is None else f"estimate {float(value):.3f}"
+    if test.ci is None:
+        return head
+    ci = test.ci
+    return f"{head}, {ci.level:.0%} CI [{ci.low:.3f}, {ci.high:.3f}]"
 
 
 def holm_text(test: TestResult) -> str:
@@ -43,3 +56,15 @@ def coefficient(x: float) -> str:
 def dropped_note(n_nan: int, dv: str) -> str:
     """The sentence on trials dropped for a missing ``dv`` (empty if none)."""
     return f" {n_nan} trial(s) without a recorded {dv} were dropped." if n_nan else ""
+
+
+def checks_text(checks: Sequence[dict[str, object]]) -> str:
+    """The criteria besides the tests that failed, one sentence each (empty if all met)."""
+    out = []
+    for c in checks:
+        if c["met"]:
+            continue
+        value = c["value"]
+        shown = f"{value:.3f}" if isinstance(value, float) and math.isfinite(value) else "n/a"
+        out.append(f" Not met: {c['criterion']} (value {shown}).")
+    return "".join(out)

@@ -8,6 +8,13 @@ from __future__ import annotations
 
 from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin
 
+_SUCCESS = (
+    "effort alone rewards an assistant that fails (a failed trial's effort stops at the "
+    "timeout): losing more than 15 percentage points of success is a harm no effort saving "
+    "makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points "
+    "below the observed difference, so a 10-point margin would fail equal rates half the time"
+)
+
 _COMPLETE = (
     "10 participants are planned; at most 2 may be incomplete, and the sensitivity "
     "Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)"
@@ -31,6 +38,15 @@ H1 = HypothesisPlan(
     min_reduction_reason="the claim is parity with Bayes; below No Assist is its premise",
     min_complete=8,
     min_complete_reason=_COMPLETE,
+    success_margin=0.15,
+    success_reason=_SUCCESS,
+    also_margin=Margin(
+        "ratio",
+        1.5,
+        "a share of Bayes's benefit is lenient when Bayes helps a lot: at Bayes 0.093 and "
+        "No Assist 0.84 it lets Ours need 0.245, 2.6 times Bayes's effort; Ours must also "
+        "stay below 1.5 times Bayes's effort, which that case fails (0.245 > 0.14)",
+    ),
 )
 
 H2 = HypothesisPlan(
@@ -49,10 +65,13 @@ H2 = HypothesisPlan(
     min_reduction=0.2,
     min_reduction_reason=(
         "the paper claims meaningful assistance after retraining: round 3 must need at "
-        "least 20 % less effort than No Assist (estimated ratio of means)"
+        "least 20 % less effort than No Assist, tested (round 3 - 0.8 No Assist < 0), "
+        "not read off a point estimate"
     ),
     min_complete=8,
     min_complete_reason=_COMPLETE,
+    success_margin=0.15,
+    success_reason=_SUCCESS,
     trend="slopes",
     round_size=3,
     n_rounds=3,
@@ -76,6 +95,8 @@ H3 = HypothesisPlan(
     min_reduction_reason="the claim is parity of the two models; below No Assist is its premise",
     min_complete=8,
     min_complete_reason=_COMPLETE,
+    success_margin=0.15,
+    success_reason=_SUCCESS,
 )
 
 LIKERT = HypothesisPlan(

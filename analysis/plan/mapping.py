@@ -20,6 +20,10 @@ The mapping (as YAML writes it)::
       H2: {rule: learning, ..., trend: slopes, rounds: {size: 3, count: 3}}
       Likert: {rule: likert, ..., neutral: 4}
 
+Optional per hypothesis: ``success: {margin: 0.1, reason: "..."}`` (the co-primary
+success criterion, :mod:`analysis.hypotheses.success`) and, for a noninferiority rule,
+``also: {kind: ratio, value: 1.5, reason: "..."}`` (a second margin it must pass too).
+
 Keys left out take the defaults of :class:`~analysis.plan.model.HypothesisPlan`;
 :func:`plan_to_mapping` writes every key, and :func:`plan_sha256` hashes that
 full form, so a plan with its defaults written out and one without hash the same.
@@ -53,6 +57,8 @@ _ENTRY = (
     "trend",
     "rounds",
     "neutral",
+    "success",
+    "also",
 )
 _STRINGS = ("rule", "phase", "noassist_phase", "dv", "test", "sidedness", "correction", "trend")
 
@@ -93,6 +99,18 @@ def _reason(value: Any, *path: str | int) -> str:
     return text
 
 
+def _margin(data: Any, *path: str | int) -> Margin:
+    m = _mapping(data, ("kind", "value", "reason"), *path)
+    for key in ("kind", "value", "reason"):
+        if key not in m:
+            raise PlanError(f"missing required key {key!r}", *path)
+    return Margin(
+        _string(m["kind"], *path, "kind"),
+        _number(m["value"], *path, "value"),
+        _reason(m["reason"], *path, "reason"),
+    )
+
+
 def _entry(name: str, data: Any) -> HypothesisPlan:
     where = ("hypotheses", name)
     entry = _mapping(data, _ENTRY, *where)
@@ -110,16 +128,9 @@ def _entry(name: str, data: Any) -> HypothesisPlan:
             kwargs[key] = _string(value, *where, "conditions", key)
     if "alpha" in entry:
         kwargs["alpha"] = _number(entry["alpha"], *where, "alpha")
-    if "margin" in entry:
-        m = _mapping(entry["margin"], ("kind", "value", "reason"), *where, "margin")
-        for key in ("kind", "value", "reason"):
-            if key not in m:
-                raise PlanError(f"missing required key {key!r}", *where, "margin")
-        kwargs["margin"] = Margin(
-            _string(m["kind"], *where, "margin", "kind"),
-            _number(m["value"], *where, "margin", "value"),
-            _reason(m["reason"], *where, "margin", "reason"),
-        )
+    for key, field_name in (("margin", "margin"), ("also", "also_margin")):
+        if key in entry:
+            kwargs[field_name] = _margin(entry[key], *where, key)
     if "sensitivity" in entry:
         values = entry["sensitivity"]
         if not isinstance(values, list):
@@ -145,6 +156,13 @@ def _entry(name: str, data: Any) -> HypothesisPlan:
             kwargs["n_rounds"] = _integer(m["count"], *where, "rounds", "count")
     if "neutral" in entry:
         kwargs["neutral"] = _number(entry["neutral"], *where, "neutral")
+    if "success" in entry:
+        m = _mapping(entry["success"], ("margin", "reason"), *where, "success")
+        for key in ("margin", "reason"):
+            if key not in m:
+                raise PlanError(f"missing required key {key!r}", *where, "success")
+        kwargs["success_margin"] = _number(m["margin"], *where, "success", "margin")
+        kwargs["success_reason"] = _reason(m["reason"], *where, "success", "reason")
     plan = HypothesisPlan(**kwargs)
     try:
         plan.check()
@@ -200,6 +218,11 @@ def _hypothesis_mapping(h: HypothesisPlan) -> dict[str, Any]:
     }
     if out["margin"] is None:
         del out["margin"]
+    if h.also_margin is not None:  # written only when set: older plans hash as before
+        m = h.also_margin
+        out["also"] = {"kind": m.kind, "value": m.value, "reason": m.reason}
+    if h.success_margin is not None:
+        out["success"] = {"margin": h.success_margin, "reason": h.success_reason}
     return out
 
 

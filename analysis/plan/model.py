@@ -134,6 +134,13 @@ class HypothesisPlan:
         round_size: H2: repetitions per task in one retraining round.
         n_rounds: H2: retraining rounds.
         neutral: Likert: the neutral point of the scale.
+        success_margin: Co-primary success criterion: the assisted condition's success
+            rate may lie at most this far below its comparator's (the reference; H2:
+            No Assist), by the lower bound of the difference; None: no criterion.
+        success_reason: Why this success margin.
+        also_margin: A second non-inferiority margin the new condition must pass too
+            (H1/H3), e.g. a ratio to the reference beside a share of its benefit, so a
+            reference that helps a lot cannot be trailed by a large factor; None: none.
     """
 
     name: str
@@ -158,6 +165,9 @@ class HypothesisPlan:
     round_size: int = 3
     n_rounds: int = 3
     neutral: float = 4.0
+    success_margin: float | None = None
+    success_reason: str = ""
+    also_margin: Margin | None = None
 
     @property
     def other_test(self) -> str:
@@ -213,6 +223,14 @@ class HypothesisPlan:
             )
         if self.min_complete < 3:
             raise PlanError(f"must be at least 3, got {self.min_complete}", "min_complete", "n")
+        if self.also_margin is not None:
+            if self.rule != "noninferiority":
+                raise PlanError("only a noninferiority hypothesis takes a second margin", "also")
+            check_margin(self.also_margin, ("also",))
+        if self.success_margin is not None and not (
+            math.isfinite(self.success_margin) and 0.0 < self.success_margin < 1.0
+        ):
+            raise PlanError(f"must lie in (0, 1), got {self.success_margin}", "success", "margin")
         if self.round_size < 1 or self.n_rounds < 2:
             raise PlanError(
                 f"need round_size >= 1 and n_rounds >= 2, got {self.round_size} and "

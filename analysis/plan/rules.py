@@ -15,7 +15,27 @@ def _level(h: HypothesisPlan) -> str:
 def _magnitude(h: HypothesisPlan, what: str) -> str:
     if h.min_reduction <= 0:
         return ""
-    return f", and {what}'s mean is at least {h.min_reduction:.0%} below No Assist's"
+    return (
+        f", and {what} needs at least {h.min_reduction:.0%} less than No Assist (tested: "
+        f"{what} - {1 - h.min_reduction:g} {h.noassist} < 0)"
+    )
+
+
+def _counting(h: HypothesisPlan, versus: str) -> str:
+    """How failed trials count, completeness and direction, in words."""
+    success = (
+        f" Success is co-primary: {h.new}'s success rate may lie at most "
+        f"{h.success_margin:.0%} below {versus}'s (lower {1 - 2 * h.alpha:.0%} bound of the "
+        "difference, Newcombe's score interval over the kept trials)."
+        if h.success_margin is not None
+        else " No success criterion is registered: failed trials count only by their effort."
+    )
+    return (
+        " Failed trials (timeout or abort) count with the effort recorded up to their end, "
+        "i.e. censored at the timeout, never dropped." + success + " A participant is complete "
+        "with every planned trial of every cell kept; each test's estimate must point the "
+        "claimed way, whatever the sidedness."
+    )
 
 
 def decision_rule(h: HypothesisPlan) -> str:
@@ -31,8 +51,11 @@ def decision_rule(h: HypothesisPlan) -> str:
         na = h.noassist_phase or h.phase
         return (
             f"On {h.phase}, {h.new} needs no more {h.dv} than {h.reference} "
-            f"(non-inferiority: {h.new} {h.margin.describe()}) and both need less than "
+            f"(non-inferiority: {h.new} {h.margin.describe()}"
+            f"{'' if h.also_margin is None else ', and ' + h.also_margin.describe()}) "
+            "and both need less than "
             f"{h.noassist} ({na}){_magnitude(h, h.new)}. {done}"
+            f"{_counting(h, h.reference)}"
         )
     if h.rule == "learning":
         assert h.margin is not None
@@ -43,13 +66,14 @@ def decision_rule(h: HypothesisPlan) -> str:
         )
         margin = h.margin.describe().replace("the reference", h.noassist)
         return (
-            f"On {h.phase}, {h.new} does no harm on the first encounter (round 1 "
-            f"non-inferior to {h.noassist}: {margin}), "
+            f"On {h.phase}, {h.new} does no harm on the first encounter (round 1 of every "
+            f"task on its own non-inferior to {h.noassist}: {margin}), "
             f"improves ({trend}) and its round {h.n_rounds} needs less {h.dv} than "
             f"{h.noassist}{_magnitude(h, f'round {h.n_rounds}')} (rounds of {h.round_size} "
-            f"repetitions per task). {done}"
+            f"repetitions per task, from the recorded model round). {done}"
+            f"{_counting(h, h.noassist)}"
         )
     return (
         f"Every survey scale (participant mean of its items) lies above the neutral "
-        f"{h.neutral:g}. {done} Synthetic answers are not evidence."
+        f"{h.neutral:g}, the estimate above it. {done} Synthetic answers are not evidence."
     )

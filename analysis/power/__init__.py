@@ -5,7 +5,7 @@
 - :mod:`~analysis.power.rules`: the power of each hypothesis' whole decision
   rule (every test, the correction, all must pass, the magnitude criterion) by
   resampling the observed participants (:func:`rule_power`).
-- :mod:`~analysis.power.binomial`: confidence intervals of a proportion (Wilson,
+- :mod:`analysis.stats.binomial`: confidence intervals of a proportion (Wilson,
   Clopper-Pearson).
 - :mod:`~analysis.power.simulated`: power from whole simulated studies
   (``sari power --simulate``, ``sari sweep``): the verdict table with intervals
@@ -14,13 +14,6 @@
 
 from __future__ import annotations
 
-from analysis.power.binomial import (
-    METHODS,
-    BinomialError,
-    clopper_pearson_interval,
-    proportion_interval,
-    wilson_interval,
-)
 from analysis.power.per_test import (
     COLUMNS,
     N_MAX,
@@ -42,6 +35,13 @@ from analysis.power.simulated import (
     first_settled,
     smallest_n,
     verdict_table,
+)
+from analysis.stats.binomial import (
+    METHODS,
+    BinomialError,
+    clopper_pearson_interval,
+    proportion_interval,
+    wilson_interval,
 )
 
 __all__ = [

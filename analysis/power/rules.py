@@ -72,6 +72,8 @@ def _holds(f: RuleFeatures, h: HypothesisPlan, idx: np.ndarray) -> np.ndarray:
     if h.correction == "holm":
         p = holm_adjusted(p)
     ok = np.all(p < h.alpha, axis=1)
+    mean = f.contrasts[idx].mean(axis=1)  # the rule is directional, as the verdict's
+    ok &= np.all(mean < 0 if f.claimed_below else mean > 0, axis=1)
     if f.magnitude is not None and h.min_reduction > 0:
         m = f.magnitude[idx].mean(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -9,7 +9,7 @@ study's run seed) and ``verdicts`` (hypothesis -> one of
 
 :func:`verdict_table` counts the verdicts of every (point, n, hypothesis) and
 estimates P(verdict = supported) with a binomial confidence interval
-(:mod:`analysis.power.binomial`). "Not evaluable" and "not evidence" count as
+(:mod:`analysis.stats.binomial`). "Not evaluable" and "not evidence" count as
 not supported: the estimate is the power of the whole decision procedure.
 :func:`smallest_n` gives, per point and hypothesis, the smallest n of the grid
 from which on the estimate reaches the target at every larger n of the grid
@@ -26,7 +26,7 @@ import pandas as pd
 
 from analysis.errors import AnalysisError
 from analysis.hypotheses import VERDICTS
-from analysis.power.binomial import proportion_interval
+from analysis.stats.binomial import proportion_interval
 
 COUNT_COLUMNS: tuple[str, ...] = tuple(v.replace(" ", "_") for v in VERDICTS)
 """One count column per verdict: ``supported``, ``not_supported``, ``not_evaluable``..."""

@@ -20,6 +20,7 @@ the result.
 - :mod:`~analysis.stats.trend`: the mixed-model trend, per-participant slopes.
 - :mod:`~analysis.stats.survey`: Likert differences, one-sample Wilcoxon, Cronbach's α.
 - :mod:`~analysis.stats.wording`: the sentences (APA numbers, verdicts).
+- :mod:`~analysis.stats.binomial`: Wilson and Clopper-Pearson intervals of a proportion.
 """
 
 from __future__ import annotations
