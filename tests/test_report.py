@@ -90,7 +90,7 @@ def test_stats_of_the_study_hold_every_test_the_effort_and_the_power(study_repor
     stats = _stats(study_report)
     assert stats["seed"] == run.seed and stats["protocol_sha256"] == run.meta["protocol_sha256"]
     h1 = stats["hypotheses"][0]
-    assert h1["supported"] is True and len(h1["tests"]) == 3
+    assert h1["supported"] is True and len(h1["tests"]) == 4  # two margins, both below No Assist
     assert h1["tests"][0]["report"].startswith("t(5) = ")
     n_tests = sum(len(h["tests"]) for h in stats["hypotheses"])
     assert len(stats["power"]) == n_tests
@@ -320,3 +320,48 @@ def test_sari_report_prints_every_verdict(
     out = capsys.readouterr().out
     assert "     H1: supported" in out and " Likert: not evidence (synthetic" in out
     assert "plan sha256 " in out
+
+
+def test_a_meta_json_plan_edited_and_its_hash_removed_is_a_deviation_at_the_top(
+    tmp_path: Path,
+) -> None:
+    """Why: editing H1's margin and alpha and deleting plan_sha256 read "the registered plan"."""
+    from analysis.report import write_report
+
+    run = write_study_run(tmp_path / "run", plan=True)
+    meta = json.loads((run / "meta.json").read_text())
+    h1 = meta["protocol"]["analysis"]["hypotheses"]["H1"]
+    h1["margin"]["value"], h1["alpha"] = 0.5, 0.05
+    del meta["plan_sha256"]
+    (run / "meta.json").write_text(json.dumps(meta))
+    path = write_report(run)
+    stats = json.loads((path.parent / "stats.json").read_text())
+    assert stats["plan"]["deviation"] is True
+    assert any("was changed after the run started" in d for d in stats["deviations"])
+    assert any("not the plan registered when the run started" in d for d in stats["deviations"])
+    page = path.read_text()
+    banner = page.index("DEVIATION: this report does not analyse the run as registered")
+    assert banner < page.index("<h2>Run</h2>") and banner < page.index("<h2>Hypotheses</h2>")
+    # recomputing the hash in meta.json does not hide it: the journal keeps the original
+    from analysis.plan import plan_from_mapping, plan_sha256
+
+    meta["plan_sha256"] = plan_sha256(plan_from_mapping(meta["protocol"]["analysis"]))
+    (run / "meta.json").write_text(json.dumps(meta))
+    stats = json.loads((write_report(run).parent / "stats.json").read_text())
+    assert stats["plan"]["deviation"] is True and stats["deviations"]
+
+
+def test_an_untouched_run_has_no_deviation_and_stats_json_names_the_code(
+    study_report: Path,
+) -> None:
+    stats = _stats(study_report)
+    assert stats["deviations"] == [] and stats["plan"]["integrity"] == []
+    provenance = stats["provenance"]
+    assert len(provenance["analysis_source_sha256"]) == 64
+    assert set(provenance["definitions"]) >= {"effort", "complete", "round", "failed_trials"}
+    # the attempts table counts the planned trials against the kept ones
+    attempts = {(a["phase"], a["condition"]): a for a in stats["attempts"]}
+    assert all(a["redone"] == 0 and a["skipped"] == 0 for a in attempts.values())
+    # success per condition with a Wilson interval around the rate
+    for row in stats["success"]:
+        assert row["low"] <= row["rate"] <= row["high"]

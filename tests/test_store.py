@@ -19,6 +19,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from support import store_writer
 
+from analysis.plan.identity import canonical_sha256
 from study.errors import StudyError
 from study.store import (
     RecordingError,
@@ -222,7 +223,15 @@ def test_recorded_trials_come_back_equal_from_the_store_and_the_files(store, fol
 
 def test_the_journal_has_one_line_per_finished_trial(store, folder):
     record_three(store)
-    lines = [json.loads(line) for line in (folder / "journal.jsonl").read_text().splitlines()]
+    header, *lines = [
+        json.loads(line) for line in (folder / "journal.jsonl").read_text().splitlines()
+    ]
+    assert header == {
+        "kind": "run",
+        "protocol_sha256": SHA,
+        "protocol_json_sha256": canonical_sha256(store.meta.get("protocol")),
+        "plan_sha256": None,
+    }
     assert [(x["kind"], x["participant"], x["trial_id"]) for x in lines] == [
         ("trial", "P02", "t000"),
         ("trial", "P01", "t000"),
@@ -330,7 +339,7 @@ def test_a_trial_is_recorded_once(store, folder):
     reopened = RunStore.open(folder, SHA)
     with pytest.raises(RecordingError, match="already recorded"):
         reopened.record_trial("P02", "t001", 1, make_steps(9), make_row(0))
-    assert len((folder / "journal.jsonl").read_text().splitlines()) == 3
+    assert len((folder / "journal.jsonl").read_text().splitlines()) == 1 + 3  # header + trials
 
 
 @pytest.mark.parametrize(
@@ -457,7 +466,7 @@ def test_a_committed_checkpoint_and_its_sidecar_are_journaled_and_verified(store
     assert (folder / "models/P01/2.pt").read_bytes() == b"weights"
     assert (folder / "models/P01/2.json").read_text() == '{"loss": 0.1}'
     assert sorted(p.name for p in (folder / "models/P01").iterdir()) == ["2.json", "2.pt"]
-    line = json.loads((folder / "journal.jsonl").read_text())
+    line = json.loads((folder / "journal.jsonl").read_text().splitlines()[-1])
     assert line["kind"] == "model" and line["round"] == 2
     assert line["sha256"] == hashlib.sha256(b"weights").hexdigest()
     assert RunStore.open(folder).models() == store.models()
@@ -469,7 +478,8 @@ def test_a_committed_checkpoint_and_its_sidecar_are_journaled_and_verified(store
 def test_a_checkpoint_without_sidecar_is_committed_alone(store, folder):
     store.model_path("P01", 0).write_bytes(b"w")
     store.commit_model("P01", 0)
-    assert json.loads((folder / "journal.jsonl").read_text())["sidecar_sha256"] is None
+    last = (folder / "journal.jsonl").read_text().splitlines()[-1]
+    assert json.loads(last)["sidecar_sha256"] is None
     assert RunStore.open(folder).models() == {("P01", 0): folder / "models/P01/0.pt"}
 
 
@@ -600,24 +610,24 @@ def bad_sha_on_first_line(lines: list[bytes]) -> None:
 @pytest.mark.parametrize(
     ("damage", "match"),
     [
-        (lambda lines: lines.__setitem__(1, b"}{ not json"), "line 2: Expecting value"),
-        (lambda lines: lines.__setitem__(0, b'{"kind": "trial"}'), "line 1: bad or missing"),
-        (lambda lines: lines.__setitem__(0, b'{"kind": "beer"}'), "line 1: expected an object"),
-        (lambda lines: lines.__setitem__(1, lines[0]), "line 2: trial 't000' of 'P02' was alr"),
-        (lambda lines: lines.insert(1, b""), "line 2"),
-        (bad_sha_on_first_line, "line 1: sha256 must be a sha256"),
+        (lambda lines: lines.__setitem__(1, b"}{ not json"), "line 3: Expecting value"),
+        (lambda lines: lines.__setitem__(0, b'{"kind": "trial"}'), "line 2: bad or missing"),
+        (lambda lines: lines.__setitem__(0, b'{"kind": "beer"}'), "line 2: expected an object"),
+        (lambda lines: lines.__setitem__(1, lines[0]), "line 3: trial 't000' of 'P02' was alr"),
+        (lambda lines: lines.insert(1, b""), "line 3"),
+        (bad_sha_on_first_line, "line 2: sha256 must be a sha256"),
         (
             lambda lines: lines.__setitem__(0, lines[0].replace(b"parts/P02", b"parts/../P02")),
-            "line 1: file is not 'parts/P02/t000.parquet'",
+            "line 2: file is not 'parts/P02/t000.parquet'",
         ),
     ],
 )
 def test_a_corrupt_journal_line_before_the_last_is_an_error(store, folder, damage, match):
     record_three(store)
     journal = folder / "journal.jsonl"
-    lines = journal.read_bytes().split(b"\n")
+    header, *lines = journal.read_bytes().split(b"\n")  # damage the records after the hashes
     damage(lines)
-    journal.write_bytes(b"\n".join(lines))
+    journal.write_bytes(b"\n".join([header, *lines]))
     before = snapshot(folder)
     with pytest.raises(RecordingError, match=f"corrupt .*journal.jsonl {match}"):
         RunStore.open(folder)
@@ -796,9 +806,9 @@ def test_a_run_killed_with_sigkill_resumes_to_the_tables_of_an_uninterrupted_run
     assert resumed.done() == original.done() == plan
     assert resumed.models().keys() == original.models().keys()
     assert resumed.surveyed() == original.surveyed() == set(store_writer.PARTICIPANTS)
-    lines = [json.loads(x) for x in (killed / "journal.jsonl").read_text().splitlines()]
+    lines = [json.loads(x) for x in (killed / "journal.jsonl").read_text().splitlines()][1:]
     keys = [(x["kind"], x["participant"], x.get("trial_id", x.get("round"))) for x in lines]
-    reference_lines = (reference / "journal.jsonl").read_text().splitlines()
+    reference_lines = (reference / "journal.jsonl").read_text().splitlines()[1:]
     assert len(keys) == len(set(keys)) == len(reference_lines)  # complete, no duplicates
 
     tables = [pd.read_parquet(run / "trials.parquet") for run in (killed, reference)]

@@ -49,19 +49,27 @@ class Design:
             participants: The planned count if recorded apart (``meta.json``'s
                 ``participants``); else the protocol's simulated count.
 
+        A phase without ``tasks`` or ``trials_per_task`` (a partial protocol, as tests
+        write) is left out: its trials are then not counted against a plan.
+
         Raises:
-            HypothesisError: If a phase lacks its tasks or trial count, or no count is known.
+            HypothesisError: If a phase is malformed, or no participant count is known.
         """
         tasks: dict[str, tuple[str, ...]] = {}
         per_task: dict[str, int] = {}
         for i, phase in enumerate(protocol.get("phases") or []):
+            if not isinstance(phase, Mapping) or "name" not in phase:
+                raise HypothesisError(f"protocol.phases.{i}: expected a phase with a name")
+            if "tasks" not in phase or "trials_per_task" not in phase:
+                continue  # a partial protocol: this phase's trials are not counted
             try:
                 name = str(phase["name"])
                 tasks[name] = tuple(str(t) for t in phase["tasks"])
                 per_task[name] = int(phase["trials_per_task"])
-            except (KeyError, TypeError, ValueError) as exc:
+            except (TypeError, ValueError) as exc:
                 raise HypothesisError(
-                    f"protocol.phases.{i}: needs name, tasks and trials_per_task ({exc})"
+                    f"protocol.phases.{i}: tasks must be a list and trials_per_task an "
+                    f"integer ({exc})"
                 ) from None
         count = participants
         if count is None:

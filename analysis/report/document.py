@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -25,6 +25,7 @@ from analysis.hypotheses import HypothesisResult, effort_table, evaluate
 from analysis.load import Run, load
 from analysis.plan import AnalysisPlan
 from analysis.power import power_analysis, rule_power
+from analysis.report.counts import attempts_table, design_of, provenance, success_table
 from analysis.report.plan_choice import PlanChoice, choose_plan
 from analysis.report.variants import variants_record
 
@@ -39,6 +40,8 @@ class Statistics:
         power: Power of each comparison (:func:`analysis.power.power_analysis`).
         plan: The plan used and how it relates to the registered one.
         rule_power: Power of each hypothesis' decision rule (:func:`analysis.power.rule_power`).
+        success: Success per phase and condition with Wilson intervals.
+        attempts: Planned trials and every attempt (kept, redone, skipped) per cell.
     """
 
     results: list[HypothesisResult]
@@ -46,6 +49,8 @@ class Statistics:
     power: pd.DataFrame
     plan: PlanChoice
     rule_power: pd.DataFrame
+    success: pd.DataFrame = field(default_factory=pd.DataFrame)
+    attempts: pd.DataFrame = field(default_factory=pd.DataFrame)
 
 
 # ---------------------------------------------------------------- statistics
@@ -69,9 +74,18 @@ def statistics(
     """
     choice = choose_plan(run, plan)
     survey = None if run.survey.empty else run.survey
-    results = list(evaluate(run.trials, survey, plan=choice.plan))
+    design = design_of(run)
+    results = list(evaluate(run.trials, survey, plan=choice.plan, design=design))
     rules = rule_power(run.trials, survey, choice.plan, n_sim=n_sim, seed=run.seed or 0)
-    return Statistics(results, effort_table(run.trials), power_analysis(results), choice, rules)
+    return Statistics(
+        results,
+        effort_table(run.trials),
+        power_analysis(results),
+        choice,
+        rules,
+        success_table(run.trials),
+        attempts_table(run, design),
+    )
 
 
 def power_document(run_dir: str | Path, plan: str | Path | None = None) -> dict[str, Any]:
@@ -167,12 +181,19 @@ def stats_document(run: Run, stats: Statistics) -> dict[str, Any]:
             "protocol_sha256": run.meta.get("protocol_sha256"),
             "plan_sha256": stats.plan.sha256,
             "plan": stats.plan.record(),
+            "deviations": stats.plan.deviations,
+            "provenance": {
+                **provenance(),
+                "recording_code_revision": run.meta.get("code_revision"),
+            },
             "participants": list(run.participants),
             "trials": len(run.trials),
             "synthetic_survey": run.synthetic_survey,
             "generated": datetime.now(UTC).isoformat(timespec="seconds"),
             "hypotheses": [_hypothesis_record(r) for r in stats.results],
             "effort": _records(stats.effort),
+            "success": _records(stats.success),
+            "attempts": _records(stats.attempts),
             "power": _records(stats.power),
             "rule_power": _records(stats.rule_power),
             **_variants(run, stats),

@@ -35,6 +35,7 @@ from analysis.figures import (
 )
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
+from analysis.report.counts import deviation_banner
 from analysis.report.document import Statistics
 from analysis.report.variants import variants_html
 
@@ -270,7 +271,8 @@ def render_html(run: Run, stats: Statistics, extra: str = "") -> str:
         '<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{html.escape(title)}</title><style>{_CSS}</style></head><body>"
-        f"<h1>{html.escape(title)}</h1><p>Generated {generated} by analysis.report.</p>"
+        f"<h1>{html.escape(title)}</h1>{deviation_banner(stats.plan.deviations)}"
+        f"<p>Generated {generated} by analysis.report.</p>"
         f"{note}{_plan_info(stats)}<h2>Run</h2>{_run_info(run)}"
         f'<h2>Hypotheses</h2><ul class="summary">{summary}</ul>{sections}'
         f"{variants_html(run, stats.plan.plan, stats.results)}"
@@ -279,6 +281,13 @@ def render_html(run: Run, stats: Statistics, extra: str = "") -> str:
         "<p>Human effort: time with joystick input divided by the participant's mean "
         "successful No-Assist completion time of the task, over the whole run.</p>"
         f"{_frame_table(stats.effort)}"
+        "<h2>Success per phase and condition</h2><p>Kept trials, pooled over participants, "
+        "with Wilson 95 % intervals.</p>"
+        f"{_frame_table(stats.success)}"
+        "<h2>Attempts per phase and condition</h2><p>Planned trials (per participant times "
+        "the planned participants) against every recorded attempt: kept, redone (superseded "
+        "by a later attempt of the same trial) and skipped.</p>"
+        f"{_frame_table(stats.attempts)}"
         "<h2>Power</h2><p>Of each hypothesis' whole decision rule (every test, the "
         "correction, all must pass), by resampling the observed participants:</p>"
         f"{_frame_table(stats.rule_power)}<p>Of each single test (closed form):</p>"

@@ -17,12 +17,12 @@ from typing import Any
 from analysis.load import Run
 from analysis.plan import (
     AnalysisPlan,
-    PlanError,
     default_plan,
     load_plan_file,
     plan_from_mapping,
     plan_sha256,
 )
+from analysis.plan.identity import hash_deviations, read_header
 
 
 @dataclass(frozen=True)
@@ -33,8 +33,11 @@ class PlanChoice:
         plan: The plan used.
         sha256: Its sha256.
         registered_sha256: The registered plan's sha256 (None when the run has none).
-        deviation: Whether the plan used is not the registered one.
+        deviation: Whether the plan used is not the registered one, or what the run
+            registered cannot be verified (see ``integrity``).
         note: What the report says about the plan, in words.
+        integrity: How ``meta.json`` differs from the hashes journaled when the run
+            started, one sentence each (empty: it matches).
     """
 
     plan: AnalysisPlan
@@ -42,6 +45,7 @@ class PlanChoice:
     registered_sha256: str | None
     deviation: bool
     note: str
+    integrity: tuple[str, ...] = ()
 
     def record(self) -> dict[str, Any]:
         """The ``plan`` object of ``stats.json``."""
@@ -51,7 +55,16 @@ class PlanChoice:
             "source": self.plan.source,
             "deviation": self.deviation,
             "note": self.note,
+            "integrity": list(self.integrity),
         }
+
+    @property
+    def deviations(self) -> list[str]:
+        """Every DEVIATION sentence the report puts at its top (empty: none)."""
+        out = [f"DEVIATION: {line}" for line in self.integrity]
+        if self.note.startswith("DEVIATION"):
+            out.append(self.note)
+        return out
 
 
 def registered_plan(run: Run) -> AnalysisPlan | None:
@@ -76,13 +89,23 @@ def choose_plan(run: Run, other: AnalysisPlan | str | Path | None = None) -> Pla
     Raises:
         PlanError: If ``other`` or the stored plan is invalid.
     """
+    choice = _choose(run, other)
+    integrity = tuple(hash_deviations(run.meta, read_header(run.folder / "journal.jsonl")))
+    if not integrity:
+        return choice
+    return PlanChoice(
+        choice.plan,
+        choice.sha256,
+        choice.registered_sha256,
+        True,
+        choice.note,
+        integrity,
+    )
+
+
+def _choose(run: Run, other: AnalysisPlan | str | Path | None) -> PlanChoice:
     registered = registered_plan(run)
     reg_sha = None if registered is None else plan_sha256(registered)
-    stored = run.meta.get("plan_sha256")
-    if registered is not None and stored is not None and stored != reg_sha:
-        raise PlanError(
-            f"meta.json: plan_sha256 {stored} does not match the stored plan ({reg_sha})"
-        )
     if other is None:
         if registered is not None:
             return PlanChoice(registered, str(reg_sha), reg_sha, False, "the registered plan")

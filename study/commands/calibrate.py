@@ -62,6 +62,9 @@ def calibrate(args: argparse.Namespace) -> int:
         return 0
     if args.run is None:
         raise UsageError("give a RUN folder to calibrate, or --recovery N")
+    from study.store.integrity import checked
+
+    checked(args.run, "calibrate")
     run = load(args.run)
     if args.participant is not None:
         doc = fit(run, args.participant, seed=args.seed)

@@ -19,6 +19,9 @@ def export(args: argparse.Namespace) -> int:
         raise UsageError(
             "--video needs a video encoder (PyAV or imageio-ffmpeg), which this install lacks"
         )
+    from study.store.integrity import checked
+
+    checked(args.run, "export")
     summary = export_lerobot(
         args.run,
         args.out,

@@ -117,6 +117,9 @@ def _write_report(folder: Path, plan: str | None = None, twins: str | None = Non
 
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
+    from study.store.integrity import checked
+
+    checked(args.folder, "report")  # damage stops here; deviations go to the report's top
     path = _write_report(
         Path(args.folder), getattr(args, "plan", None), getattr(args, "twins", None)
     )
@@ -131,7 +134,9 @@ def power(args: argparse.Namespace) -> int:
     import json as json_module
 
     from analysis.report import power_document
+    from study.store.integrity import checked
 
+    checked(args.folder, "power")
     document = power_document(args.folder, getattr(args, "plan", None))
     if args.json:
         print(json_module.dumps(document, indent=2))

@@ -48,6 +48,7 @@ from study.run.messages import Done, StoreSink, TrialRecord, record
 from study.run.participant import ParticipantSession
 from study.run.recorded import recorded_of
 from study.store import RunStore
+from study.store.integrity import check_resumable
 from study.trial.teleop import Participant
 
 
@@ -302,6 +303,7 @@ def resume(
         progress: Show tqdm bars (default: when stderr is a terminal).
     """
     _refuse_in_spawned_worker("resume")
+    check_resumable(folder)  # the shared integrity check: damage named with the next step
     store = RunStore.open(folder)
     protocol = parse_protocol(store.meta["protocol"], str(Path(folder) / "meta.json"))
     store = RunStore.open(folder, expected_sha=protocol_sha256(protocol))

@@ -1,6 +1,10 @@
 """The journal: one JSON line per finished record, appended only once its files are in place.
 
-A line is a compact JSON object (:func:`encode_line`) with a ``kind``:
+The first line (written when the run starts) holds the hashes of what the run
+registered, ``kind`` ``run`` (:mod:`analysis.plan.identity`: ``protocol_sha256``,
+``protocol_json_sha256``, ``plan_sha256``); a journal of a run recorded before
+that line existed starts with a record. Every other line is a compact JSON object
+(:func:`encode_line`) with a ``kind``:
 
 - ``trial``: ``participant``, ``trial_id``, ``seed``, ``part`` (the steps
   file), ``sha256`` (of the steps), ``row_sha256`` (of the row file), ``rows``;
@@ -21,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+from analysis.plan.identity import HEADER_FIELDS, HEADER_KIND
 from study.store.checks import check_int, check_participant, check_sha, check_trial_id
 from study.store.errors import RecordingError
 from study.store.layout import model_file, survey_part, trial_part, trial_row_file
@@ -75,12 +80,14 @@ class Journal(NamedTuple):
         end: Byte offset just after the last whole line.
         size: Size of the file [bytes] (more than ``end`` after a cut-off line).
         recovered: What was set aside (a cut-off last line), one sentence each.
+        header: The first line's hashes (kind ``run``), None for a journal without one.
     """
 
     entries: list[Entry]
     end: int
     size: int
     recovered: list[str]
+    header: dict[str, object] | None = None
 
 
 def encode_line(line: dict[str, object]) -> bytes:
@@ -104,12 +111,13 @@ def parse_line(obj: object, line: int, where: str) -> Entry:
     if not isinstance(obj, dict) or kind not in LINE_FIELDS:
         raise RecordingError(
             f"corrupt {where} line {line}: expected an object with kind "
-            f"{' | '.join(sorted(LINE_FIELDS))}, got {str(obj)[:80]!r}"
+            f"{' | '.join(sorted(LINE_FIELDS))}, got {str(obj)[:80]!r}",
+            line=line,
         )
     for key, types in LINE_FIELDS[kind].items():
         value = obj.get(key)
         if not isinstance(value, types) or isinstance(value, bool):
-            raise RecordingError(f"corrupt {where} line {line}: bad or missing {key!r}")
+            raise RecordingError(f"corrupt {where} line {line}: bad or missing {key!r}", line=line)
     try:
         participant = check_participant(obj["participant"])
         if kind == "trial":
@@ -136,7 +144,7 @@ def parse_line(obj: object, line: int, where: str) -> Entry:
         for _, sha in files:
             check_sha(sha, "sha256")
     except RecordingError as exc:
-        raise RecordingError(f"corrupt {where} line {line}: {exc}") from exc
+        raise RecordingError(f"corrupt {where} line {line}: {exc}", line=line) from exc
     return Entry(kind, participant, name, files, line)
 
 
@@ -162,21 +170,48 @@ def read_journal(path: Path) -> Journal:
             "left by an interrupted write; the record it began is not counted"
         )
     entries: list[Entry] = []
+    header = None
     seen: dict[tuple[str, str, str], int] = {}
     for number, raw in enumerate(data[:end].split(b"\n")[:-1], start=1):
         try:
             obj = json.loads(raw.decode())
         except (UnicodeDecodeError, json.JSONDecodeError) as exc:
             raise RecordingError(
-                f"corrupt {path} line {number}: {exc}; only a cut-off last line is recoverable"
+                f"corrupt {path} line {number}: {exc}; only a cut-off last line is recoverable",
+                line=number,
             ) from exc
+        if isinstance(obj, dict) and obj.get("kind") == HEADER_KIND:
+            header = parse_header(obj, number, str(path))
+            continue
         entry = parse_line(obj, number, str(path))
         key = (entry.kind, entry.participant, entry.name)
         if key in seen:
             raise RecordingError(
                 f"corrupt {path} line {number}: {entry.kind} {entry.name!r} of "
-                f"{entry.participant!r} was already journaled on line {seen[key]}"
+                f"{entry.participant!r} was already journaled on line {seen[key]}",
+                line=number,
             )
         seen[key] = number
         entries.append(entry)
-    return Journal(entries, end, len(data), recovered)
+    return Journal(entries, end, len(data), recovered, header)
+
+
+def parse_header(obj: dict[str, object], line: int, where: str) -> dict[str, object]:
+    """Check the journal's first line (the run's registered hashes).
+
+    Raises:
+        RecordingError: If it is not line 1 or a hash is missing or malformed.
+    """
+    if line != 1:
+        raise RecordingError(
+            f"corrupt {where} line {line}: the run's hashes belong on line 1 only", line=line
+        )
+    for key in HEADER_FIELDS:
+        value = obj.get(key)
+        if value is None and key == "plan_sha256":
+            continue
+        try:
+            check_sha(value, key)
+        except RecordingError as exc:
+            raise RecordingError(f"corrupt {where} line {line}: {exc}", line=line) from exc
+    return obj

@@ -46,6 +46,8 @@ class RunReader:
         meta: Content of ``meta.json``.
         recovered: What :meth:`open` found left by an interrupted run and set
             aside (a cut-off journal line, unjournaled or temp files).
+        header: The journal's first line (the hashes registered when the run
+            started), None for a run recorded before it existed.
     """
 
     def __init__(
@@ -59,6 +61,7 @@ class RunReader:
         self.folder = folder
         self.meta = meta
         self.recovered = recovered
+        self.header = journal.header
         self._entries = list(journal.entries)
         self._rows = rows
 
@@ -94,7 +97,9 @@ class RunReader:
                 try:
                     rows[entry.participant, entry.name] = json.loads(contents[1].decode())
                 except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-                    raise RecordingError(f"corrupt {folder / entry.files[1][0]}: {exc}") from exc
+                    raise RecordingError(
+                        f"corrupt {folder / entry.files[1][0]}: {exc}", line=entry.line
+                    ) from exc
         recovered = journal.recovered + _leftovers(folder, journal.entries)
         return cls(folder, meta, journal, rows, tuple(recovered))
 
@@ -192,14 +197,17 @@ def _verified(folder: Path, rel: str, sha: str, journal: Path, entry: Entry) -> 
     try:
         data = path.read_bytes()
     except FileNotFoundError:
-        raise RecordingError(f"missing {path}, journaled on {journal} line {entry.line}") from None
+        raise RecordingError(
+            f"missing {path}, journaled on {journal} line {entry.line}", line=entry.line
+        ) from None
     except OSError as exc:
         raise RecordingError(f"cannot read {path}: {exc}") from exc
     actual = sha256_hex(data)
     if actual != sha:
         raise RecordingError(
             f"corrupt {path}: sha256 {actual} != {sha} journaled on line {entry.line} "
-            "(truncated or changed after it was recorded)"
+            "(truncated or changed after it was recorded)",
+            line=entry.line,
         )
     return data
 

@@ -25,6 +25,7 @@ from typing import Any
 
 import pandas as pd
 
+from analysis.plan.identity import header_line
 from study.store.atomic import TMP_SUFFIX, atomic_write_bytes, atomic_write_parquet, fsync_dir
 from study.store.checks import (
     check_int,
@@ -104,7 +105,7 @@ class RunStore(RunReader):
         check_meta(meta)
         journal = folder / JOURNAL
         for existing in (folder / META, journal):
-            if existing.exists() and (existing == folder / META or existing.stat().st_size):
+            if existing.exists() and (existing == folder / META or _holds_records(existing)):
                 raise RecordingError(
                     f"{folder} already holds a run ({existing} exists); open it to resume, "
                     "or choose another folder"
@@ -118,9 +119,13 @@ class RunStore(RunReader):
         except OSError as exc:
             raise RecordingError(f"cannot create the run folder {folder}: {exc}") from exc
         fsync_dir(folder)
-        atomic_write_bytes(journal, b"")
+        content = json.loads(data)
+        # the journal's first line: what the run registered, hashed before any trial ran
+        header = header_line(content, protocol_sha)
+        first = encode_line(header)
+        atomic_write_bytes(journal, first)
         atomic_write_bytes(folder / META, data)  # last: a run exists once meta.json does
-        return cls(folder, json.loads(data), Journal([], 0, 0, []), {}, ())
+        return cls(folder, content, Journal([], len(first), len(first), [], header), {}, ())
 
     # -- recording
 
@@ -359,3 +364,17 @@ class RunStore(RunReader):
         self._journal_end += len(data)
         self._journal_size = self._journal_end
         self._entries.append(parse_line(json.loads(data), len(self._entries) + 1, str(path)))
+
+
+def _holds_records(journal: Path) -> bool:
+    """Whether a journal holds more than the first line of a run that never wrote meta.json."""
+    data = journal.read_bytes()
+    if not data:
+        return False
+    lines = data.split(b"\n")
+    if len(lines) == 2 and not lines[1]:
+        try:
+            return json.loads(lines[0].decode()).get("kind") != "run"
+        except (UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+            return True
+    return True

@@ -189,6 +189,18 @@ def tiny_trials() -> pd.DataFrame:
     return frame
 
 
+def write_journal_header(folder: Path, meta: dict) -> None:
+    """The journal a run starts with: its first line, the hashes of what it registered.
+
+    The synthetic runs write their tables directly, not through the store's parts, so
+    the journal holds that line only (as a run's does before its first trial).
+    """
+    from analysis.plan.identity import header_line
+
+    line = header_line(meta, meta["protocol_sha256"])
+    (folder / "journal.jsonl").write_text(json.dumps(line, separators=(",", ":")) + "\n")
+
+
 def write_tiny_run(folder: Path, survey: bool = True, stored_metrics: bool = False) -> Path:
     """Write the tiny run into ``folder`` (created) and return it.
 
@@ -198,6 +210,7 @@ def write_tiny_run(folder: Path, survey: bool = True, stored_metrics: bool = Fal
     """
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "meta.json").write_text(json.dumps(TINY_META, indent=2))
+    write_journal_header(folder, TINY_META)
     trials = tiny_trials()
     write_trials(folder, trials.assign(effort=np.nan, reference_time_s=np.nan), stored_metrics)
     if survey:
@@ -315,6 +328,7 @@ def write_study_run(folder: Path, participants: int = 6, seed: int = 0, plan: bo
         meta["protocol"]["analysis"] = plan_to_mapping(registered)
         meta["plan_sha256"] = plan_sha256(registered)
     (folder / "meta.json").write_text(json.dumps(meta, indent=2))
+    write_journal_header(folder, meta)
     trials = study_trials(participants, seed)
     write_trials(folder, trials)
     rng = np.random.default_rng(seed + 1)
