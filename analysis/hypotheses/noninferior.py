@@ -7,6 +7,8 @@ below No Assist; plus the magnitude criterion when the plan sets one.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pandas as pd
 
 from analysis.hypotheses.decision import (
@@ -57,7 +59,8 @@ def noninferior(
         ]
         if h.also_margin is not None:  # the second margin, e.g. a ratio to the reference
             names = (h.new, h.reference, h.noassist)
-            tests.append(ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase)))
+            second = ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase))
+            tests.append(replace(second, conditions=None))  # one mark per pair on the figures
         tests += [
             below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase), h.min_reduction),
             below_test(h, ref, na, (h.reference, h.noassist), (h.phase, na_phase)),

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.schema import STEP_FIELDS, TRIAL_COLUMNS, vector_columns
+from support.smoke_run import write_journal_header
 
 DT = 0.02
 HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
@@ -103,6 +104,7 @@ def write_schema_run(folder: Path, seed: int = 0) -> Path:
     rng = np.random.default_rng(seed)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "meta.json").write_text(json.dumps(META, indent=2))
+    write_journal_header(folder, META)
     trials = schema_trials()
     trials.to_parquet(folder / "trials.parquet", index=False)
     (folder / "steps").mkdir(exist_ok=True)
