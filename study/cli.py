@@ -61,7 +61,13 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
         )
     else:
         p.add_argument("--n", type=int, required=True, help="participants of every study")
-    p.add_argument("--studies", type=int, default=10, help="studies per cell (default 10)")
+    p.add_argument(
+        "--studies",
+        type=int,
+        default=96,
+        help="studies per cell (default 96: a Wilson 95%% interval of P(supported) at most "
+        "about +-0.1 wide on each side)",
+    )
     p.add_argument(
         "--training",
         choices=["fast", "paper"],

@@ -297,3 +297,35 @@ def test_a_null_effect_never_reaches_the_power() -> None:
     h1 = table[table["hypothesis"] == "H1"].iloc[0]
     assert pd.isna(h1["n_required"]) and h1["power_at_observed"] < 0.1
     assert "power < 0.8 up to n = 100" in h1["basis"]
+
+
+def test_observed_power_carries_an_interval_that_shows_it_is_not_the_true_power() -> None:
+    """Why: on 12 replicate studies of one truth observed power ranged 0.03-0.97."""
+    from support.study_tables import make_trials
+
+    from analysis.plan import default_plan
+    from analysis.power import rule_power
+
+    trials = make_trials(noise=0.6, n=10)
+    trials["effort"] = trials["effort"].abs()
+    table = rule_power(trials, None, default_plan(), n_sim=200)
+    rows = table[table["rule"] != "likert"]
+    assert (rows["observed_power_low"] <= rows["observed_power_high"]).all()
+    # a middling effect at n = 10: the interval spans much of [0, 1]
+    wide = rows["observed_power_high"] - rows["observed_power_low"]
+    assert (wide > 0.3).any(), rows[["hypothesis", "observed_power_low", "observed_power_high"]]
+    assert rows["basis"].str.contains("OBSERVED power").all()
+    # an overwhelming effect: every plausible truth passes every test
+    strong = rule_power(make_trials(noise=0.001, n=10), None, default_plan(), n_sim=200)
+    h3 = strong[strong["hypothesis"] == "H3"].iloc[0]
+    assert h3["observed_power_low"] == 1.0
+
+
+def test_the_default_number_of_simulated_studies_gives_a_0_1_interval() -> None:
+    from analysis.stats.binomial import wilson_interval
+    from study.cli import build_parser
+
+    args = build_parser().parse_args(["power", "--simulate", "protocols/paper.yaml"])
+    low, high = wilson_interval(args.studies // 2, args.studies)  # the widest: p = 0.5
+    assert high - 0.5 <= 0.1 and 0.5 - low <= 0.1
+    assert args.studies >= 1.96**2 * 0.25 / 0.1**2 - 0.5  # the normal approximation's 96

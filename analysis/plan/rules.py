@@ -38,6 +38,21 @@ def _counting(h: HypothesisPlan, versus: str) -> str:
     )
 
 
+def noassist_order(h: HypothesisPlan) -> str:
+    """Where No Assist is measured against the tested conditions, in words."""
+    na = h.noassist_phase or h.phase
+    if na == h.phase:
+        return (
+            f" No Assist is measured in {h.phase} itself, in the participant's condition "
+            "order of that phase (counterbalanced when the phase is)."
+        )
+    return (
+        f" No Assist is measured in {na}, a phase of its own, not counterbalanced with "
+        f"{h.phase}: whichever runs later gains from practice (to counterbalance it, list "
+        f"{h.noassist} among {h.phase}'s conditions and set noassist_phase: {h.phase})."
+    )
+
+
 def decision_rule(h: HypothesisPlan) -> str:
     """The claim and its decision rule, as the report prints it."""
     test = _TESTS[h.test]
@@ -55,7 +70,7 @@ def decision_rule(h: HypothesisPlan) -> str:
             f"{'' if h.also_margin is None else ', and ' + h.also_margin.describe()}) "
             "and both need less than "
             f"{h.noassist} ({na}){_magnitude(h, h.new)}. {done}"
-            f"{_counting(h, h.reference)}"
+            f"{_counting(h, h.reference)}{noassist_order(h)}"
         )
     if h.rule == "learning":
         assert h.margin is not None

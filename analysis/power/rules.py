@@ -44,7 +44,46 @@ RULE_COLUMNS: tuple[str, ...] = (
     "floor_reason",
     "power_curve",
     "basis",
+    "observed_power_low",
+    "observed_power_high",
 )
+"""Columns of :func:`rule_power`; ``power_at_observed`` is *observed* power (the observed
+effect taken as the truth), ``observed_power_low/high`` its 95 % interval over
+participants (:func:`observed_power_interval`)."""
+
+OUTER = 200
+"""Outer resamples of :func:`observed_power_interval` (each one a plausible truth)."""
+
+INNER = 200
+"""Inner resamples per outer one (the power under that truth)."""
+
+
+def observed_power_interval(
+    f: RuleFeatures, h: HypothesisPlan, n: int, rng: np.random.Generator
+) -> tuple[float, float]:
+    """95 % interval of observed power at ``n``: a bootstrap of the bootstrap.
+
+    Observed power takes the observed participants as the population; a study of the
+    same size could have observed another sample. Each outer resample of the complete
+    participants is one such sample, taken as the population of an inner power
+    estimate; the 2.5 and 97.5 percentiles of those estimates bound what observed power
+    could have read. With 10 participants it is wide: the number is not the true power.
+    """
+    m = f.contrasts.shape[0]
+    values = np.empty(OUTER)
+    for b in range(OUTER):
+        outer = rng.integers(0, m, size=m)
+        sample = RuleFeatures(
+            f.contrasts[outer],
+            f.alternative,
+            None,
+            f.names,
+            f.note,
+            f.claimed_below,
+        )
+        values[b] = simulate(sample, h, n, INNER, rng)
+    low, high = np.percentile(values, [2.5, 97.5])
+    return float(low), float(high)
 
 
 def _p_values(x: np.ndarray, test: str, alternative: str) -> np.ndarray:
@@ -111,12 +150,17 @@ def _row(f: RuleFeatures, h: HypothesisPlan, power: float, n_sim: int, seed: int
         f"({'; '.join(f.names)}), {h.correction} correction, all must pass"
         + (f", magnitude >= {h.min_reduction:.0%}" if h.min_reduction > 0 else "")
         + ("; " + f.note if f.note else "")
-        + "; optimistic with few participants (the observed effect taken as true)"
+        + "; OBSERVED power: the observed effect taken as true, optimistic with few "
+        "participants and not the true power (its interval over participants is "
+        "observed_power_low/high; `sari power --simulate` estimates true power)"
     )
+    low, high = observed_power_interval(f, h, max(n_obs, 3), rng)
     return {
         "hypothesis": h.name,
         "rule": h.rule,
         "n_observed": n_obs,
+        "observed_power_low": low,
+        "observed_power_high": high,
         "power_at_observed": simulate(f, h, max(n_obs, 3), n_sim, rng),
         "n_required": required,
         "floor": required == least,
@@ -176,6 +220,8 @@ def rule_power(
                     "floor_reason": "",
                     "power_curve": "",
                     "basis": f"not simulated: {err}",
+                    "observed_power_low": math.nan,
+                    "observed_power_high": math.nan,
                 }
             )
     table = pd.DataFrame(rows, columns=list(RULE_COLUMNS))

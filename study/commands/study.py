@@ -144,8 +144,11 @@ def power(args: argparse.Namespace) -> int:
     print(f"plan sha256 {document['plan']['sha256']}: {document['plan']['note']}")
     for row in document["rules"]:
         floor = f" ({row['floor_reason']})" if row["floor"] else ""
+        low, high = row.get("observed_power_low"), row.get("observed_power_high")
+        interval = f" (95 % interval {low:.2f}-{high:.2f})" if low is not None else ""
         print(
             f"{row['hypothesis']:>7}: n required {row['n_required'] or 'not reached'}{floor}; "
-            f"power at n = {row['n_observed']}: {row['power_at_observed']}; {row['basis']}"
+            f"observed power at n = {row['n_observed']}: {row['power_at_observed']}"
+            f"{interval}; {row['basis']}"
         )
     return 0
