@@ -87,14 +87,18 @@ def ni_test(
     na: np.ndarray,
     names: tuple[str, str, str],
     phase: tuple[str, str],
+    suffix: str = "",
 ) -> TestResult:
-    """Non-inferiority of ``new`` to ``ref`` at ``margin`` (``names``: new, ref, No Assist)."""
+    """Non-inferiority of ``new`` to ``ref`` at ``margin`` (``names``: new, ref, No Assist).
+
+    ``suffix`` tells a second margin's claim apart (e.g. ``" (ratio 1.5)"``).
+    """
     n_new, n_ref, n_na = names
     test = contrast_test(
         margin_contrast(margin, new, ref, na),
         comparison=f"{h.dv}: {n_new} non-inferior to {n_ref} ({phase[0]}), {margin.describe()}",
         contrast=margin_formula(margin, n_new, n_ref, n_na),
-        claim=f"{n_new} non-inferior to {n_ref}",
+        claim=f"{n_new} non-inferior to {n_ref}{suffix}",
         test=h.test,
         alpha=h.alpha,
         alternative="less" if h.sidedness == "one-sided" else "two-sided",

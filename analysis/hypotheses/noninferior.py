@@ -59,7 +59,8 @@ def noninferior(
         ]
         if h.also_margin is not None:  # the second margin, e.g. a ratio to the reference
             names = (h.new, h.reference, h.noassist)
-            second = ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase))
+            also = f" ({h.also_margin.kind} {h.also_margin.value:g})"
+            second = ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase), also)
             tests.append(replace(second, conditions=None))  # one mark per pair on the figures
         tests += [
             below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase), h.min_reduction),

@@ -62,8 +62,8 @@ class PlanChoice:
     def deviations(self) -> list[str]:
         """Every DEVIATION sentence the report puts at its top (empty: none)."""
         out = [f"DEVIATION: {line}" for line in self.integrity]
-        if self.note.startswith("DEVIATION"):
-            out.append(self.note)
+        if self.note.startswith("DEVIATION") and not self.note.startswith(_UNVERIFIED):
+            out.append(self.note)  # another plan than the registered one (--plan)
         return out
 
 
@@ -93,14 +93,13 @@ def choose_plan(run: Run, other: AnalysisPlan | str | Path | None = None) -> Pla
     integrity = tuple(hash_deviations(run.meta, read_header(run.folder / "journal.jsonl")))
     if not integrity:
         return choice
-    return PlanChoice(
-        choice.plan,
-        choice.sha256,
-        choice.registered_sha256,
-        True,
-        choice.note,
-        integrity,
-    )
+    note = choice.note
+    if not note.startswith("DEVIATION"):
+        note = f"{_UNVERIFIED}{note}, as meta.json now holds it"
+    return PlanChoice(choice.plan, choice.sha256, choice.registered_sha256, True, note, integrity)
+
+
+_UNVERIFIED = "DEVIATION (meta.json differs from what the run registered): "
 
 
 def _choose(run: Run, other: AnalysisPlan | str | Path | None) -> PlanChoice:
