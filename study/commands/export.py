@@ -15,6 +15,9 @@ def export(args: argparse.Namespace) -> int:
 
     if args.format != "lerobot":
         raise UsageError(f"unknown export format {args.format!r} (known: lerobot)")
+    from study.store.integrity import checked
+
+    checked(args.run, "export")
     video = None
     if args.video:
         import importlib.util

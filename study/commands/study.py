@@ -174,6 +174,9 @@ def _write_report(folder: Path, plan: str | None = None, twins: str | None = Non
 
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
+    from study.store.integrity import checked
+
+    checked(args.folder, "report")  # damage stops here; deviations go to the report's top
     path = _write_report(
         Path(args.folder), getattr(args, "plan", None), getattr(args, "twins", None)
     )
@@ -188,7 +191,9 @@ def power(args: argparse.Namespace) -> int:
     import json as json_module
 
     from analysis.report import power_document
+    from study.store.integrity import checked
 
+    checked(args.folder, "power")
     document = power_document(args.folder, getattr(args, "plan", None))
     if args.json:
         print(json_module.dumps(document, indent=2))
@@ -196,8 +201,11 @@ def power(args: argparse.Namespace) -> int:
     print(f"plan sha256 {document['plan']['sha256']}: {document['plan']['note']}")
     for row in document["rules"]:
         floor = f" ({row['floor_reason']})" if row["floor"] else ""
+        low, high = row.get("observed_power_low"), row.get("observed_power_high")
+        interval = f" (95 % interval {low:.2f}-{high:.2f})" if low is not None else ""
         print(
             f"{row['hypothesis']:>7}: n required {row['n_required'] or 'not reached'}{floor}; "
-            f"power at n = {row['n_observed']}: {row['power_at_observed']}; {row['basis']}"
+            f"observed power at n = {row['n_observed']}: {row['power_at_observed']}"
+            f"{interval}; {row['basis']}"
         )
     return 0
