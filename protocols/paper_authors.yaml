@@ -171,9 +171,23 @@ analysis:
           the effort Bayes saves over No Assist; a share of the reference's benefit scales
           with how much help there is to lose, a fixed number of effort units does not
       sensitivity: [0.1, 0.3, 0.5]
+      also:
+        kind: ratio
+        value: 1.5
+        reason: >-
+          a share of Bayes's benefit is lenient when Bayes helps a lot: at Bayes 0.093 and
+          No Assist 0.84 it lets Ours need 0.245, 2.6 times Bayes's effort; Ours must also
+          stay below 1.5 times Bayes's effort, which that case fails (0.245 > 0.14)
       magnitude:
         min_reduction: 0.0
         reason: the claim is parity with Bayes; below No Assist is its premise
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 8
         reason: >-
@@ -200,7 +214,15 @@ analysis:
         min_reduction: 0.2
         reason: >-
           the paper claims meaningful assistance after retraining: round 3 must need at
-          least 20 % less effort than No Assist (estimated ratio of means)
+          least 20 % less effort than No Assist, tested (round 3 - 0.8 No Assist < 0),
+          not read off a point estimate
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 8
         reason: >-
@@ -229,6 +251,13 @@ analysis:
       magnitude:
         min_reduction: 0.0
         reason: the claim is parity of the two models; below No Assist is its premise
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 8
         reason: >-
