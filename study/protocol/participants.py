@@ -33,8 +33,10 @@ from study.protocol.errors import Problem, ProtocolError
 from study.protocol.names import InputName, Pseudonym, StyleName, TaskName
 from study.trial.participants import SimulatedConfig
 from study.trial.teleop import InterfaceConfig
+from study.trial.variation import COURSE, SPREADS
 
 _SIM = SimulatedConfig()
+_VARIATION = SPREADS + COURSE  # dropped from a dump at their defaults (off)
 _SOURCE = "source"  # the validation context's key of the protocol's file (schema.SOURCE)
 
 
@@ -144,6 +146,19 @@ class SimulatedSpec(StrictModel):
         trust_max: Largest trust, in [0, 1).
         impatience: Slow help is accepted while progress keeps up with this many
             times the participant's own time; 0: accepted until the timeout.
+        speed_cv: Trial-to-trial spread of the cruise speed, SD of its log [1], in [0, 0.5].
+        delay_cv: Trial-to-trial spread of the reaction delay, SD of its log [1], in [0, 1].
+        via_sd: Trial-to-trial SD of the via point's height [m], in [0, 0.1].
+        lateral_sd: Trial-to-trial SD of the via point's sideways offset [m], in [0, 0.1].
+        hesitation: Mean extra wait before a trial's first input [s], in [0, 3].
+        practice_gain: First trial of a task takes ``1 + practice_gain`` times the
+            practised time [1], in [0, 2].
+        practice_rate: Exponent of the power law of practice [1], in [0, 2].
+        fatigue_onset: Trials of the session before fatigue sets in [trials], >= 0.
+        fatigue_rate: Added to the time factor per trial after the onset [1/trial], in [0, 0.1].
+        The nine are off at their defaults (0; ``practice_rate`` 0.5 matters only with a
+        gain): see :mod:`study.trial.variation` and docs/participants.md for the values
+        with published reasons.
     """
 
     count: int = Field(ge=1)
@@ -167,14 +182,28 @@ class SimulatedSpec(StrictModel):
     trust_rate: float = Field(default=_SIM.trust_rate, ge=0, le=1)
     trust_max: float = Field(default=_SIM.trust_max, ge=0, lt=1)
     impatience: float = Field(default=_SIM.impatience, ge=0)
+    speed_cv: float = Field(default=_SIM.speed_cv, ge=0, le=0.5)
+    delay_cv: float = Field(default=_SIM.delay_cv, ge=0, le=1)
+    via_sd: float = Field(default=_SIM.via_sd, ge=0, le=0.1)
+    lateral_sd: float = Field(default=_SIM.lateral_sd, ge=0, le=0.1)
+    hesitation: float = Field(default=_SIM.hesitation, ge=0, le=3)
+    practice_gain: float = Field(default=_SIM.practice_gain, ge=0, le=2)
+    practice_rate: float = Field(default=_SIM.practice_rate, ge=0, le=2)
+    fatigue_onset: float = Field(default=_SIM.fatigue_onset, ge=0)
+    fatigue_rate: float = Field(default=_SIM.fatigue_rate, ge=0, le=0.1)
     calibrated: CalibratedSpec | None = None
 
     @model_serializer(mode="wrap")
     def _dump(self, handler: Any) -> Any:
-        """Without ``calibrated`` when it is not given (protocols hash as before it existed)."""
+        """Without ``calibrated`` when not given, nor a spread, practice or fatigue setting at
+        its default (off): protocols hash as before these existed."""
         data = handler(self)
-        if isinstance(data, dict) and data.get("calibrated") is None:
-            data.pop("calibrated", None)
+        if isinstance(data, dict):
+            if data.get("calibrated") is None:
+                data.pop("calibrated", None)
+            for name in _VARIATION:
+                if name in data and data[name] == getattr(_SIM, name):
+                    data.pop(name)
         return data
 
     @model_validator(mode="after")

@@ -287,7 +287,9 @@ def run_trial(
         final_error_m=run.final_error(),
         achieved_hz=None if pacer is None else pacer.achieved_hz(rec.n),
     )
-    participant.end_trial(result_trial.success, assisted=result_trial.mean_beta > 0.05)
+    participant.end_trial(
+        result_trial.success, assisted=result_trial.mean_beta > 0.05, task=task.name
+    )
     if screen is not None:
         screen.finish(outcome)
     return result_trial

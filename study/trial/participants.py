@@ -8,6 +8,9 @@ its hand off while the robot moves the way it wants (direction and speed), and
 pushes again when the robot does not. A probe that finds no help makes it wait
 longer before the next one. With co-adaptation on, assisted successes build
 trust, which widens what counts as "the way I want" and shortens the wait.
+Before each trial it draws that trial's speed, reaction delay, path shape and
+start hesitation, and practice and fatigue stretch its time
+(:mod:`study.trial.variation`; all off by default).
 
 Units: joystick deflection is a fraction of full deflection (1 = the
 interface's top speed, :attr:`study.trial.teleop.InterfaceConfig.max_speed`), so
@@ -26,6 +29,7 @@ import numpy as np
 
 from study.errors import StudyError
 from study.trial.tasks import TASKS, Task
+from study.trial.variation import COURSE, SPREADS, TrialDraw, draw_trial
 from study.trial.teleop import (
     IDLE,
     InputDevice,
@@ -71,6 +75,18 @@ class SimulatedConfig:
             (path length over their cruise speed, plus a second: within 20 % of
             what they take alone in every style and task); behind it they
             push along. 0 turns it off (slow help is accepted until the timeout).
+        speed_cv: Trial-to-trial spread of the cruise speed: SD of its log [1].
+        delay_cv: Trial-to-trial spread of the reaction delay: SD of its log [1].
+        via_sd: Trial-to-trial SD of the via point's height (arc, cautious) [m].
+        lateral_sd: Trial-to-trial SD of the via point's sideways offset [m].
+        hesitation: Mean extra wait before a trial's first input (exponential) [s].
+        practice_gain: Power law of practice: the first trial of a task takes
+            ``1 + practice_gain`` times the practised time [1].
+        practice_rate: Its exponent: trial ``k`` of a task takes
+            ``1 + practice_gain * k ** -practice_rate`` times as long [1].
+        fatigue_onset: Trials of the session before fatigue sets in [trials].
+        fatigue_rate: Fatigue: each trial after the onset adds this to the
+            factor on the time needed [1/trial].
     """
 
     style: str = "direct"
@@ -92,6 +108,15 @@ class SimulatedConfig:
     trust_rate: float = 0.0
     trust_max: float = 0.6
     impatience: float = 1.5
+    speed_cv: float = 0.0
+    delay_cv: float = 0.0
+    via_sd: float = 0.0
+    lateral_sd: float = 0.0
+    hesitation: float = 0.0
+    practice_gain: float = 0.0
+    practice_rate: float = 0.5
+    fatigue_onset: float = 0.0
+    fatigue_rate: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate names and ranges."""
@@ -119,6 +144,7 @@ class SimulatedConfig:
             "trust_rate": 0 <= self.trust_rate <= 1,
             "trust_max": 0 <= self.trust_max < 1,
             "impatience": self.impatience == 0 or self.impatience >= 1,
+            **{name: getattr(self, name) >= 0 for name in SPREADS + COURSE},
         }
         bad = [name for name, ok in checks.items() if not ok]
         if bad:
@@ -132,6 +158,14 @@ class SimulatedConfig:
 def _length(v: np.ndarray) -> float:
     """``float(np.linalg.norm(v))`` of a vector, computed the same way (``sqrt(v . v)``), faster."""
     return math.sqrt(float(v.dot(v)))
+
+
+def _sideways(v: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector 90 degrees left of ``v``'s horizontal part (0 if vertical)."""
+    norm = math.hypot(float(v[0]), float(v[1]))
+    if norm < 1e-9:
+        return np.zeros(3)
+    return np.array([-float(v[1]) / norm, float(v[0]) / norm, 0.0])
 
 
 class SimulatedParticipant(Participant):
@@ -151,15 +185,22 @@ class SimulatedParticipant(Participant):
         self.trust = 0.0
         self._rng = np.random.default_rng(0)
         self._task: Task | None = None
+        self.trials_of: dict[str, int] = {}  # trials done per task (practice)
+        self.trials_done = 0  # trials done in the session (fatigue)
+        self.draw = draw_trial(self.config, self.config.style, self._rng, 1, 1)
 
     # ------------------------------------------------------------------ trial life cycle
     def reset(self, task: Task, rng: np.random.Generator) -> None:
-        """Start a trial of ``task``; the noise stream comes from ``rng``."""
+        """Start a trial of ``task``: draw its values; the noise stream comes from ``rng``."""
         cfg = self.config
         self._task = task
         self._rng = rng
         self._style = cfg.style_for(task.name)
-        self._history: deque[Observation] = deque(maxlen=round(cfg.delay / CONTROL_DT) + 1)
+        self.draw: TrialDraw = draw_trial(
+            cfg, self._style, rng, self.trials_of.get(task.name, 0) + 1, self.trials_done + 1
+        )
+        self._start = self.draw.delay + self.draw.hesitation
+        self._history: deque[Observation] = deque(maxlen=round(self.draw.delay / CONTROL_DT) + 1)
         self._via: np.ndarray | None = None
         self._phase = 0
         self._pushing = True
@@ -171,20 +212,24 @@ class SimulatedParticipant(Participant):
 
     def own_time(self, obs: Observation) -> float:
         """How long this participant would take alone from ``obs`` (the trial's start) [s]."""
-        cfg = self.config
+        cfg, draw = self.config, self.draw
         task = self._task
         length = _length(obs.target - obs.ee)
         if self._style == "arc":
-            length += 2.0 * cfg.arc_rise
+            length += 2.0 * draw.via_height
         if task is not None and task.kind == "skill":
             length += task.amount
-        cruise = cfg.speed * self.interface.max_speed
+        cruise = draw.speed * self.interface.max_speed
         if self._style == "cautious":
             cruise *= cfg.cautious_speed / 1.2  # and its slow final descent
-        return cfg.delay + length / cruise + 1.0
+        return draw.delay + length / cruise + 1.0
 
-    def end_trial(self, success: bool, assisted: bool) -> None:
-        """Build trust after an assisted success (co-adaptation)."""
+    def end_trial(self, success: bool, assisted: bool, task: str | None = None) -> None:
+        """Count the trial (practice, fatigue); build trust after an assisted success."""
+        name = task if task is not None else (self._task.name if self._task else None)
+        if name is not None:
+            self.trials_of[name] = self.trials_of.get(name, 0) + 1
+            self.trials_done += 1
         if success and assisted and self.config.trust_rate > 0:
             self.trust += self.config.trust_rate * (self.config.trust_max - self.trust)
 
@@ -200,11 +245,11 @@ class SimulatedParticipant(Participant):
     def wanted_velocity(self, obs: Observation) -> np.ndarray:
         """End-effector velocity [m/s] this participant wants, seeing ``obs``."""
         cfg = self.config
-        cruise = cfg.speed * self.interface.max_speed
+        cruise = self.draw.speed * self.interface.max_speed
         if self._style == "cautious":
             cruise *= cfg.cautious_speed
         goal = obs.target
-        if not obs.grasped and self._style != "direct":
+        if not obs.grasped and (self._style != "direct" or self.draw.lateral != 0.0):
             goal = self._styled_goal(obs)
             if self._style == "cautious" and self._phase == 1:
                 cruise *= cfg.cautious_speed  # the final descent is slower still
@@ -215,20 +260,23 @@ class SimulatedParticipant(Participant):
         return err * (min(cruise, cfg.gain * dist) / dist)
 
     def _styled_goal(self, obs: Observation) -> np.ndarray:
-        cfg = self.config
+        draw = self.draw
         if self._via is None:
             start, target = obs.ee, obs.target
-            if self._style == "arc":
+            if self._style == "cautious":  # above the target first
+                self._via = target + np.array([0.0, 0.0, draw.via_height])
+            else:  # arc (or a direct path bent sideways): via a point half way
                 mid = 0.5 * (start + target)
-                mid[2] = max(start[2], target[2]) + cfg.arc_rise
+                if self._style == "arc":
+                    mid[2] = max(start[2], target[2]) + draw.via_height
                 self._via = mid
-            else:  # cautious: above the target first
-                self._via = target + np.array([0.0, 0.0, cfg.cautious_height])
+            if draw.lateral != 0.0:
+                self._via = self._via + draw.lateral * _sideways(target - start)
         if self._phase == 0:
             to_via = _length(self._via - obs.ee)
             horizontal_left = _length((obs.target - obs.ee)[:2])
             via_left = _length((obs.target - self._via)[:2])
-            if to_via < 0.03 or (self._style == "arc" and horizontal_left < via_left):
+            if to_via < 0.03 or (self._style != "cautious" and horizontal_left < via_left):
                 self._phase = 1
         return self._via if self._phase == 0 else obs.target
 
@@ -257,7 +305,7 @@ class SimulatedParticipant(Participant):
             self._own_time = self.own_time(obs)
         self._history.append(obs)
         seen = self._history[0]
-        if obs.t < cfg.delay:  # still reacting to the start of the trial
+        if obs.t < self._start:  # still reacting to (or hesitating at) the trial's start
             return IDLE
         wanted = self.wanted_velocity(seen)
         self._mode_time += CONTROL_DT
@@ -265,7 +313,7 @@ class SimulatedParticipant(Participant):
             if self._mode_time >= self._probe_after:
                 self._pushing, self._mode_time, self._disagree = False, 0.0, 0.0
                 self._probe_helped = False
-        elif self._mode_time > cfg.delay:  # what it sees now happened after letting go
+        elif self._mode_time > self.draw.delay:  # what it sees now happened after letting go
             if self._agrees(seen, wanted):
                 self._disagree = 0.0
                 if not self._probe_helped:

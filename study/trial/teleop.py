@@ -97,8 +97,10 @@ class Participant(ABC):
     def command(self, obs: Observation) -> JoystickCommand:
         """The command for this control step."""
 
-    def end_trial(self, success: bool, assisted: bool) -> None:  # noqa: B027 - optional hook
-        """Told after each trial how it went (simulated participants may adapt)."""
+    def end_trial(  # noqa: B027 - optional hook
+        self, success: bool, assisted: bool, task: str | None = None
+    ) -> None:
+        """Told after each trial (of ``task``) how it went (simulated participants may adapt)."""
 
 
 @runtime_checkable
