@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -20,7 +21,13 @@ from study.trial.tasks import get_task
 from study.trial.teleop import Participant
 from study.trial.variation import draw_trial, time_factor
 
-VARIED = {"speed_cv": 0.1, "delay_cv": 0.15, "via_sd": 0.02, "lateral_sd": 0.02, "hesitation": 0.3}
+VARIED: dict[str, Any] = {
+    "speed_cv": 0.1,
+    "delay_cv": 0.15,
+    "via_sd": 0.02,
+    "lateral_sd": 0.02,
+    "hesitation": 0.3,
+}
 
 
 def _run(scene: Scene, person: Participant, task: str, seed: int) -> TrialResult:

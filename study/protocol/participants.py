@@ -195,8 +195,11 @@ class SimulatedSpec(StrictModel):
 
     @model_serializer(mode="wrap")
     def _dump(self, handler: Any) -> Any:
-        """Without ``calibrated`` when not given, nor a spread, practice or fatigue setting at
-        its default (off): protocols hash as before these existed."""
+        """Without ``calibrated`` when not given, nor a variation setting at its default.
+
+        The spread, practice and fatigue settings are dropped at their defaults (off), so
+        protocols hash as before these existed.
+        """
         data = handler(self)
         if isinstance(data, dict):
             if data.get("calibrated") is None:

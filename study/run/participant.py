@@ -333,9 +333,7 @@ class ParticipantSession:
         if self._reads_experience and len(steps):
             self._experience(p, row, recorded_metrics(row, steps))
         beta = float(np.mean(steps["beta"])) if len(steps) else 0.0
-        human.end_trial(
-            bool(row["success"]), assisted=beta > _ASSISTED_BETA, task=str(row["task"])
-        )
+        human.end_trial(bool(row["success"]), assisted=beta > _ASSISTED_BETA, task=str(row["task"]))
         return interaction_from_record(row, steps)
 
     def _survey(self, participant: str) -> None:

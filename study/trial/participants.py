@@ -29,7 +29,6 @@ import numpy as np
 
 from study.errors import StudyError
 from study.trial.tasks import TASKS, Task
-from study.trial.variation import COURSE, SPREADS, TrialDraw, draw_trial
 from study.trial.teleop import (
     IDLE,
     InputDevice,
@@ -38,6 +37,7 @@ from study.trial.teleop import (
     Observation,
     Participant,
 )
+from study.trial.variation import COURSE, SPREADS, TrialDraw, draw_trial
 
 STYLES = ("direct", "arc", "cautious")
 """Personal ways of doing a task: a straight line; rising over the table clutter
@@ -187,7 +187,7 @@ class SimulatedParticipant(Participant):
         self._task: Task | None = None
         self.trials_of: dict[str, int] = {}  # trials done per task (practice)
         self.trials_done = 0  # trials done in the session (fatigue)
-        self.draw = draw_trial(self.config, self.config.style, self._rng, 1, 1)
+        self.draw: TrialDraw = draw_trial(self.config, self.config.style, self._rng, 1, 1)
 
     # ------------------------------------------------------------------ trial life cycle
     def reset(self, task: Task, rng: np.random.Generator) -> None:
@@ -196,7 +196,7 @@ class SimulatedParticipant(Participant):
         self._task = task
         self._rng = rng
         self._style = cfg.style_for(task.name)
-        self.draw: TrialDraw = draw_trial(
+        self.draw = draw_trial(
             cfg, self._style, rng, self.trials_of.get(task.name, 0) + 1, self.trials_done + 1
         )
         self._start = self.draw.delay + self.draw.hesitation
