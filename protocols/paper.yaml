@@ -36,6 +36,15 @@ participants:
     # Co-adaptation is off: the paper names it as a limitation it does not model.
     trust_rate: 0.0
     trust_max: 0.6
+    # No person repeats a movement exactly: each trial draws its own speed, delay,
+    # path and start (study/trial/variation.py; reasons in docs/participants.md).
+    speed_cv: 0.1       # SD of log cruise speed: movement time varies 5-15 % within a person
+    delay_cv: 0.15      # SD of log reaction delay: a person's simple RT varies ~10-20 %
+    via_sd: 0.02        # via-point height SD [m] (assumed: a couple of cm per repetition)
+    lateral_sd: 0.02    # sideways via-point SD [m] (assumed, as via_sd)
+    hesitation: 0.3     # mean extra wait before the first input [s] (assumed; exponential)
+    # Practice and fatigue stay off here (practice_gain, fatigue_rate: 0): no figure
+    # for their size with this interface; `sari sweep` varies them.
 
 # Condition order is counterbalanced over participants with a balanced Latin
 # square, in every phase with more than one condition unless the phase says
@@ -75,7 +84,8 @@ phases:
   # data by the task label, i.e. tell the robot the task, which the study must not.
   # Not counterbalanced: the assistant's trials come first so that its learning
   # curve starts with no data of the new tasks (No Assist first would hand it
-  # 18 demonstrations of them). Simulated participants do not tire or learn.
+  # 18 demonstrations of them). Simulated participants vary from trial to trial
+  # but do not tire or learn here (practice and fatigue are off above).
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
