@@ -255,7 +255,9 @@ def test_default_participants_command_exactly_as_on_main() -> None:
         pytest.skip("no git checkout with a main branch")
     for cfg in (SimulatedConfig(), SimulatedConfig(style="arc", sigma=0.2, trust_rate=0.3)):
         new_p = SimulatedParticipant(cfg, IFACE)
-        old_p = old.SimulatedParticipant(old.SimulatedConfig(**vars(cfg)), IFACE)
+        known = old.SimulatedConfig.__dataclass_fields__  # main's fields (not newer ones, off)
+        old_cfg = old.SimulatedConfig(**{k: v for k, v in vars(cfg).items() if k in known})
+        old_p = old.SimulatedParticipant(old_cfg, IFACE)
         for helper in (0.0, 0.12):
             start, target = np.array([0.3, 0.0, 0.45]), np.array([0.55, 0.25, 0.2])
             a = _stream(cfg, "notepad", start, target, 5, helper, model=new_p)

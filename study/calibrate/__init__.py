@@ -7,6 +7,8 @@
 - :mod:`~study.calibrate.rule`: the intervention rule fitted by replay.
 - :mod:`~study.calibrate.nuisance`: the rule's intervals widened by the motor parameters'.
 - :mod:`~study.calibrate.goodness`: recorded vs. simulated No Assist trials.
+- :mod:`~study.calibrate.spread`: the trial-to-trial spread from the No Assist trials.
+- :mod:`~study.calibrate.spread_recovery`: its recovery on people with known spreads.
 - :mod:`~study.calibrate.estimate`: one parameter's estimate and interval.
 - :mod:`~study.calibrate.profile`: profile-likelihood intervals.
 - :mod:`~study.calibrate.coverage`: interval coverage decided by exact binomial statistics.

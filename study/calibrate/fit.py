@@ -7,7 +7,9 @@ trials in the order they ran (:func:`~study.calibrate.rule.fit_rule`; the
 intervals of the rule parameters told only through a motor parameter are
 widened by its interval, :func:`~study.calibrate.nuisance.widen`), and checks
 the fit against the recorded No Assist trials
-(:func:`~study.calibrate.goodness.goodness_of_fit`). The document it returns
+(:func:`~study.calibrate.goodness.goodness_of_fit`). The trial-to-trial spreads
+(``speed_cv``, ``delay_cv``, ``hesitation``) come from the No Assist trials' own
+values with the fitted patience (:mod:`study.calibrate.spread`). The document it returns
 is what ``sari calibrate`` writes (:mod:`study.calibrate.files` reads it back).
 """
 
@@ -23,6 +25,7 @@ from study.calibrate.goodness import goodness_of_fit
 from study.calibrate.motor import fit_motor
 from study.calibrate.nuisance import widen
 from study.calibrate.rule import RANGES, fit_rule
+from study.calibrate.spread import fit_spread, trial_values
 from study.calibrate.streams import streams_of
 from study.errors import UsageError
 from study.store.provenance import code_revision
@@ -80,7 +83,9 @@ def calibrate(
     rule = fit_rule(streams, with_motor, interface, motor.lag, seed=seed, n_random=n_random)
     fitted = rule.config(with_motor)
     told = widen(rule.estimates, motor.estimates, streams, fitted, interface, RANGES)
-    estimates = {**motor.estimates, **told}
+    values = [trial_values(s.u, s.dt, s.task, fitted.patience) for s in noassist if s.active.any()]
+    spread = fit_spread(values, noassist[0].dt)
+    estimates = {**motor.estimates, **told, **spread}
     doc: dict[str, Any] = {
         "format": FORMAT,
         "run": str(loaded.folder),
