@@ -83,3 +83,14 @@ def test_intervals_cover_at_the_nominal_rate(sd: float, seed: int) -> None:
         covered += fit_spread(values, DT, at_stop=False)["speed_cv"].covers(sd)
     low, high = stats.binom.ppf([0.0005, 0.9995], 300, 0.95)
     assert low <= covered <= high
+
+
+def test_the_hesitation_interval_is_the_exact_exponential_one_widened_by_half_a_step() -> None:
+    starts = [0.5, 0.3, 0.9, 0.26]
+    values = [TrialValues("a", 0.2, s, 0.5) for s in starts]
+    est = fit_spread(values, DT)["hesitation"]
+    mean = float(np.mean(starts)) - 0.2
+    assert est.value == pytest.approx(mean)
+    # 2 n mean / theta is chi-square with 2 n = 8 degrees of freedom
+    low, high = 8 * mean / stats.chi2.ppf([0.975, 0.025], 8)
+    assert (est.low, est.high) == pytest.approx((low - DT / 2, high + DT / 2))

@@ -26,7 +26,9 @@ From the trials (:func:`fit_spread`):
 - ``delay_cv``: the SD of the log delays, less the rounding to steps (variance
   ``dt^2 / 12`` over the squared mean delay), with the chi-square interval treated
   the same way;
-- ``hesitation``: the mean per-trial hesitation with its t interval.
+- ``hesitation``: the mean per-trial hesitation with the exact interval of an
+  exponential mean (``2 n mean / chi2(2 n)``), widened by half a control step
+  (the values are read to within a step).
 
 The estimates assume the participant's ``patience`` (which fixes ``m``) and
 style are known, e.g. from :func:`~study.calibrate.fit.calibrate`; they assume
@@ -155,6 +157,22 @@ def _sd_interval(name: str, ss: float, df: int, shift: float, note: str) -> Esti
     return Estimate(name, sd(ss / df), sd(ss / lo_q), sd(ss / hi_q), "chi-square", df >= 2, note)
 
 
+def _exponential_mean(values: Sequence[float], dt: float) -> Estimate:
+    """The mean of exponential waits read to within a step: exact chi-square interval, +- dt/2."""
+    n = len(values)
+    mean = max(0.0, float(np.mean(values)))
+    lo_q, hi_q = stats.chi2.ppf([0.975, 0.025], 2 * n)
+    return Estimate(
+        "hesitation",
+        mean,
+        max(0.0, 2 * n * mean / lo_q - dt / 2),
+        2 * n * mean / hi_q + dt / 2,
+        "exponential chi-square",
+        True,
+        "mean start minus delay; the interval widened by half a control step (the resolution)",
+    )
+
+
 def fit_spread(
     values: Sequence[TrialValues], dt: float, *, at_stop: bool | None = None
 ) -> dict[str, Estimate]:
@@ -196,11 +214,5 @@ def fit_spread(
             dt * dt / 12.0 / mean_delay**2,
             "SD of the log delay, less the rounding to control steps",
         )
-        hes = np.array([v.hesitation for v in timed])
-        half = float(stats.t.ppf(0.975, len(hes) - 1) * hes.std(ddof=1) / math.sqrt(len(hes)))
-        mean = float(hes.mean())
-        out["hesitation"] = Estimate(
-            "hesitation", max(0.0, mean), max(0.0, mean - half), max(0.0, mean + half), "t",
-            True, "mean start minus delay",
-        )  # fmt: skip
+        out["hesitation"] = _exponential_mean([v.hesitation for v in timed], dt)
     return out
