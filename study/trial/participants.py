@@ -200,7 +200,13 @@ class SimulatedParticipant(Participant):
             cfg, self._style, rng, self.trials_of.get(task.name, 0) + 1, self.trials_done + 1
         )
         self._start = self.draw.delay + self.draw.hesitation
-        self._history: deque[Observation] = deque(maxlen=round(self.draw.delay / CONTROL_DT) + 1)
+        # The delay seen in whole control steps: rounded as it always was for a fixed delay;
+        # a drawn one rounded down, so that after letting go the first observation judged
+        # is one after the hand was off, as with the default 0.2 s (rounding up would let the
+        # participant take its own last push for the robot's help in about half the trials).
+        lag = self.draw.delay / CONTROL_DT
+        steps = math.floor(lag) if cfg.delay_cv > 0 else round(lag)
+        self._history: deque[Observation] = deque(maxlen=steps + 1)
         self._via: np.ndarray | None = None
         self._phase = 0
         self._pushing = True

@@ -6,7 +6,9 @@ child of the trial's seed sequence, so the draws are as reproducible as the
 trial and leave the trial's joystick-noise stream untouched:
 
 - cruise speed: the participant's ``speed`` times ``exp(speed_cv * z)``;
-- reaction delay: ``delay`` times ``exp(delay_cv * z)``;
+- reaction delay: ``delay`` times ``exp(delay_cv * z)`` (seen with a lag of whole
+  control steps rounded down, see :meth:`SimulatedParticipant.reset
+  <study.trial.participants.SimulatedParticipant.reset>`);
 - path shape: the via point's height (``arc_rise`` of the arc style, the
   descent height ``cautious_height`` of the cautious one) plus ``via_sd * z``
   (at least 0), and a sideways offset ``lateral_sd * z`` of the via point
