@@ -34,6 +34,15 @@ participants:
     impatience: 1.5
     trust_rate: 0.0
     trust_max: 0.6
+    # No person repeats a movement exactly: each trial draws its own speed, delay,
+    # path and start (study/trial/variation.py; reasons in docs/participants.md).
+    speed_cv: 0.1       # SD of log cruise speed: movement time varies 5-15 % within a person
+    delay_cv: 0.15      # SD of log reaction delay: a person's simple RT varies ~10-20 %
+    via_sd: 0.02        # via-point height SD [m] (assumed: a couple of cm per repetition)
+    lateral_sd: 0.02    # sideways via-point SD [m] (assumed, as via_sd)
+    hesitation: 0.3     # mean extra wait before the first input [s] (assumed; exponential)
+    # Practice and fatigue stay off here (practice_gain, fatigue_rate: 0): no figure
+    # for their size with this interface; `sari sweep` varies them.
 
 counterbalance: true
 
@@ -98,7 +107,7 @@ survey:
 # reference's benefit over No Assist that may be lost; `ratio` of the means.
 analysis:
   hypotheses:
-    H1:
+    H1: &H1
       rule: noninferiority              # new no worse than reference, both below No Assist
       phase: known
       noassist_phase: known_demos
@@ -116,15 +125,29 @@ analysis:
           the effort Bayes saves over No Assist; a share of the reference's benefit scales
           with how much help there is to lose, a fixed number of effort units does not
       sensitivity: [0.1, 0.3, 0.5]
+      also:
+        kind: ratio
+        value: 1.5
+        reason: >-
+          a share of Bayes's benefit is lenient when Bayes helps a lot: at Bayes 0.093 and
+          No Assist 0.84 it lets Ours need 0.245, 2.6 times Bayes's effort; Ours must also
+          stay below 1.5 times Bayes's effort, which that case fails (0.245 > 0.14)
       magnitude:
         min_reduction: 0.0
         reason: the claim is parity with Bayes; below No Assist is its premise
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 6
         reason: >-
           the demo runs 8 participants; at most 2 may be incomplete, and the sensitivity
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
-    H2:
+    H2: &H2
       rule: learning                    # no harm on round 1, improvement, round 3 below No Assist
       phase: learn
       noassist_phase: learn
@@ -145,7 +168,15 @@ analysis:
         min_reduction: 0.2
         reason: >-
           the paper claims meaningful assistance after retraining: round 3 must need at
-          least 20 % less effort than No Assist (estimated ratio of means)
+          least 20 % less effort than No Assist, tested (round 3 - 0.8 No Assist < 0),
+          not read off a point estimate
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 6
         reason: >-
@@ -153,7 +184,7 @@ analysis:
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
       trend: slopes                     # per-participant least-squares slopes; or random_slope
       rounds: {size: 2, count: 2}
-    H3:
+    H3: &H3
       rule: noninferiority
       phase: revisit
       noassist_phase: revisit
@@ -174,6 +205,13 @@ analysis:
       magnitude:
         min_reduction: 0.0
         reason: the claim is parity of the two models; below No Assist is its premise
+      success:
+        margin: 0.15
+        reason: >-
+          effort alone rewards an assistant that fails (a failed trial's effort stops at the
+          timeout): losing more than 15 percentage points of success is a harm no effort saving
+          makes up for; with 60 trials a cell and rates near 0.9 the bound lies about 11 points
+          below the observed difference, so a 10-point margin would fail equal rates half the time
       min_complete:
         n: 6
         reason: >-
@@ -181,54 +219,19 @@ analysis:
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
     # --- secondary dependent variables: the authors' effort measures -------------
     # Registered with the plan and reported beside the paper's time-based effort;
-    # not part of the paper's claims. H1-H3 as above with another dv
+    # not part of the paper's claims. H1-H3 exactly as above with another dv
     # (analysis/metrics.py): authors_command_effort, the authors' part-1 measure
     # (human command, t >= 2 s), and authors_effort, their part-2/3 measure (joint
     # motion over 0.5 s windows), both weighted by (1 - beta).
     H1_authors_effort:
-      rule: noninferiority
-      phase: known
-      noassist_phase: known_demos
-      conditions: {new: sari, reference: bayes, noassist: noassist}
+      <<: *H1
       dv: authors_command_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: share, value: 0.2, reason: as H1}
-      sensitivity: [0.1, 0.3, 0.5]
-      magnitude: {min_reduction: 0.0, reason: as H1}
-      min_complete: {n: 6, reason: as H1}
     H2_authors_effort:
-      rule: learning
-      phase: learn
-      noassist_phase: learn
-      conditions: {new: sari, noassist: noassist}
+      <<: *H2
       dv: authors_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: ratio, value: 1.2, reason: as H2}
-      sensitivity: [1.1, 1.3, 1.5]
-      magnitude: {min_reduction: 0.2, reason: as H2}
-      min_complete: {n: 6, reason: as H2}
-      trend: slopes
-      rounds: {size: 2, count: 2}
     H3_authors_effort:
-      rule: noninferiority
-      phase: revisit
-      noassist_phase: revisit
-      conditions: {new: sari_all, reference: sari_task, noassist: noassist}
+      <<: *H3
       dv: authors_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: ratio, value: 1.2, reason: as H3}
-      sensitivity: [1.1, 1.5, 2.0]
-      magnitude: {min_reduction: 0.0, reason: as H3}
-      min_complete: {n: 6, reason: as H3}
     # --- end of the secondary dependent variables ---------------------------------
     Likert:
       rule: likert                      # every scale above the neutral point

@@ -36,6 +36,15 @@ participants:
     # Co-adaptation is off: the paper names it as a limitation it does not model.
     trust_rate: 0.0
     trust_max: 0.6
+    # No person repeats a movement exactly: each trial draws its own speed, delay,
+    # path and start (study/trial/variation.py; reasons in docs/participants.md).
+    speed_cv: 0.1       # SD of log cruise speed: movement time varies 5-15 % within a person
+    delay_cv: 0.15      # SD of log reaction delay: a person's simple RT varies ~10-20 %
+    via_sd: 0.02        # via-point height SD [m] (assumed: a couple of cm per repetition)
+    lateral_sd: 0.02    # sideways via-point SD [m] (assumed, as via_sd)
+    hesitation: 0.3     # mean extra wait before the first input [s] (assumed; exponential)
+    # Practice and fatigue stay off here (practice_gain, fatigue_rate: 0): no figure
+    # for their size with this interface; `sari sweep` varies them.
 
 # Condition order is counterbalanced over participants with a balanced Latin
 # square, in every phase with more than one condition unless the phase says
@@ -75,7 +84,8 @@ phases:
   # data by the task label, i.e. tell the robot the task, which the study must not.
   # Not counterbalanced: the assistant's trials come first so that its learning
   # curve starts with no data of the new tasks (No Assist first would hand it
-  # 18 demonstrations of them). Simulated participants do not tire or learn.
+  # 18 demonstrations of them). Simulated participants vary from trial to trial
+  # but do not tire or learn here (practice and fatigue are off above).
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
@@ -134,7 +144,7 @@ survey:
 # reference's benefit over No Assist that may be lost; `ratio` of the means.
 analysis:
   hypotheses:
-    H1:
+    H1: &H1
       rule: noninferiority              # new no worse than reference, both below No Assist
       phase: known
       noassist_phase: known_demos
@@ -174,7 +184,7 @@ analysis:
         reason: >-
           10 participants are planned; at most 2 may be incomplete, and the sensitivity
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
-    H2:
+    H2: &H2
       rule: learning                    # no harm on round 1, improvement, round 3 below No Assist
       phase: learn
       noassist_phase: learn
@@ -211,7 +221,7 @@ analysis:
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
       trend: slopes                     # per-participant least-squares slopes; or random_slope
       rounds: {size: 3, count: 3}
-    H3:
+    H3: &H3
       rule: noninferiority
       phase: revisit
       noassist_phase: revisit
@@ -246,54 +256,19 @@ analysis:
           Wilcoxon test needs n >= 6 to reach a one-sided p below .025 at all (1/2^n)
     # --- secondary dependent variables: the authors' effort measures -------------
     # Registered with the plan and reported beside the paper's time-based effort;
-    # not part of the paper's claims. H1-H3 as above with another dv
+    # not part of the paper's claims. H1-H3 exactly as above with another dv
     # (analysis/metrics.py): authors_command_effort, the authors' part-1 measure
     # (human command, t >= 2 s), and authors_effort, their part-2/3 measure (joint
     # motion over 0.5 s windows), both weighted by (1 - beta).
     H1_authors_effort:
-      rule: noninferiority
-      phase: known
-      noassist_phase: known_demos
-      conditions: {new: sari, reference: bayes, noassist: noassist}
+      <<: *H1
       dv: authors_command_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: share, value: 0.2, reason: as H1}
-      sensitivity: [0.1, 0.3, 0.5]
-      magnitude: {min_reduction: 0.0, reason: as H1}
-      min_complete: {n: 8, reason: as H1}
     H2_authors_effort:
-      rule: learning
-      phase: learn
-      noassist_phase: learn
-      conditions: {new: sari, noassist: noassist}
+      <<: *H2
       dv: authors_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: ratio, value: 1.2, reason: as H2}
-      sensitivity: [1.1, 1.3, 1.5]
-      magnitude: {min_reduction: 0.2, reason: as H2}
-      min_complete: {n: 8, reason: as H2}
-      trend: slopes
-      rounds: {size: 3, count: 3}
     H3_authors_effort:
-      rule: noninferiority
-      phase: revisit
-      noassist_phase: revisit
-      conditions: {new: sari_all, reference: sari_task, noassist: noassist}
+      <<: *H3
       dv: authors_effort
-      test: t
-      sidedness: one-sided
-      alpha: 0.025
-      correction: holm
-      margin: {kind: ratio, value: 1.2, reason: as H3}
-      sensitivity: [1.1, 1.5, 2.0]
-      magnitude: {min_reduction: 0.0, reason: as H3}
-      min_complete: {n: 8, reason: as H3}
     # --- end of the secondary dependent variables ---------------------------------
     Likert:
       rule: likert                      # every scale above the neutral point
