@@ -17,6 +17,7 @@ from study.protocol.base import StrictModel
 from study.protocol.bounds import BOUNDS, MAX_TRIALS, Bound, bound_of, markdown_table
 from study.protocol.errors import format_path
 from study.protocol.loader import yaml_value
+from study.protocol.participants import SimulatedSpec
 from study.protocol.plausible import numbers, template, unusual
 from study.protocol.schema import Protocol
 
@@ -183,6 +184,8 @@ def test_every_row_names_a_parameter_that_exists(smoke: Protocol) -> None:
     from study.cli import build_parser
 
     paths = {template(loc) for loc, _ in numbers(smoke.model_dump(mode="python"))}
+    # fields at their defaults may be left out of the dump (the variation settings are)
+    paths |= {f"participants.simulated.{name}" for name in SimulatedSpec.model_fields}
     scene_keys = {f"scene.{f}" for f in SceneConfig.__dataclass_fields__}
     help_text = " ".join(
         option

@@ -133,6 +133,30 @@ BOUNDS: dict[str, Bound] = {
         "factor", 0.02, 1, (0.1, 1), "a factor on the cruise deflection"
     ),
     _SIM + "cautious_height": Bound("m", 0, 0.6, (0.03, 0.3), _FLOOR),
+    # trial-to-trial variation, practice and fatigue (study/trial/variation.py)
+    _SIM + "speed_cv": Bound(
+        "SD of log speed", 0, 0.5, (0, 0.2), "movement time varies 5-15 % within a person"
+    ),
+    _SIM + "delay_cv": Bound(
+        "SD of log delay", 0, 1, (0, 0.3), "a person's reaction time varies 10-20 % per trial"
+    ),
+    _SIM + "via_sd": Bound(
+        "m", 0, 0.1, (0, 0.05), "a via point wanders centimetres, not decimetres"
+    ),
+    _SIM + "lateral_sd": Bound("m", 0, 0.1, (0, 0.05), "as via_sd, sideways"),
+    _SIM + "hesitation": Bound(
+        "s", 0, 3, (0, 1), "a mean wait before the first push; trials last 25 s"
+    ),
+    _SIM + "practice_gain": Bound(
+        "factor", 0, 2, (0, 1), "a first trial at most 3 times the practised time"
+    ),
+    _SIM + "practice_rate": Bound("exponent", 0, 2, (0.2, 1), "power-law exponents of practice"),
+    _SIM + "fatigue_onset": Bound(
+        "trials", 0, 10_000, (0, 200), "trials of the session before fatigue sets in"
+    ),
+    _SIM + "fatigue_rate": Bound(
+        "1/trial", 0, 0.1, (0, 0.02), "added to the time factor per trial after the onset"
+    ),
     _SIM + "trust_rate": Bound("share", 0, 1, (0, 0.5), "a share of the remaining trust"),
     _SIM + "trust_max": Bound("share", 0, 1, (0, 0.9), "full trust never lets go", high_open=True),
     _SIM + "impatience": Bound(
