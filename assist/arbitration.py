@@ -20,7 +20,7 @@ class ArbitrationConfig:
         smoothing: Factor s in [0, 1) of ``beta_t = s * beta_{t-1} + (1 - s) * target``.
         agreement_window: Input steps over which the agreement between the human's
             and the robot's actions is averaged (exponentially; 0 turns the gate off:
-            the paper's rule alone, issue 12's ``sari_nogate`` variant).
+            the paper's rule alone, the ``sari_nogate`` variant).
         agreement_full: Mean cosine of agreement at and above which the gate is open.
         agreement_zero: Mean cosine at and below which the gate is shut (beta 0).
         confidence: ``learned`` (the discriminator's C) or ``fixed`` (C taken as 1, so
@@ -66,7 +66,7 @@ class Arbiter:
     interactions; where a new task leads the arm back through seen states with
     the person working against the robot, it can be confidently wrong, and the
     gate is what still returns control. ``agreement_window = 0`` gives the
-    paper's rule alone; on issue 12's tuning seeds it did not return control on
+    paper's rule alone; on the return experiment's tuning seeds it did not return control on
     every participant's first encounter with a new task, even with the
     confidence judged over the interaction (``SariConfig.confidence_window``),
     so the gate stays in the default.

@@ -2,7 +2,8 @@
 
 DAQP (a dual active-set method) solves the filter's 7-variable problem exactly: the rows it
 holds active are met as equalities, the others are checked with a primal tolerance of 1e-12.
-It answers where OSQP's first-order iterations stall (commands of 1e2-1e8 rad/s, see issue 14).
+It answers where OSQP's first-order iterations stall (commands of 1e2-1e8 rad/s, as the
+safety fuzz found).
 
 Commands are rescaled first: ``min 0.5 ||a||^2 - c . a`` has the same minimizer as
 ``min 0.5 ||a||^2 / s - (c / s) . a`` for ``s > 0``, so ``s = max(1, |c|_inf)`` keeps the

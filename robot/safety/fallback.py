@@ -3,7 +3,7 @@
 Scaling every joint by the same factor keeps the direction of every point's velocity (to first
 order), so a hand moving along the table keeps moving along it while it slows down; braking each
 joint at its own rate, as the old fail-safe did, changes the direction, and vertical components
-that cancelled stop cancelling (3-6 cm below the table margin in issue 14's fuzz). The factor is
+that cancelled stop cancelling (3-6 cm below the table margin in the safety fuzz). The factor is
 the smallest the acceleration limits allow, so the target is the fastest such stop. The filter
 then projects this target onto all of its rows (table rows included) when the state is finite.
 """

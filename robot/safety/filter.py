@@ -27,7 +27,7 @@ meets the barrier rows it is the exact optimum of the full QP and OSQP is skippe
 persistent OSQP problem is updated and solved with polishing, and its answer is clipped into the
 box and verified row by row.
 
-Fail-safe, in this order (issue 14): a solver answer that is not verified (status, NaN, a
+Fail-safe, in this order: a solver answer that is not verified (status, NaN, a
 residual above tolerance) is retried on a fresh OSQP problem ("cold"), then with DAQP
 (:mod:`robot.safety.dense`). A joint beyond a margined limit gets the box of
 :meth:`SafetyRows.recover <robot.safety.rows.SafetyRows.recover>`, and table rows that no command

@@ -1,6 +1,6 @@
 """``sari bench safety --fuzz``: adversarial calls through the safety filter's public API.
 
-Families of (state, command) pairs, each a way issue 14 found to break the old filter, one-shot
+Families of (state, command) pairs, each a way an audit found to break the old filter, one-shot
 or in closed loops that advance the state with the filter's own output (``q += dt a``,
 ``h += dt J a`` with a smooth synthetic Jacobian ``J(q)``):
 

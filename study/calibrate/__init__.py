@@ -1,4 +1,4 @@
-"""Calibrating simulated participants to recorded people (issue 18).
+"""Calibrating simulated participants to recorded people.
 
 - :mod:`~study.calibrate.streams`: recorded trials as the observations decided from.
 - :mod:`~study.calibrate.intended`: the model's intended deflection along a recording.

@@ -9,7 +9,7 @@
 - :mod:`~study.experiments.new_tasks` (Fig. 8, 9): the drawer seen 5 times and the soup
   can never; alternating (Fig. 8), the noise sweep on the drawer (Fig. 9), the new task
   at every noise level apart (extension).
-- :mod:`~study.experiments.return_new` (issue 12): round 1 of the learn phase of a cut-down
+- :mod:`~study.experiments.return_new`: round 1 of the learn phase of a cut-down
   paper protocol, the learned assistant under named config variants against No Assist
   (``python -m study.experiments.return_new VARIANT --seed 20``; tuning seeds 20-29).
 - :mod:`~study.experiments.claims`: every claim's paired t-test and 95 % CI over seeds.

@@ -1,6 +1,6 @@
 """Return on a new task: round 1 of the learn phase, the learned assistant against No Assist.
 
-A cut-down form of ``protocols/paper.yaml`` (issue 12): the known-task
+A cut-down form of ``protocols/paper.yaml``: the known-task
 demonstrations, the known phase with the learned assistant only (is there
 still help on seen tasks?), and the first round of the learn phase (cup and
 drawer, three trials each, the model fit on the notepad and tape data only),
@@ -11,7 +11,7 @@ the learned assistant against No Assist. A *variant* is a set of
 Measured per variant (participant means; CIs are t intervals over participants):
 
 - ``learn_ratio``: round-1 learn effort of the assistant over No Assist's (the
-  issue's bar: at most 1.1), ``learn_success``, ``learn_beta``;
+  bar for returning control: at most 1.1), ``learn_success``, ``learn_beta``;
 - ``known_ratio``: effort on the known tasks over the demonstrations' (help on
   seen tasks: well below 1), ``known_success``, ``known_beta``.
 
@@ -46,7 +46,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
 }
 """Named variants of the tuning log (SariConfig overrides, explicit about the gate and the
 window so that they mean the same whatever the defaults; ``shipped`` is the default, kept
-by issue 12's decision; ``window`` was the default at DISC-READY)."""
+after the tuning log's comparison (docs/ablation.md); ``window`` was the default at DISC-READY)."""
 
 PAPER = Path(__file__).resolve().parents[2] / "protocols" / "paper.yaml"
 
