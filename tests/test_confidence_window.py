@@ -50,7 +50,7 @@ def test_a_negative_window_is_refused_naming_the_field() -> None:
 
 
 def test_the_default_keeps_the_agreement_gate_and_leaves_the_new_options_off() -> None:
-    # The default decision of issue 12 (log: study/experiments/tuned/return_new_log.md):
+    # The default decision of the return tuning (log: study/experiments/tuned/return_new_log.md):
     # with the gate off, no learned option returned control on round 1 of a new task on
     # every tuning seed (the windowed confidence: 1.07 x No Assist and 100 % on seed 20,
     # a participant at 1.45 x and 50 % on seed 21), so the gate stays in the default and

@@ -6,7 +6,7 @@ conditions) gets this section. Hypotheses are grouped into *families* by name:
 one variant's (the part after the first ``_`` names the family). Per family:
 
 - the verdict of each of its hypotheses;
-- the issue-12 bar on the learning hypothesis' phase: round-1 effort of the
+- the return bar on the learning hypothesis' phase: round-1 effort of the
   family's learning condition over No Assist's, a ratio of participant means
   with a 95 % percentile bootstrap interval over participants (seeded with the
   run seed), and round-1 success over the trials with a 95 % Wilson interval
@@ -38,10 +38,10 @@ from analysis.load import Run
 from analysis.plan import AnalysisPlan, HypothesisPlan
 
 BAR_RATIO = 1.1
-"""Issue 12's bar: round-1 effort at most this many times No Assist's."""
+"""The return bar: round-1 effort at most this many times No Assist's."""
 
 BAR_SUCCESS = 0.95
-"""Issue 12's bar: round-1 success rate on the new tasks at least this."""
+"""The return bar: round-1 success rate on the new tasks at least this."""
 
 _COLUMNS = ("participant", "phase", "condition", "repetition", "effort", "success")
 """Trial columns the section reads."""
@@ -310,7 +310,7 @@ def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResu
         '<h2 id="variants">Assistant variants</h2>'
         f"<p>The protocol's <code>assistants:</code> section:</p><ul>{spec}</ul>"
         f"<p>Verdicts of each assistant's hypotheses (H1-H3 with it in the role of Ours) "
-        f"and issue 12's bar on the first round of the new tasks: effort at most "
+        f"and the return bar on the first round of the new tasks: effort at most "
         f"{BAR_RATIO:g} times noassist's and success at least {BAR_SUCCESS:.0%} (point "
         "estimates; ratio interval: percentile bootstrap over participants; success "
         "interval: Wilson, over trials).</p>"

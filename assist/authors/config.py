@@ -111,9 +111,7 @@ class AuthorsConfig:
             "gain": self.gain > 0,
             "start_delay": self.start_delay >= 0,
         }
-        bad = [k for k, ok in checks.items() if not ok]
-        if bad:
-            raise AssistError(f"AuthorsConfig: out of range: {', '.join(bad)} ({self})")
+        _refuse(self, checks)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
@@ -153,6 +151,12 @@ class AuthorsBayesConfig:
             "speed": self.speed > 0,
             "start_delay": self.start_delay >= 0,
         }
-        bad = [k for k, ok in checks.items() if not ok]
-        if bad:
-            raise AssistError(f"AuthorsBayesConfig: out of range: {', '.join(bad)} ({self})")
+        _refuse(self, checks)
+
+
+def _refuse(config: object, checks: dict[str, bool]) -> None:
+    """Raise naming every field of ``config`` whose check failed."""
+    bad = [k for k, ok in checks.items() if not ok]
+    if bad:
+        name = type(config).__name__
+        raise AssistError(f"{name}: out of range: {', '.join(bad)} ({config})")
