@@ -1,8 +1,11 @@
 """The shape of the packages: every module imports, the import rules hold, errors share a root.
 
 The import rules are read from the source (every ``import`` statement, including
-those inside functions), so a lazy import that breaks a rule is caught too; a
-run-time check per package adds what the packages pull in transitively.
+those inside functions and under ``TYPE_CHECKING``), so a lazy or typing-only
+import that breaks a rule or closes a circle is caught too; circles are looked
+for between modules and between subpackages, and the subpackages of ``study`` and
+``analysis`` sit in declared layers that no arrow may climb. A run-time check per
+package adds what the packages pull in transitively.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import inspect
 import pkgutil
 import subprocess
 import sys
+from collections.abc import Callable, Iterable
 from functools import cache
 from pathlib import Path
 
@@ -51,41 +55,31 @@ def _source(module: str) -> Path:
     return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
 
 
-def _imports(module: str, top_level_only: bool = False) -> list[tuple[int, str]]:
+def _imports(module: str) -> list[tuple[int, str]]:
     """(line, imported module) of every import statement of ``module``'s source.
 
-    ``from a.b import c`` names ``a.b.c`` when that is a module, else ``a.b``.
-    With ``top_level_only``, imports inside functions and ``if TYPE_CHECKING:``
-    blocks are left out (they do not run at import time).
+    Every statement counts: at the top, inside functions and under
+    ``if TYPE_CHECKING:`` (a lazy or typing-only import is still an arrow between
+    modules). ``from a.b import c`` names ``a.b.c`` when that is a module, else
+    ``a.b``; relative imports are resolved against ``module``.
     """
-    tree = ast.parse(_source(module).read_text(encoding="utf-8"))
-    nodes: list[ast.AST] = []
-
-    def collect(node: ast.AST) -> None:
-        if top_level_only and isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-            return
-        if (
-            top_level_only
-            and isinstance(node, ast.If)
-            and "TYPE_CHECKING" in ast.unparse(node.test)
-        ):
-            for child in node.orelse:
-                collect(child)
-            return
-        nodes.append(node)
-        for child in ast.iter_child_nodes(node):
-            collect(child)
-
-    collect(tree)
+    source = _source(module)
+    tree = ast.parse(source.read_text(encoding="utf-8"))
+    here = module.split(".") if source.name == "__init__.py" else module.split(".")[:-1]
     known = set(modules())
     out: list[tuple[int, str]] = []
-    for node in nodes:
+    for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             out.extend((node.lineno, alias.name) for alias in node.names)
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here[: len(here) - node.level + 1]
+                name = ".".join([*base, *([node.module] if node.module else [])])
+            else:
+                name = node.module or ""
             for alias in node.names:
-                full = f"{node.module}.{alias.name}"
-                out.append((node.lineno, full if full in known else node.module))
+                full = f"{name}.{alias.name}"
+                out.append((node.lineno, full if full in known else name))
     return out
 
 
@@ -116,31 +110,186 @@ def test_no_module_imports_a_forbidden_package_or_another_packages_private_modul
     assert not bad, f"{module}:\n" + "\n".join(bad)
 
 
-def test_no_import_circles_among_the_modules() -> None:
+# The arrows that close an import circle or point up a layer today, each named: (importer,
+# imported). The list may only shrink: a new circle or upward arrow fails, and so does a listed
+# arrow that is gone or harmless (take it off).
+KNOWN_OFFENDERS = {
+    # study.protocol reads the participant parameters from study.calibrate (the fitter's files,
+    # the population bounds), and calibrate reads protocols: a circle, and an arrow up from the
+    # protocol layer. A participant model in a layer below study.protocol removes both.
+    ("study.protocol.participants", "study.calibrate.files"),
+    ("study.protocol.participants", "study.calibrate.population"),
+    # Typing only: the bounds check names the protocol it checks.
+    ("study.protocol.plausible", "study.protocol.schema"),
+    # Typing only: the trial draw names the participant config it is drawn for.
+    ("study.trial.variation", "study.trial.participants"),
+    # Typing only: the detail records name the result they describe.
+    ("analysis.stats.details", "analysis.stats.results"),
+    ("analysis.stats.contrast_details", "analysis.stats.results"),
+}
+
+# The layers of the subpackages (a module right under a package is its own node), top first.
+# An arrow may point down or sideways, never up. A new subpackage is placed here.
+LAYERS = {
+    "study": [
+        ["study.cli"],
+        ["study.commands"],
+        ["study.bench"],
+        ["study.calibrate", "study.experiments", "study.replay", "study.session", "study.studies"],
+        ["study.run"],
+        ["study.protocol"],
+        ["study.store", "study.trial.devices"],
+        ["study.trial"],
+        ["study", "study.errors", "study.ids"],
+    ],
+    "analysis": [
+        ["analysis"],
+        ["analysis.report"],
+        ["analysis.export", "analysis.figures"],
+        ["analysis.power"],
+        ["analysis.hypotheses"],
+        ["analysis.load", "analysis.plan", "analysis.stats"],
+        ["analysis.metrics"],
+        ["analysis.authors_effort", "analysis.errors", "analysis.schema"],
+    ],
+}
+
+
+def _node(module: str) -> str:
+    """The subpackage ``module`` belongs to: its folder, or itself right under a package."""
+    if _source(module).name == "__init__.py" or module.count(".") < 2:
+        return module
+    return module.rsplit(".", 1)[0]
+
+
+@cache
+def _arrows() -> frozenset[tuple[str, str]]:
+    """Every (importer, imported) pair among the packages' modules, lazy imports included."""
     known = set(modules())
-    graph = {
-        m: sorted({n for _, n in _imports(m, top_level_only=True) if n in known and n != m})
-        for m in known
-    }
-    state: dict[str, int] = {}  # 1: on the stack, 2: done
+    return frozenset((m, n) for m in known for _, n in _imports(m) if n in known and n != m)
+
+
+def _circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """One circle through each strongly connected part of ``graph`` with more than one node."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
     stack: list[str] = []
-    circles: list[list[str]] = []
+    parts: list[set[str]] = []
 
     def visit(node: str) -> None:
-        state[node] = 1
+        index[node] = low[node] = len(index)
         stack.append(node)
-        for nxt in graph[node]:
-            if state.get(nxt) == 1:
-                circles.append([*stack[stack.index(nxt) :], nxt])
-            elif nxt not in state:
+        for nxt in sorted(graph.get(node, ())):
+            if nxt not in index:
                 visit(nxt)
-        stack.pop()
-        state[node] = 2
+                low[node] = min(low[node], low[nxt])
+            elif nxt in stack:
+                low[node] = min(low[node], index[nxt])
+        if low[node] == index[node]:
+            part = set()
+            while True:
+                top = stack.pop()
+                part.add(top)
+                if top == node:
+                    break
+            if len(part) > 1:
+                parts.append(part)
 
     for node in sorted(graph):
-        if node not in state:
+        if node not in index:
             visit(node)
+    circles = []
+    for part in parts:  # walk inside the part back to its first node
+        start = min(part)
+        path, seen = [start], {start}
+        while True:
+            nxt = min(n for n in graph[path[-1]] if n in part)
+            if nxt in seen:
+                circles.append([*path[path.index(nxt) :], nxt])
+                break
+            path.append(nxt)
+            seen.add(nxt)
+    return circles
+
+
+def _graph(arrows: Iterable[tuple[str, str]], node: Callable[[str], str]) -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {}
+    for a, b in arrows:
+        if node(a) != node(b):
+            graph.setdefault(node(a), set()).add(node(b))
+    return graph
+
+
+def test_the_import_arrows_include_lazy_and_typing_only_imports() -> None:
+    arrows = _arrows()
+    # analysis/__init__ names its modules under TYPE_CHECKING only; study.cli imports lazily.
+    assert ("analysis", "analysis.report") in arrows
+    assert ("study.experiments.return_new", "analysis") in arrows  # inside a function
+
+
+def test_every_known_offender_is_still_there() -> None:
+    gone = sorted(set(KNOWN_OFFENDERS) - _arrows())
+    assert not gone, f"these arrows are gone: take them off KNOWN_OFFENDERS: {gone}"
+
+
+def test_no_import_circles_among_the_modules() -> None:
+    circles = _circles(_graph(_arrows() - set(KNOWN_OFFENDERS), lambda m: m))
     assert not circles, "import circles:\n" + "\n".join(" -> ".join(c) for c in circles)
+
+
+def test_no_import_circles_among_the_subpackages() -> None:
+    circles = _circles(_graph(_arrows() - set(KNOWN_OFFENDERS), _node))
+    assert not circles, "circles between subpackages:\n" + "\n".join(
+        " -> ".join(c) for c in circles
+    )
+
+
+def _reaches(start: str, goal: str, arrows: frozenset[tuple[str, str]]) -> bool:
+    seen, todo = {start}, [start]
+    while todo:
+        here = todo.pop()
+        for a, b in arrows:
+            if a == here and b not in seen:
+                if b == goal:
+                    return True
+                seen.add(b)
+                todo.append(b)
+    return False
+
+
+def test_every_known_offender_closes_a_circle_or_points_up() -> None:
+    arrows = _arrows()
+    idle = sorted(
+        (a, b)
+        for a, b in KNOWN_OFFENDERS
+        if not _reaches(b, a, arrows) and not _tier(_node(a)) > _tier(_node(b)) >= 0
+    )
+    assert not idle, f"listed in KNOWN_OFFENDERS but harmless (take them off): {idle}"
+
+
+def _tier(node: str) -> int:
+    """The layer of ``node``, 0 at the top; -1 for a package without declared layers."""
+    layers = LAYERS.get(node.split(".")[0])
+    if layers is None:
+        return -1
+    for i, layer in enumerate(layers):
+        if node in layer:
+            return i
+    raise AssertionError(f"{node} is in no layer of LAYERS[{node.split('.')[0]!r}]: place it")
+
+
+def test_every_subpackage_has_a_layer() -> None:
+    for module in modules():
+        _tier(_node(module))
+
+
+def test_no_import_points_up_a_layer() -> None:
+    up = sorted(
+        f"{a} -> {b}"
+        for a, b in _arrows() - set(KNOWN_OFFENDERS)
+        if a.split(".")[0] == b.split(".")[0] and _tier(_node(a)) > _tier(_node(b)) >= 0
+    )
+    assert not up, "arrows up a layer:\n" + "\n".join(up)
 
 
 @pytest.mark.parametrize("package", sorted(p for p in FORBIDDEN if FORBIDDEN[p]))
