@@ -217,7 +217,6 @@ class Scene:
         panda = self.panda
         home_ee = panda.point("ee")
         self._home_down = panda.ee_pose()[1]
-        self._goal_q: dict[str, np.ndarray] = {}
         for name, target in self._targets.items():
             q, err = self._solve_ik(target)
             if err > 0.01 or not panda.limits.contains(q, margin=0.02):
@@ -225,7 +224,6 @@ class Scene:
                     f"scene: the target of {name} at {np.round(target, 3).tolist()} is not "
                     f"reachable with the gripper down within Franka's limits (IK error {err:.3f} m)"
                 )
-            self._goal_q[name] = q
         panda.reset(HOME_Q)
         sep = self.config.path_separation
         for a, ta in self._targets.items():
@@ -240,17 +238,6 @@ class Scene:
     def bodies(self) -> Mapping[str, int]:
         """PyBullet body ids by object name (and ``table``)."""
         return {**self._bodies.ids, "table": self._bodies.table}
-
-    def goal_configuration(self, name: str) -> np.ndarray:
-        """Joint positions [rad] that put the hand on ``target(name)``, gripper down.
-
-        Solved once at load (it is also the reachability check); a known goal set
-        in joint space, as the Bayes baseline needs it.
-        """
-        try:
-            return self._goal_q[name].copy()
-        except KeyError:
-            raise RobotError(f"no target {name!r} (known: {', '.join(self._goal_q)})") from None
 
     def target(self, name: str) -> np.ndarray:
         """End-effector target point [m] of a task object at the initial layout.

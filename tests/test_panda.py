@@ -120,7 +120,7 @@ def test_apply_refuses_raw_arrays_and_commands_filtered_for_another_arm(panda: P
         panda.apply(slow(panda.filter_state(), np.zeros(7)).safe)
     with pytest.raises(RobotError, match="other joint limits"):
         slow.check_arm(panda)
-    own = SafetyFilter.for_arm(panda)
+    own = SafetyFilter(panda.limits, FilterConfig(dt=panda.dt))
     own.check_arm(panda)
     panda.apply(own(panda.filter_state(), np.full(7, 0.1)).safe)  # the wiring that works
 

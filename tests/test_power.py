@@ -19,11 +19,9 @@ from analysis.power import (
 )
 from analysis.stats import (
     TestResult,
-    friedman,
+    contrast_test,
+    likert_differences,
     mixed_model_trend,
-    non_inferiority,
-    one_sample_wilcoxon,
-    paired_comparison,
     rm_anova,
 )
 
@@ -43,6 +41,20 @@ def _normal_pair(shift: float) -> tuple[np.ndarray, np.ndarray]:
     return b + shift + noise, b
 
 
+def _contrast(
+    a: np.ndarray, b: np.ndarray, comparison: str = "c", alternative: str = "two-sided"
+) -> TestResult:
+    """The plan's contrast test of ``a - b`` (a pre-specified t-test) at alpha .05."""
+    return contrast_test(
+        a - b,
+        comparison=comparison,
+        contrast="a - b",
+        claim="a differs from b",
+        alpha=0.05,
+        alternative=alternative,  # type: ignore[arg-type]
+    )
+
+
 def _analyse(*tests: TestResult) -> pd.DataFrame:
     return power_analysis([HypothesisResult("H1", "claim", "supported", list(tests), "summary")])
 
@@ -53,8 +65,8 @@ def _t_power(d: float, n: float, alternative: str) -> float:
 
 def test_paired_t_sample_size_is_the_smallest_that_reaches_the_power() -> None:
     a, b = _normal_pair(-0.12)
-    test = paired_comparison(a, b, comparison="c", alternative="less")
-    assert test.test == "paired t-test"
+    test = _contrast(a, b, "c", "less")
+    assert test.test == "one-sample t-test"
     row = _analyse(test).iloc[0]
     n, dz = int(row["n_required"]), float(row["effect_size"])
     assert row["effect"] == "dz"
@@ -68,8 +80,8 @@ def test_paired_t_sample_size_is_the_smallest_that_reaches_the_power() -> None:
 
 def test_two_sided_tests_need_more_participants_than_one_sided() -> None:
     a, b = _normal_pair(-0.12)
-    one = _analyse(paired_comparison(a, b, comparison="c", alternative="less")).iloc[0]
-    two_test = paired_comparison(a, b, comparison="c")
+    one = _analyse(_contrast(a, b, "c", "less")).iloc[0]
+    two_test = _contrast(a, b, "c")
     two = _analyse(two_test).iloc[0]
     dz = float(two["effect_size"])
     assert int(two["n_required"]) > int(one["n_required"])
@@ -77,22 +89,17 @@ def test_two_sided_tests_need_more_participants_than_one_sided() -> None:
     assert _t_power(dz, int(two["n_required"]) - 1, "two-sided") < 0.8
 
 
-def test_non_inferiority_uses_the_shifted_effect() -> None:
-    a, b = _normal_pair(0.0)
-    test = non_inferiority(a, b, margin=0.1, comparison="c")
-    row = _analyse(test).iloc[0]
-    d = a - b
-    shifted = (d.mean() - 0.1) / d.std(ddof=1)
-    n = int(row["n_required"])
-    assert row["effect"] == "dz_shifted"
-    assert float(row["effect_size"]) == pytest.approx(shifted)
-    assert _t_power(shifted, n, "smaller") >= 0.8
-    assert _t_power(shifted, n - 1, "smaller") < 0.8
-
-
 def test_rank_tests_are_scaled_by_the_wilcoxon_efficiency() -> None:
     scores = np.array([4.33, 5.0, 3.67, 4.67, 5.33, 4.0, 3.33, 4.67, 5.0, 4.33])
-    test = one_sample_wilcoxon(scores, mu=4.0, comparison="c")
+    test = contrast_test(
+        likert_differences(scores, 4.0),
+        comparison="c",
+        contrast="score - 4",
+        claim="scores differ from 4",
+        test="wilcoxon",
+        alpha=0.05,
+        alternative="two-sided",
+    )
     row = _analyse(test).iloc[0]
     dz, n = float(row["effect_size"]), int(row["n_required"])
     assert dz == pytest.approx((scores - 4.0).mean() / (scores - 4.0).std(ddof=1))
@@ -103,15 +110,15 @@ def test_rank_tests_are_scaled_by_the_wilcoxon_efficiency() -> None:
 
 def test_an_effect_against_the_one_sided_hypothesis_needs_no_finite_sample() -> None:
     a, b = _normal_pair(0.12)  # a above b, but the test asks whether a is below b
-    row = _analyse(paired_comparison(a, b, comparison="c", alternative="less")).iloc[0]
+    row = _analyse(_contrast(a, b, "c", "less")).iloc[0]
     assert row["n_required"] is pd.NA
     assert row["achieved_power"] < 0.05
 
 
 def test_a_table_mixing_finite_and_missing_sizes_keeps_both() -> None:
     """One test with no finite size among others (pandas would make the column float NaN)."""
-    against = paired_comparison(*_normal_pair(0.12), comparison="against", alternative="less")
-    clear = paired_comparison(*_normal_pair(-0.3), comparison="clear", alternative="less")
+    against = _contrast(*_normal_pair(0.12), "against", "less")
+    clear = _contrast(*_normal_pair(-0.3), "clear", "less")
     table = _analyse(clear, against, clear)
     assert str(table["n_required"].dtype) == "Int64"
     assert table["n_required"].isna().tolist() == [False, True, False]
@@ -121,7 +128,7 @@ def test_a_table_mixing_finite_and_missing_sizes_keeps_both() -> None:
 def test_an_effect_of_about_zero_needs_no_finite_sample() -> None:
     a, b = _normal_pair(0.0)
     a = a - (a - b).mean()  # exactly zero mean difference
-    row = _analyse(paired_comparison(a, b, comparison="c")).iloc[0]
+    row = _analyse(_contrast(a, b, "c")).iloc[0]
     assert row["n_required"] is pd.NA
 
 
@@ -137,28 +144,24 @@ def test_the_f_power_with_two_conditions_is_the_two_sided_paired_t_power() -> No
     for n in (5, 10, 24):
         assert f_power(f2, n, 2, 10, 0.05) == pytest.approx(_t_power(dz, n, "two-sided"), rel=1e-6)
     row = _analyse(anova).iloc[0]
-    t_row = _analyse(paired_comparison(a, b, comparison="c")).iloc[0]
+    t_row = _analyse(_contrast(a, b, "c")).iloc[0]
     assert int(row["n_required"]) == int(t_row["n_required"])
 
 
-def test_rm_anova_and_friedman_sample_sizes_reach_the_power() -> None:
+def test_rm_anova_sample_sizes_reach_the_power() -> None:
     rng = np.random.default_rng(RNG_SEED)
     wide = rng.normal(0.0, 0.3, (10, 3)) + np.array([0.0, 0.15, 0.3]) + rng.normal(0, 1, (10, 1))
     frame = pd.DataFrame(
         {"s": np.repeat(np.arange(10), 3), "c": np.tile(["r1", "r2", "r3"], 10), "v": wide.ravel()}
     )
-    for test in (
-        rm_anova(frame, "v", "c", "s", comparison="c"),
-        friedman(frame, "v", "c", "s", comparison="c"),
-    ):
-        row = _analyse(test).iloc[0]
-        n = int(row["n_required"])
-        eta = test.effect_size
-        f2 = eta / (1 - eta)
-        are = 1.0 if test.test == "repeated-measures ANOVA" else WILCOXON_ARE * 3 / 4
-        assert f_power(f2, n * are, 3, 10, 0.05) >= 0.8
-        assert f_power(f2, (n - 1) * are, 3, 10, 0.05) < 0.8
-        assert row["achieved_power"] == pytest.approx(f_power(f2, 10 * are, 3, 10, 0.05))
+    test = rm_anova(frame, "v", "c", "s", comparison="c")
+    row = _analyse(test).iloc[0]
+    n = int(row["n_required"])
+    eta = test.effect_size
+    f2 = eta / (1 - eta)
+    assert f_power(f2, n, 3, 10, 0.05) >= 0.8
+    assert f_power(f2, n - 1, 3, 10, 0.05) < 0.8
+    assert row["achieved_power"] == pytest.approx(f_power(f2, 10, 3, 10, 0.05))
 
 
 def test_mixed_model_slope_uses_its_z_per_participant() -> None:
@@ -178,8 +181,8 @@ def test_mixed_model_slope_uses_its_z_per_participant() -> None:
 def test_power_analysis_returns_the_documented_columns() -> None:
     a, b = _pair(-0.1)
     table = _analyse(
-        paired_comparison(a, b, comparison="one", alternative="less"),
-        non_inferiority(a, b, margin=0.1, comparison="two"),
+        _contrast(a, b, "one", "less"),
+        _contrast(a, b, "two"),
     )
     assert list(table.columns) == list(COLUMNS)
     assert table["n_required"].dtype == "Int64"

@@ -129,12 +129,3 @@ def test_config_from_plain_data_round_trips_and_rejects_unknown_keys() -> None:
         SceneConfig.from_mapping({"fridge": {"x": 0.1, "y": 0.1}})
     with pytest.raises(SceneConfigError, match="scene.cup"):
         SceneConfig.from_mapping({"cup": {"x": 0.25}})
-
-
-def test_goal_configurations_put_the_hand_on_each_target(scene: Scene) -> None:
-    for name in ("notepad", "tape", "soup_can", "cup", "glass", "drawer"):
-        q = scene.goal_configuration(name)
-        assert scene.panda.limits.contains(q, margin=0.02)
-        np.testing.assert_allclose(scene.panda.forward_kinematics(q), scene.target(name), atol=0.01)
-    with pytest.raises(RobotError, match="no target 'fridge'"):
-        scene.goal_configuration("fridge")

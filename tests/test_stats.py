@@ -13,23 +13,18 @@ from scipy import stats as sps
 
 from analysis.errors import AnalysisError
 from analysis.stats import (
+    ContrastDetails,
     DegenerateDataError,
     InsufficientDataError,
-    OneSampleDetails,
     StatsError,
     TestResult,
     apa_report,
+    contrast_test,
     cronbach_alpha,
-    equivalence,
     format_p,
-    friedman,
     holm,
+    likert_differences,
     mixed_model_trend,
-    non_inferiority,
-    one_sample_wilcoxon,
-    paired_comparison,
-    posthoc_wilcoxon,
-    repeated_measures,
     rm_anova,
 )
 
@@ -54,150 +49,87 @@ def long_table(wide: np.ndarray, levels: list[str] | None = None) -> pd.DataFram
 
 
 # ---------------------------------------------------------------------------------------------
-# Paired comparisons
+# Contrast tests (every decision test of the plan)
+
+
+def _contrast(values: object, **kwargs: object) -> TestResult:
+    return contrast_test(values, comparison="c", contrast="a - b", claim="a is below b", **kwargs)  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("alternative", ["two-sided", "less", "greater"])
-def test_paired_comparison_is_the_t_test_of_scipy_for_normal_differences(alternative: str) -> None:
-    assert sps.shapiro(A - B).pvalue >= 0.05  # precondition: the t-test is chosen
-    result = paired_comparison(A, B, comparison="c", alternative=alternative)  # type: ignore[arg-type]
-    reference = sps.ttest_rel(A, B, alternative=alternative)
-    wilcoxon = sps.wilcoxon(A, B, alternative=alternative)
+def test_the_t_contrast_is_scipys_one_sample_t_test(alternative: str) -> None:
     d = A - B
-    assert result.test == "paired t-test"
-    assert result.statistic == pytest.approx(reference.statistic, rel=1e-10)
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
+    result = _contrast(d, test="t", alternative=alternative, alpha=0.05)
+    reference = sps.ttest_1samp(d, 0.0, alternative=alternative)
+    assert result.test == "one-sample t-test"
+    assert result.statistic == pytest.approx(reference.statistic, rel=1e-12)
+    assert result.p == pytest.approx(reference.pvalue, rel=1e-12)
     assert result.df == (9.0,)
-    assert result.n == 10
     assert result.effect == "dz"
     assert result.effect_size == pytest.approx(d.mean() / d.std(ddof=1), rel=1e-12)
-    assert result.details.wilcoxon_w == pytest.approx(wilcoxon.statistic)
-    assert result.details.wilcoxon_p == pytest.approx(wilcoxon.pvalue, rel=1e-10)
-    assert result.details.normality_p == pytest.approx(sps.shapiro(d).pvalue, rel=1e-10)
-    assert result.alpha == 0.05 and result.alternative == alternative
-    assert result.ci is not None and result.ci.level == 0.95
-
-
-def test_paired_comparison_switches_to_wilcoxon_when_the_differences_are_not_normal() -> None:
-    d = A_SKEW - B_SKEW
-    assert sps.shapiro(d).pvalue < 0.05
-    result = paired_comparison(A_SKEW, B_SKEW, comparison="c", alternative="less")
-    reference = sps.wilcoxon(A_SKEW, B_SKEW, alternative="less")
-    ranks = sps.rankdata(np.abs(d))
-    r_rb = (ranks[d > 0].sum() - ranks[d < 0].sum()) / ranks.sum()
-    assert result.test == "Wilcoxon signed-rank"
-    assert result.df is None
-    assert result.statistic == pytest.approx(reference.statistic)
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
-    assert result.effect == "r_rb"
-    assert result.effect_size == pytest.approx(r_rb, rel=1e-12)
-    assert result.details.t_p == pytest.approx(
-        sps.ttest_rel(A_SKEW, B_SKEW, alternative="less").pvalue, rel=1e-10
-    )
+    level = 0.95 if alternative == "two-sided" else 0.9
+    interval = sps.ttest_1samp(d, 0.0).confidence_interval(level)
+    assert result.ci is not None and result.ci.level == pytest.approx(level)
+    assert (result.ci.low, result.ci.high) == pytest.approx((interval.low, interval.high))
 
 
 @pytest.mark.parametrize("alternative", ["two-sided", "less", "greater"])
-def test_rank_biserial_is_negative_when_a_is_below_b_whatever_the_alternative(
-    alternative: str,
-) -> None:
-    result = paired_comparison(A_SKEW, B_SKEW, comparison="c", alternative=alternative)  # type: ignore[arg-type]
+def test_the_wilcoxon_contrast_is_the_signed_rank_test_with_w_plus(alternative: str) -> None:
+    d = A_SKEW - B_SKEW
+    result = _contrast(d, test="wilcoxon", alternative=alternative, alpha=0.05)
+    ranks = sps.rankdata(np.abs(d))
+    w_plus = float(ranks[d > 0].sum())
+    assert result.test == "Wilcoxon signed-rank"
+    assert result.statistic == pytest.approx(w_plus)
+    assert result.p == pytest.approx(sps.wilcoxon(d, alternative=alternative).pvalue, rel=1e-12)
+    # rank-biserial r = (W+ - W-) / (W+ + W-): negative when a is mostly below b, for any side
+    assert result.effect_size == pytest.approx((2 * w_plus - ranks.sum()) / ranks.sum())
     assert result.effect_size < 0
 
 
-def test_paired_comparison_says_which_condition_is_lower_in_the_verdict() -> None:
-    result = paired_comparison(
-        A, B, comparison="c", labels=("sari", "noassist"), alternative="less", measure="effort"
-    )
-    assert result.verdict.startswith("sari has a lower effort than noassist")
-    flat = paired_comparison(A, A + np.linspace(-0.01, 0.01, 10), comparison="c", labels=("x", "y"))
-    assert flat.verdict.startswith("no significant difference in value between x and y")
+def test_the_prespecified_test_decides_and_the_other_is_the_sensitivity() -> None:
+    d = A_SKEW - B_SKEW
+    t = _contrast(d, test="t", alpha=0.05).to_dict()["extra"]
+    w = _contrast(d, test="wilcoxon", alpha=0.05).to_dict()["extra"]
+    assert t["sensitivity_test"] == "Wilcoxon signed-rank"
+    assert t["sensitivity_p"] == pytest.approx(w["wilcoxon_p"])
+    assert w["sensitivity_test"] == "one-sample t-test"
+    assert w["sensitivity_p"] == pytest.approx(t["t_p"])
 
 
-def test_paired_comparison_drops_incomplete_pairs_and_says_so() -> None:
-    a, b = A.copy(), B.copy()
-    a[2], b[7] = np.nan, np.nan
-    result = paired_comparison(a, b, comparison="c")
-    keep = np.ones(10, bool)
-    keep[[2, 7]] = False
-    assert result.n == 8
+def test_the_contrast_verdict_says_whether_the_claim_is_shown() -> None:
+    assert _contrast(A - B, alpha=0.05).verdict.startswith("a is below b: shown (p ")
+    flat = _contrast(np.linspace(-0.01, 0.01, 10), alpha=0.05)
+    assert flat.verdict.startswith("a is below b: not shown (p ")
+
+
+def test_a_contrast_drops_missing_values_and_says_so() -> None:
+    d = np.r_[A - B, np.nan, np.nan]
+    result = _contrast(d)
+    assert result.n == 10
     assert result.dropped.n == 2
-    assert "2 participant(s)" in str(result.extra()["dropped"])
-    assert result.p == pytest.approx(sps.ttest_rel(A[keep], B[keep]).pvalue, rel=1e-10)
+    extra = result.to_dict()["extra"]
+    assert extra["n_dropped"] == 2.0
+    assert extra["dropped"] == "2 participant(s) with missing values dropped"
 
 
-def test_bad_inputs_raise_precise_errors() -> None:
-    with pytest.raises(InsufficientDataError, match="2 complete pair"):
-        paired_comparison([1.0, 2.0, np.nan], [2.0, 3.5, 1.0], comparison="c")
-    with pytest.raises(DegenerateDataError, match="every difference"):
-        paired_comparison(A, A - 0.1, comparison="c")
-    with pytest.raises(StatsError, match="pair up"):
-        paired_comparison(A, B[:5], comparison="c")
-    with pytest.raises(StatsError, match="unknown alternative 'lower'"):
-        paired_comparison(A, B, comparison="c", alternative="lower")  # type: ignore[arg-type]
+def test_bad_contrast_inputs_raise_precise_errors() -> None:
     assert issubclass(StatsError, AnalysisError)
+    with pytest.raises(InsufficientDataError, match="2 finite value"):
+        _contrast([1.0, 2.0, np.nan])
+    with pytest.raises(DegenerateDataError, match="every contrast value equals"):
+        _contrast(np.full(10, -0.1))
+    with pytest.raises(StatsError, match="unknown test 'sign'"):
+        _contrast(A - B, test="sign")
+    with pytest.raises(StatsError):
+        _contrast(A - B, alternative="lower")
+    with pytest.raises(StatsError, match="one-dimensional"):
+        _contrast(np.ones((3, 3)))
 
 
-# ---------------------------------------------------------------------------------------------
-# Non-inferiority and equivalence
-
-
-def test_non_inferiority_is_the_one_sided_t_test_of_the_shifted_differences() -> None:
-    a = B - 0.3 + np.linspace(-0.05, 0.05, 10)  # a lower than b: clearly non-inferior
-    d = a - B
-    result = non_inferiority(a, B, margin=0.1, comparison="c", labels=("sari", "bayes"))
-    reference = sps.ttest_1samp(d, 0.1, alternative="less")
-    assert result.test == "TOST non-inferiority"
-    assert result.statistic == pytest.approx(reference.statistic, rel=1e-10)
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
-    assert result.df == (9.0,)
-    assert result.details.margin == 0.1
-    assert result.details.dz_shifted == pytest.approx((d.mean() - 0.1) / d.std(ddof=1))
-    ci = sps.ttest_1samp(d, 0.0).confidence_interval(0.90)
-    assert result.ci.high == pytest.approx(ci.high)
-    assert result.details.boot_ci.low <= d.mean() <= result.details.boot_ci.high
-    assert "margin 0.1" in result.verdict
-    assert result.verdict.startswith("sari is no worse than bayes")
-
-
-def test_non_inferiority_fails_when_a_is_worse_than_the_margin() -> None:
-    a = B + 0.3 + np.linspace(-0.05, 0.05, 10)
-    result = non_inferiority(a, B, margin=0.1, comparison="c", labels=("sari", "bayes"))
-    assert result.p > 0.5
-    assert result.verdict.startswith("sari is not shown to be no worse than bayes")
-    assert result.ci.high > 0.1
-
-
-def test_non_inferiority_agrees_with_its_confidence_bound() -> None:
-    rng = np.random.default_rng(7)
-    for _ in range(20):
-        a, b = rng.normal(1.0, 0.2, 12), rng.normal(1.0, 0.2, 12)
-        result = non_inferiority(a, b, margin=0.1, comparison="c")
-        assert (result.p < 0.05) == (result.ci.high < 0.1)
-
-
-def test_non_inferiority_when_higher_is_better_tests_the_other_side() -> None:
-    a = B - 0.05 + np.linspace(-0.02, 0.02, 10)
-    result = non_inferiority(a, B, margin=0.2, comparison="c", lower_is_better=False)
-    reference = sps.ttest_1samp(a - B, -0.2, alternative="greater")
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
-
-
-def test_non_inferiority_rejects_a_non_positive_margin() -> None:
-    with pytest.raises(StatsError, match="margin must be a positive number"):
-        non_inferiority(A, B, margin=0.0, comparison="c")
-
-
-def test_equivalence_is_two_one_sided_t_tests() -> None:
-    a = B + np.linspace(-0.05, 0.06, 10)
-    d = a - B
-    result = equivalence(a, B, bound=0.1, comparison="c")
-    low = sps.ttest_1samp(d, -0.1, alternative="greater")
-    high = sps.ttest_1samp(d, 0.1, alternative="less")
-    assert result.p == pytest.approx(max(low.pvalue, high.pvalue), rel=1e-10)
-    assert result.details.p_lower == pytest.approx(low.pvalue, rel=1e-10)
-    assert result.details.p_upper == pytest.approx(high.pvalue, rel=1e-10)
-    worst = low if low.pvalue >= high.pvalue else high
-    assert result.statistic == pytest.approx(worst.statistic, rel=1e-10)
+def test_likert_differences_tie_scores_equally_far_from_neutral() -> None:
+    above, below = likert_differences([13 / 3, 11 / 3], 4.0)
+    assert above == -below
 
 
 # ---------------------------------------------------------------------------------------------
@@ -304,53 +236,13 @@ def test_rm_anova_refuses_several_rows_per_cell() -> None:
         rm_anova(table, "effort", "condition", "subject", comparison="c")
 
 
-def test_friedman_matches_scipy_including_ties() -> None:
-    n, k = RM.shape
-    result = friedman(long_table(RM), "y", "condition", "subject", comparison="c")
-    reference = sps.friedmanchisquare(*RM.T)
-    assert result.test == "Friedman"
-    assert result.statistic == pytest.approx(reference.statistic, rel=1e-10)
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
-    assert result.df == (2.0,)
-    assert result.effect == "kendall_w"
-    assert result.effect_size == pytest.approx(reference.statistic / (n * (k - 1)), rel=1e-10)
-
-
-def test_repeated_measures_picks_friedman_for_non_normal_residuals() -> None:
-    rng = np.random.default_rng(11)
-    wide = rng.normal(0.0, 0.1, (12, 3)) + np.array([0.0, 0.2, 0.4])
-    wide[0, 2] += 5.0  # one wild value
-    table = long_table(wide)
-    result = repeated_measures(table, "y", "condition", "subject", comparison="c")
-    assert result.test == "Friedman"
-    assert result.choice.normality_p < 0.05
-    assert result.choice.other.test == "repeated-measures ANOVA"
-    normal = repeated_measures(long_table(RM), "y", "condition", "subject", comparison="c")
-    assert normal.test == "repeated-measures ANOVA"
-
-
-def test_posthoc_wilcoxon_tests_every_pair_and_corrects_with_holm() -> None:
-    results = posthoc_wilcoxon(long_table(RM), "y", "condition", "subject")
-    pairs = [(0, 1), (0, 2), (1, 2)]
-    raw = [sps.wilcoxon(RM[:, i], RM[:, j]).pvalue for i, j in pairs]
-    assert [r.comparison for r in results] == ["y: c0 vs c1", "y: c0 vs c2", "y: c1 vs c2"]
-    assert [r.p for r in results] == pytest.approx(raw, rel=1e-10)
-    order = np.argsort(raw)
-    expected = np.empty(3)
-    running = 0.0
-    for rank, idx in enumerate(order):
-        running = max(running, min(1.0, (3 - rank) * raw[idx]))
-        expected[idx] = running
-    assert [r.p_corrected for r in results] == pytest.approx(expected, rel=1e-10)
-
-
 # ---------------------------------------------------------------------------------------------
 # Holm
 
 
 def _result(p: float, alpha: float = 0.05) -> TestResult:
     return TestResult(
-        test="paired t-test",
+        test="one-sample t-test",
         comparison=f"p={p}",
         statistic=1.0,
         df=(9.0,),
@@ -436,19 +328,6 @@ def test_mixed_model_drops_missing_rows_and_needs_a_time_that_varies() -> None:
         mixed_model_trend(frame.assign(t=1), "y", "t", "s", comparison="c")
 
 
-def test_one_sample_wilcoxon_matches_scipy_against_the_neutral_point() -> None:
-    scores = np.array([5.0, 5.33, 6.0, 4.67, 5.67, 3.67, 6.33, 5.0, 4.33, 6.0])
-    result = one_sample_wilcoxon(scores, mu=4.0, comparison="c", label="recognize ratings")
-    reference = sps.wilcoxon(scores - 4.0)
-    assert result.test == "one-sample Wilcoxon"
-    assert result.statistic == pytest.approx(reference.statistic)
-    assert result.p == pytest.approx(reference.pvalue, rel=1e-10)
-    assert result.effect_size > 0
-    assert result.verdict.startswith("recognize ratings lie above 4")
-    with pytest.raises(DegenerateDataError, match="every value equals mu = 4"):
-        one_sample_wilcoxon(np.full(5, 4.0), mu=4.0, comparison="c")
-
-
 def test_cronbach_alpha_matches_the_formula() -> None:
     rng = np.random.default_rng(2)
     latent = rng.normal(0.0, 1.0, (15, 1))
@@ -492,7 +371,6 @@ def test_format_p_prints_three_decimals_without_leading_zero(p: float, text: str
         ),
         (("F", 12.0, (2, 18), 0.00002, "eta_p2", 0.57), "F(2, 18) = 12.00, p < .001, ηp² = .57"),
         (("W", 3, None, 0.0137, "r_rb", -0.8909), "W = 3.0, p = .014, r = -.89"),
-        (("χ²", 6.2, (2,), 0.045, "kendall_w", 0.31), "χ²(2) = 6.20, p = .045, W = .31"),
         (("t", -0.001, (9,), 0.999, "dz", -0.0004), "t(9) = 0.00, p = .999, dz = 0.00"),
     ],
 )
@@ -501,30 +379,60 @@ def test_apa_reports_round_as_a_paper_prints(args: tuple, text: str) -> None:
 
 
 def test_results_carry_their_apa_report() -> None:
-    result = paired_comparison(A, B, comparison="c")
-    t = sps.ttest_rel(A, B)
     d = A - B
+    result = _contrast(d, alternative="two-sided", alpha=0.05)
+    t = sps.ttest_1samp(d, 0.0)
     dz = d.mean() / d.std(ddof=1)
-    assert result.report == f"t(9) = {t.statistic:.2f}, p {format_p(t.pvalue)}, dz = {dz:.2f}"
+    head = f"t(9) = {t.statistic:.2f}, p {format_p(t.pvalue)}, dz = {dz:.2f}"
+    assert result.report.startswith(f"{head}; mean a - b = {d.mean():.3f}, 95% CI [")
 
 
 def test_to_dict_is_json_safe() -> None:
     result = _result(0.01)
-    details = OneSampleDetails(mu=4.0, median=math.inf, mean=5.0, dz=math.nan)
+    details = ContrastDetails(
+        contrast="a - b",
+        mean=math.inf,
+        sd=math.nan,
+        median=0.0,
+        t=1.0,
+        t_df=9.0,
+        t_p=0.01,
+        wilcoxon_w=3.0,
+        wilcoxon_p=0.02,
+        r_rb=0.5,
+        prespecified="t",
+    )
     nan_result = replace(result, effect_size=math.nan, details=details)
     data = nan_result.to_dict()
     assert data["effect_size"] is None
-    assert data["extra"]["median"] is None and data["extra"]["dz"] is None
+    assert data["extra"]["mean"] is None and data["extra"]["sd"] is None
+    assert data["extra"]["margin_units"] is None
     assert data["df"] == [9.0]
     json.dumps(data, allow_nan=False)
-    json.dumps(paired_comparison(A, B, comparison="c").to_dict(), allow_nan=False)
+    json.dumps(_contrast(A - B).to_dict(), allow_nan=False)
 
 
 def test_the_extra_of_stats_json_keeps_its_keys_and_order() -> None:
-    result = paired_comparison(A, B, comparison="c", alternative="less")
-    keys = list(result.to_dict()["extra"])
-    assert keys[:4] == ["alternative", "alpha", "normality_test", "normality_p"]
-    assert keys[-4:] == ["chosen", "wilcoxon_W", "wilcoxon_p", "r_rb"]
-    ni = non_inferiority(A, B, margin=0.5, comparison="c").to_dict()["extra"]
-    assert list(ni)[:3] == ["alternative", "alpha", "margin"]
-    assert ni["ci_level"] == pytest.approx(0.9)
+    keys = list(_contrast(A - B, alpha=0.05).to_dict()["extra"])
+    assert keys == [
+        "alpha",
+        "alternative",
+        "contrast",
+        "mean",
+        "sd",
+        "median",
+        "ci_level",
+        "ci_low",
+        "ci_high",
+        "prespecified",
+        "sensitivity_test",
+        "sensitivity_p",
+        "t",
+        "t_df",
+        "t_p",
+        "wilcoxon_W",
+        "wilcoxon_p",
+        "r_rb",
+        "margin_units",
+        "n_dropped",
+    ]

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from analysis.hypotheses.likert import likert
 from analysis.plan import default_plan
-from analysis.stats import DegenerateDataError, one_sample_wilcoxon
+from analysis.stats import DegenerateDataError, TestResult, contrast_test, likert_differences
 from study.errors import StudyError
 from study.trial.survey import (
     EXPERIENCE_SCALES,
@@ -25,6 +25,21 @@ from study.trial.survey import (
 SCALES = dict.fromkeys(EXPERIENCE_SCALES, 3)
 MODEL = ResponderConfig(model="experience")
 LIKERT = next(h for h in default_plan().hypotheses if h.rule == "likert")
+
+
+def _signed_rank(
+    scores: object, mu: float, alternative: str = "two-sided", alpha: float = 0.05
+) -> TestResult:
+    """The plan's Likert test: a signed-rank test of the scores' differences from ``mu``."""
+    return contrast_test(
+        likert_differences(scores, mu),
+        comparison="scores",
+        contrast=f"score - {mu:g}",
+        claim="the scores differ from neutral",
+        test="wilcoxon",
+        alpha=alpha,
+        alternative=alternative,  # type: ignore[arg-type]
+    )
 
 
 def _trial(p, k, task, condition, input_s, duration_s, *, round_=-1, conflict=0.0, phase=None):
@@ -194,19 +209,13 @@ def test_the_likert_pipeline_recovers_help_that_saves_effort_and_help_that_costs
     good = _survey(0.3, 60, seed=1)
     bad = _survey(1.6, 60, seed=2)
     for scale in EXPERIENCE_SCALES:
-        up = one_sample_wilcoxon(
-            good[good["scale"] == scale].groupby("participant")["value"].mean(),
-            mu=4.0,
-            comparison=scale,
-            alternative="greater",
+        up = _signed_rank(
+            good[good["scale"] == scale].groupby("participant")["value"].mean(), 4.0, "greater"
         )
         assert up.effect_size > 0 and up.p < 1e-3, scale
     for scale in ("recognize", "replicate", "return", "prefer"):  # bad help still improves
-        down = one_sample_wilcoxon(
-            bad[bad["scale"] == scale].groupby("participant")["value"].mean(),
-            mu=4.0,
-            comparison=scale,
-            alternative="less",
+        down = _signed_rank(
+            bad[bad["scale"] == scale].groupby("participant")["value"].mean(), 4.0, "less"
         )
         assert down.effect_size < 0 and down.p < 1e-3, scale
     everyone = sorted(good["participant"].unique())
@@ -228,7 +237,7 @@ def test_with_no_experience_difference_the_likert_test_rejects_at_about_alpha() 
             answers = experience_answers(felt, {"prefer": 3}, 1, 7, MODEL, rng)
             scores.append(float(np.mean(answers)))
         try:
-            result = one_sample_wilcoxon(scores, mu=4.0, comparison="prefer", alpha=alpha)
+            result = _signed_rank(scores, 4.0, alpha=alpha)
         except DegenerateDataError:
             continue
         rejected += result.p < alpha
@@ -243,9 +252,9 @@ def test_scores_equally_far_above_and_below_neutral_tie_in_the_signed_rank_test(
     # item means in thirds: 13/3 - 4 and 4 - 11/3 differ in their last bits in floating point
     answers = np.random.default_rng(3).integers(1, 8, size=(30, 3))
     scores = answers.mean(axis=1)
-    up = one_sample_wilcoxon(scores, mu=4.0, comparison="x", alternative="greater")
+    up = _signed_rank(scores, 4.0, "greater")
     # ranks do not change with the unit: the sums of the answers are exact integers
-    exact = one_sample_wilcoxon(answers.sum(axis=1), mu=12.0, comparison="x", alternative="greater")
+    exact = _signed_rank(answers.sum(axis=1), 12.0, "greater")
     assert up.p == pytest.approx(exact.p, rel=1e-12)
     survey = pd.DataFrame(
         {

@@ -5,25 +5,19 @@ the effect the power computation uses, the participants observed, the
 participants needed for the target power, and the power achieved at the observed
 size. The computations, by test:
 
-- paired t-test, and Wilcoxon signed-rank tests (paired or one-sample): the
-  one-sample t-test power of statsmodels' ``TTestPower`` on the paired effect
-  ``dz`` (the details' ``dz``). For a rank test the sample size is divided by the
-  Wilcoxon test's asymptotic relative efficiency 3/π (Lehmann), i.e. the rank
-  test with ``n`` participants counts as a t-test with ``n * 3/π``.
-- TOST non-inferiority: the same on the shifted effect
-  ``(mean difference - margin) / sd`` (the details' ``dz_shifted``), one-sided.
+- contrast tests (the plan's decision tests): the one-sample t-test power of
+  statsmodels' ``TTestPower`` on the contrast's ``dz = mean / sd``. For a
+  pre-specified Wilcoxon test the sample size is divided by the Wilcoxon test's
+  asymptotic relative efficiency 3/π (Lehmann), i.e. the rank test with ``n``
+  participants counts as a t-test with ``n * 3/π``.
 - repeated-measures ANOVA: the noncentral F distribution with Cohen's
   ``f² = ηp² / (1 - ηp²)``; the noncentrality per participant is that of the
   observed F, ``f² (n_obs - 1)(k - 1) / n_obs``, scaled by ``n`` and by the
   Greenhouse-Geisser epsilon when the correction was applied (as are both df).
   With two conditions this equals the two-sided paired t-test power.
-- Friedman: as the ANOVA with Kendall's W in place of ηp² (the F of the ranks is
-  ``(n - 1) W / (1 - W)``), and the Friedman test's efficiency ``0.955 k / (k + 1)``.
 - linear mixed model: the slope's z as a per-participant effect ``z / sqrt(n)``
   in the t-test power (the power of a t-test on per-participant slopes).
-- contrast tests (the plan's decision tests): the t-test power on the contrast's
-  ``dz = mean / sd``, divided by 3/π for a pre-specified Wilcoxon test.
-- TOST equivalence and anything else: no row value (``n_required`` missing).
+- anything else: no row value (``n_required`` missing).
 
 ``n_required`` is never below the fewest participants the test can decide
 with: 3 for any test, and for a Wilcoxon test the ``n`` at which its exact
@@ -46,14 +40,7 @@ from statsmodels.stats.power import TTestPower
 
 from analysis.errors import AnalysisError
 from analysis.hypotheses import HypothesisResult
-from analysis.stats import (
-    AnovaDetails,
-    ContrastDetails,
-    NonInferiorityDetails,
-    OneSampleDetails,
-    PairedDetails,
-    TestResult,
-)
+from analysis.stats import AnovaDetails, ContrastDetails, TestResult
 
 WILCOXON_ARE = 3.0 / math.pi
 N_MIN = 3  # fewest participants any test of analysis.stats accepts
@@ -256,47 +243,16 @@ def _row(test: TestResult, power: float, alpha_given: float | None) -> dict[str,
     }
     if isinstance(details, ContrastDetails):
         row.update(_contrast_row(test, power, alpha))
-    elif test.test in ("paired t-test", "Wilcoxon signed-rank", "one-sample Wilcoxon"):
-        if not isinstance(details, PairedDetails | OneSampleDetails):
-            return row
-        rank = test.test != "paired t-test"
-        are = WILCOXON_ARE if rank else 1.0
-        d = float(details.dz)
-        needed = t_sample_size(d, power, alpha, alternative)
-        row.update(
-            effect="dz",
-            effect_size=d,
-            n_required=_ceil(None if needed is None else needed / are),
-            achieved_power=t_power(d, n_obs * are, alpha, alternative),
-            basis="t-test power on dz" + (", Wilcoxon ARE 3/π" if rank else ""),
-        )
-        row = _floor(row, alpha, alternative, rank)
-    elif test.test == "TOST non-inferiority" and isinstance(details, NonInferiorityDetails):
-        d = float(details.dz_shifted)
-        needed = t_sample_size(d, power, alpha, alternative)
-        row.update(
-            effect="dz_shifted",
-            effect_size=d,
-            n_required=_ceil(needed),
-            achieved_power=t_power(d, n_obs, alpha, alternative),
-            basis="one-sided t-test power on (mean difference - margin) / sd",
-        )
-    elif test.test in ("repeated-measures ANOVA", "Friedman") and test.df:
-        if isinstance(details, AnovaDetails):
-            k = round(details.df_uncorrected[0]) + 1
-            eps = details.epsilon_gg if details.gg_applied else 1.0
-            are, basis = 1.0, "noncentral F on f² = ηp²/(1-ηp²)"
-        else:
-            k, eps = round(test.df[0]) + 1, 1.0
-            are = WILCOXON_ARE * k / (k + 1)
-            basis = "noncentral F on f² = W/(1-W), Friedman ARE 0.955k/(k+1)"
+    elif isinstance(details, AnovaDetails) and test.df:
+        k = round(details.df_uncorrected[0]) + 1
+        eps = details.epsilon_gg if details.gg_applied else 1.0
         size = test.effect_size
         f2 = size / (1.0 - size) if size < 1.0 else math.inf
         needed = _f_sample_size(f2, power, k, n_obs, alpha, eps)
         row.update(
-            n_required=_ceil(None if needed is None else needed / are),
-            achieved_power=f_power(f2, n_obs * are, k, n_obs, alpha, eps),
-            basis=basis,
+            n_required=_ceil(needed),
+            achieved_power=f_power(f2, n_obs, k, n_obs, alpha, eps),
+            basis="noncentral F on f² = ηp²/(1-ηp²)",
         )
     elif test.test == "linear mixed model":
         d = test.statistic / math.sqrt(n_obs)

@@ -1,4 +1,4 @@
-"""Input checks and reshaping shared by the tests: pairs, wide tables, listwise drops.
+"""Input checks and reshaping shared by the tests: one value per participant, wide tables.
 
 Missing values: a participant with a missing value in any condition is dropped
 from the test (listwise), and the number dropped is kept in the result. A test
@@ -56,20 +56,6 @@ def _vector(values: Any, name: str, what: str) -> np.ndarray:
     if array.ndim != 1:
         raise StatsError(f"{name}: {what} must be one-dimensional, got shape {array.shape}")
     return array
-
-
-def paired(a: Any, b: Any, name: str) -> tuple[np.ndarray, np.ndarray, int]:
-    """Both arrays with the incomplete pairs dropped, and how many were dropped."""
-    x, y = _vector(a, name, "a"), _vector(b, name, "b")
-    if x.shape != y.shape:
-        raise StatsError(f"{name}: a and b must pair up, got {x.size} and {y.size} values")
-    keep = np.isfinite(x) & np.isfinite(y)
-    n = int(keep.sum())
-    if n < MIN_PARTICIPANTS:
-        raise InsufficientDataError(
-            f"{name}: {n} complete pair(s) of {x.size}, need at least {MIN_PARTICIPANTS}"
-        )
-    return x[keep], y[keep], int(x.size - n)
 
 
 def single(values: Any, name: str) -> tuple[np.ndarray, int]:

@@ -1,17 +1,9 @@
-"""Tests across more than two conditions: repeated-measures ANOVA, Friedman, and the choice.
-
-:func:`repeated_measures` picks :func:`rm_anova` or :func:`friedman` by the
-normality of the residuals of the additive model.
-"""
+"""The test across more than two conditions: a repeated-measures ANOVA."""
 
 from __future__ import annotations
 
-from dataclasses import replace
-from typing import Any
-
 import pandas as pd
 import pingouin as pg
-from scipy import stats as sps
 
 from analysis.stats.checks import (
     DV,
@@ -23,7 +15,7 @@ from analysis.stats.checks import (
     quiet,
     wide,
 )
-from analysis.stats.details import AnovaDetails, Choice, Dropped, FriedmanDetails
+from analysis.stats.details import AnovaDetails, Dropped
 from analysis.stats.errors import Correction, StatsError
 from analysis.stats.results import TestResult
 from analysis.stats.wording import apa_report, levels_text, omnibus_verdict
@@ -124,108 +116,3 @@ def rm_anova(
         details=details,
         dropped=Dropped(len(dropped), tuple(dropped)),
     )
-
-
-def friedman(
-    frame: pd.DataFrame,
-    dv: str,
-    within: str,
-    subject: str,
-    *,
-    comparison: str,
-    alpha: float = 0.05,
-    measure: str | None = None,
-) -> TestResult:
-    """Friedman test across the conditions, with Kendall's W (both corrected for ties).
-
-    Args:
-        frame: Long format, one row per participant and condition.
-        dv: Column of the dependent variable.
-        within: Column of the condition.
-        subject: Column of the participant.
-        comparison: What is compared, in words.
-        alpha: Significance level of the verdict.
-        measure: Name of the measure in the verdict; ``dv`` by default.
-
-    Returns:
-        χ² with ``k - 1`` degrees of freedom, its p and Kendall's W.
-
-    Raises:
-        StatsError: On a missing column or several rows per cell.
-        InsufficientDataError: With fewer than 2 conditions or 3 complete participants.
-        DegenerateDataError: If every participant has the same value in every condition.
-    """
-    name = "friedman"
-    check_alpha(alpha, name)
-    table, dropped = wide(frame, dv, within, subject, name)
-    _check_varies(table, name)
-    with quiet():
-        row = pg.friedman(long(table), dv=DV, within=WITHIN, subject=SUBJECT).iloc[0]
-    q, dof, p, w = float(row["Q"]), float(row["ddof1"]), float(row["p_unc"]), float(row["W"])
-    return TestResult(
-        test="Friedman",
-        comparison=comparison,
-        statistic=q,
-        df=(dof,),
-        p=p,
-        p_corrected=None,
-        effect="kendall_w",
-        effect_size=w,
-        n=len(table),
-        verdict=omnibus_verdict(measure or dv, levels_text(within, table.columns), p, alpha),
-        report=apa_report("χ²", q, (dof,), p, "kendall_w", w),
-        alpha=alpha,
-        details=FriedmanDetails({str(c): float(table[c].median()) for c in table.columns}),
-        dropped=Dropped(len(dropped), tuple(dropped)),
-    )
-
-
-def repeated_measures(
-    frame: pd.DataFrame,
-    dv: str,
-    within: str,
-    subject: str,
-    *,
-    comparison: str,
-    alpha: float = 0.05,
-    measure: str | None = None,
-    normality_alpha: float = 0.05,
-) -> TestResult:
-    """Repeated-measures ANOVA or Friedman test, chosen by the normality of the residuals.
-
-    The residuals of the additive model (value minus participant mean minus
-    condition mean plus grand mean) go through a Shapiro-Wilk test; p below
-    ``normality_alpha`` picks :func:`friedman`, otherwise :func:`rm_anova`. The
-    other test is kept in the result's ``choice``.
-
-    Args:
-        frame: Long format, one row per participant and condition.
-        dv: Column of the dependent variable.
-        within: Column of the condition.
-        subject: Column of the participant.
-        comparison: What is compared, in words.
-        alpha: Significance level of the verdict.
-        measure: Name of the measure in the verdict; ``dv`` by default.
-        normality_alpha: Level of the Shapiro-Wilk test that picks the test.
-
-    Returns:
-        The chosen test's result.
-
-    Raises:
-        StatsError: As :func:`rm_anova`.
-        InsufficientDataError: As :func:`rm_anova`.
-        DegenerateDataError: As :func:`rm_anova`.
-    """
-    table, _ = wide(frame, dv, within, subject, "repeated_measures")
-    values = table.to_numpy()
-    residual = (
-        values - values.mean(axis=1, keepdims=True) - values.mean(axis=0) + values.mean()
-    ).ravel()
-    check_not_constant(residual, "repeated_measures", "residual")
-    normality_p = float(sps.shapiro(residual).pvalue)
-    kwargs: dict[str, Any] = {"comparison": comparison, "alpha": alpha, "measure": measure}
-    anova = rm_anova(frame, dv, within, subject, **kwargs)
-    rank = friedman(frame, dv, within, subject, **kwargs)
-    chosen, other = (rank, anova) if normality_p < normality_alpha else (anova, rank)
-    why = f"{chosen.test} (residuals {'not ' if chosen is rank else ''}normal)"
-    return replace(chosen, choice=Choice(normality_p, why, other))

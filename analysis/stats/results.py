@@ -17,33 +17,10 @@ from typing import Any
 import numpy as np
 
 from analysis.stats.contrast_details import ContrastDetails
-from analysis.stats.details import (
-    AnovaDetails,
-    Choice,
-    Dropped,
-    EquivalenceDetails,
-    FriedmanDetails,
-    Interval,
-    NonInferiorityDetails,
-    OneSampleDetails,
-    PairedDetails,
-    PosthocDetails,
-    Record,
-    TrendDetails,
-)
+from analysis.stats.details import AnovaDetails, Dropped, Interval, Record, TrendDetails
 from analysis.stats.errors import Alternative
 
-Details = (
-    ContrastDetails
-    | PairedDetails
-    | NonInferiorityDetails
-    | EquivalenceDetails
-    | AnovaDetails
-    | FriedmanDetails
-    | PosthocDetails
-    | TrendDetails
-    | OneSampleDetails
-)
+Details = ContrastDetails | AnovaDetails | TrendDetails
 """The details record of each kind of test."""
 
 
@@ -52,10 +29,10 @@ class TestResult:
     """The outcome of one statistical test.
 
     Attributes:
-        test: Name of the test, e.g. ``"paired t-test"`` or ``"Friedman"``.
+        test: Name of the test, e.g. ``"one-sample t-test"`` or ``"linear mixed model"``.
         comparison: What was compared, in words.
-        statistic: Test statistic (t, W, F, χ², z).
-        df: Degrees of freedom, ``(df,)`` for t and χ², ``(df1, df2)`` for F
+        statistic: Test statistic (t, W, F, z).
+        df: Degrees of freedom, ``(df,)`` for t, ``(df1, df2)`` for F
             (Greenhouse-Geisser corrected when the correction was applied), None for
             rank and z statistics.
         p: p-value of the test (one-sided when the test is).
@@ -72,7 +49,6 @@ class TestResult:
         ci: Confidence interval of the effect's raw value (mean difference, slope),
             when the test gives one.
         details: The numbers particular to this kind of test.
-        choice: How the test was chosen among two, when it was.
         dropped: Participants dropped for a missing value.
         phase: Phase of the data tested (of ``conditions[0]``), when known.
         conditions: The two conditions compared, ``(a, b)``, when the test compares two.
@@ -96,7 +72,6 @@ class TestResult:
     alternative: Alternative | None = None
     ci: Interval | None = None
     details: Details | None = None
-    choice: Choice | None = None
     dropped: Dropped = field(default_factory=Dropped)
     phase: str | None = None
     conditions: tuple[str, str] | None = None
@@ -135,8 +110,7 @@ class TestResult:
 
     def extra(self) -> Record:
         """The details as ``stats.json`` writes them under ``"extra"``."""
-        out = {} if self.details is None else self.details.record(self)
-        return out if self.choice is None else {**out, **self.choice.record()}
+        return {} if self.details is None else self.details.record(self)
 
     def to_dict(self) -> dict[str, Any]:
         """The result as plain JSON-safe types (NaN and infinities become None)."""

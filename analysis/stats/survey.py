@@ -1,4 +1,8 @@
-"""Tests of questionnaire answers: one-sample Wilcoxon against the neutral point, Cronbach's α."""
+"""Questionnaire answers: their differences from the neutral point, Cronbach's α.
+
+The plan tests the differences with :func:`analysis.stats.contrast_test`
+(a pre-specified Wilcoxon signed-rank test).
+"""
 
 from __future__ import annotations
 
@@ -9,17 +13,8 @@ import numpy as np
 import pandas as pd
 import pingouin as pg
 
-from analysis.stats.checks import check_alpha, check_alternative, quiet, single
-from analysis.stats.details import Dropped, OneSampleDetails
-from analysis.stats.errors import (
-    MIN_PARTICIPANTS,
-    Alternative,
-    DegenerateDataError,
-    InsufficientDataError,
-)
-from analysis.stats.paired import wilcoxon
-from analysis.stats.results import TestResult
-from analysis.stats.wording import apa_report, one_sample_verdict
+from analysis.stats.checks import quiet
+from analysis.stats.errors import MIN_PARTICIPANTS, InsufficientDataError
 
 LIKERT_DECIMALS = 9
 """Decimals the differences from the reference keep (:func:`likert_differences`)."""
@@ -38,69 +33,6 @@ def likert_differences(values: Any, mu: float) -> np.ndarray:
     tests/test_survey_responder.py's null). Rounding restores the ties.
     """
     return np.round(np.asarray(values, dtype=float) - float(mu), LIKERT_DECIMALS)
-
-
-def one_sample_wilcoxon(
-    values: Any,
-    *,
-    mu: float,
-    comparison: str,
-    alpha: float = 0.05,
-    alternative: Alternative = "two-sided",
-    label: str = "the values",
-) -> TestResult:
-    """Wilcoxon signed-rank test of ``values - mu`` (e.g. Likert scores vs neutral 4).
-
-    Args:
-        values: One value per participant; NaN values are dropped.
-        mu: Reference value.
-        comparison: What is compared, in words.
-        alpha: Significance level of the verdict.
-        alternative: ``"greater"`` tests whether the values lie above ``mu``.
-        label: Name of the values in the verdict, e.g. ``"recognize ratings"``.
-
-    Returns:
-        W, p and the matched-pairs rank-biserial correlation (positive above ``mu``);
-        the details' ``dz`` is ``mean(values - mu) / sd``.
-
-    Raises:
-        StatsError: On an unknown alternative.
-        InsufficientDataError: With fewer than 3 finite values.
-        DegenerateDataError: If every value equals ``mu``.
-    """
-    name = "one_sample_wilcoxon"
-    check_alternative(alternative, name)
-    check_alpha(alpha, name)
-    x, n_dropped = single(values, name)
-    d = likert_differences(x, mu)
-    if not np.any(d != 0.0):
-        raise DegenerateDataError(f"{name}: every value equals mu = {mu:g}; the test is undefined")
-    w, p, rbc = wilcoxon(d, alternative)
-    sd = float(np.std(d, ddof=1))
-    median = float(np.median(x))
-    below = rbc < 0 if alternative == "two-sided" else alternative == "less"
-    return TestResult(
-        test="one-sample Wilcoxon",
-        comparison=comparison,
-        statistic=w,
-        df=None,
-        p=p,
-        p_corrected=None,
-        effect="r_rb",
-        effect_size=rbc,
-        n=x.size,
-        verdict=one_sample_verdict(label, mu, median, p, alpha, below),
-        report=apa_report("W", w, None, p, "r_rb", rbc),
-        alpha=alpha,
-        alternative=alternative,
-        details=OneSampleDetails(
-            mu=float(mu),
-            median=median,
-            mean=float(np.mean(x)),
-            dz=float(np.mean(d)) / sd if sd > 0 else math.nan,
-        ),
-        dropped=Dropped(n_dropped),
-    )
 
 
 def cronbach_alpha(

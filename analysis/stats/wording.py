@@ -11,10 +11,8 @@ from collections.abc import Iterable, Sequence
 # How each effect size is printed in a report, and whether it is bounded by 1 (no leading zero).
 EFFECT_SYMBOLS: dict[str, tuple[str, bool]] = {
     "dz": ("dz", False),
-    "hedges_g": ("g", False),
     "eta_p2": ("ηp²", True),
     "r_rb": ("r", True),
-    "kendall_w": ("W", True),
     "slope": ("b", False),
 }
 """Effect name -> (symbol, bounded by 1)."""
@@ -77,7 +75,7 @@ def apa_report(
         statistic: Its value (two decimals; one for a rank sum ``W``).
         df: Degrees of freedom in parentheses (integers plain, others one decimal), or None.
         p: p-value, see :func:`format_p`.
-        effect: Effect-size name (``"dz"``, ``"eta_p2"``, ``"r_rb"``, ``"kendall_w"``...).
+        effect: Effect-size name (``"dz"``, ``"eta_p2"``, ``"r_rb"``, ``"slope"``).
         size: Effect-size value (two decimals; no leading zero for those bounded by 1).
 
     Returns:
@@ -86,27 +84,6 @@ def apa_report(
     head = symbol if df is None else f"{symbol}({df_text(df)})"
     decimals = 1 if symbol == "W" else 2
     return f"{head} = {number(statistic, decimals)}, {p_clause(p)}, {effect_clause(effect, size)}"
-
-
-def direction_verdict(
-    la: str,
-    lb: str,
-    measure: str,
-    direction: float,
-    p: float,
-    alpha: float,
-    alternative: str,
-) -> str:
-    """The verdict of a comparison of ``la`` with ``lb`` (``direction < 0``: ``la`` lower)."""
-    clause = p_clause(p)
-    if p < alpha:
-        word = "lower" if direction < 0 else "higher"
-        return f"{la} has a {word} {measure} than {lb} ({clause})"
-    if alternative == "less":
-        return f"no evidence that {la} has a lower {measure} than {lb} ({clause})"
-    if alternative == "greater":
-        return f"no evidence that {la} has a higher {measure} than {lb} ({clause})"
-    return f"no significant difference in {measure} between {la} and {lb} ({clause})"
 
 
 def omnibus_verdict(what: str, levels: str, p: float, alpha: float) -> str:
@@ -119,63 +96,6 @@ def omnibus_verdict(what: str, levels: str, p: float, alpha: float) -> str:
 def levels_text(within: str, levels: Iterable[object]) -> str:
     """``"round (1, 2, 3)"``: a factor and its levels."""
     return f"{within} ({', '.join(str(c) for c in levels)})"
-
-
-def non_inferiority_verdict(
-    la: str,
-    lb: str,
-    measure: str,
-    *,
-    mean: float,
-    bound: float,
-    lower_is_better: bool,
-    level: float,
-    margin: float,
-    p: float,
-    alpha: float,
-) -> str:
-    """The verdict of a non-inferiority test, with its CI bound and margin."""
-    word = "upper" if lower_is_better else "lower"
-    numbers = (
-        f"mean difference {number(mean, 3)}, {level:.0%} CI {word} bound "
-        f"{number(bound, 3)}, margin {margin:g}, {p_clause(p)}"
-    )
-    if p < alpha:
-        return f"{la} is no worse than {lb} in {measure} within the margin {margin:g} ({numbers})"
-    return f"{la} is not shown to be no worse than {lb} in {measure} ({numbers})"
-
-
-def equivalence_verdict(
-    la: str,
-    lb: str,
-    measure: str,
-    *,
-    mean: float,
-    low: float,
-    high: float,
-    level: float,
-    bound: float,
-    p: float,
-    alpha: float,
-) -> str:
-    """The verdict of a TOST equivalence test, with its CI and bounds."""
-    numbers = (
-        f"mean difference {number(mean, 3)}, {level:.0%} CI [{number(low, 3)}, "
-        f"{number(high, 3)}], bounds ±{bound:g}, {p_clause(p)}"
-    )
-    if p < alpha:
-        return f"{la} and {lb} are equivalent in {measure} ({numbers})"
-    return f"equivalence of {la} and {lb} in {measure} is not shown ({numbers})"
-
-
-def tost_report(
-    t: float, dof: float, p: float, mean: float, level: float, low: float, high: float, tail: str
-) -> str:
-    """The APA string of a TOST-type test; ``tail`` ends it (the margin or the bounds)."""
-    return (
-        f"t({df_text((dof,))}) = {number(t, 2)}, {p_clause(p)}, ΔM = {number(mean, 2)}, "
-        f"{level:.0%} CI [{number(low, 2)}, {number(high, 2)}], {tail}"
-    )
 
 
 def trend_verdict(
@@ -198,16 +118,6 @@ def trend_report(slope: float, level: float, low: float, high: float, z: float, 
         f"b = {number(slope, 3)}, {level:.0%} CI [{number(low, 3)}, "
         f"{number(high, 3)}], z = {number(z, 2)}, {p_clause(p)}"
     )
-
-
-def one_sample_verdict(
-    label: str, mu: float, median: float, p: float, alpha: float, below: bool
-) -> str:
-    """The verdict of a one-sample test of ``label`` against ``mu``."""
-    clause = f"median {number(median, 2)}, {p_clause(p)}"
-    if p < alpha:
-        return f"{label} lie {'below' if below else 'above'} {mu:g} ({clause})"
-    return f"{label} do not differ significantly from {mu:g} ({clause})"
 
 
 def holm_wording(

@@ -105,11 +105,6 @@ class SafetyFilter:
         self._last2: tuple[float, ...] = (0.0,) * N_JOINTS
         self._faults = self._retries = self._recoveries = 0
 
-    @classmethod
-    def for_arm(cls, arm: ArmSpec, config: FilterConfig | None = None) -> SafetyFilter:
-        """A filter with the arm's own limits and control period (``config.dt`` is replaced)."""
-        return cls(arm.limits, replace(config or FilterConfig(), dt=float(arm.dt)))
-
     def check_arm(self, arm: ArmSpec) -> None:
         """Raise :class:`RobotError` unless this filter was built for ``arm``'s dt and limits."""
         if abs(arm.dt - self.config.dt) > 1e-12:
