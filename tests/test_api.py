@@ -123,9 +123,6 @@ KNOWN_OFFENDERS = {
     ("study.protocol.plausible", "study.protocol.schema"),
     # Typing only: the trial draw names the participant config it is drawn for.
     ("study.trial.variation", "study.trial.participants"),
-    # Typing only: the detail records name the result they describe.
-    ("analysis.stats.details", "analysis.stats.results"),
-    ("analysis.stats.contrast_details", "analysis.stats.results"),
 }
 
 # The layers of the subpackages (a module right under a package is its own node), top first.

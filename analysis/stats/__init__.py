@@ -10,10 +10,11 @@ words and the APA-style string a paper prints. The tests themselves come from
 words the result.
 
 - :mod:`~analysis.stats.errors`: the errors and shared limits.
-- :mod:`~analysis.stats.results`, :mod:`~analysis.stats.details`: the result types.
+- :mod:`~analysis.stats.results`: :class:`TestResult`, what every test returns.
+- :mod:`~analysis.stats.details`: the numbers particular to each kind of test.
 - :mod:`~analysis.stats.checks`: input checks, listwise drops, wide and long tables.
-- :mod:`~analysis.stats.contrast`, :mod:`~analysis.stats.contrast_details`: one-sample
-  tests of a per-participant contrast (every decision test of the plan).
+- :mod:`~analysis.stats.contrast`: one-sample tests of a per-participant contrast (every
+  decision test of the plan).
 - :mod:`~analysis.stats.omnibus`: the repeated-measures ANOVA.
 - :mod:`~analysis.stats.multiple`: the Holm correction of a family of tests.
 - :mod:`~analysis.stats.trend`: the mixed-model trend, per-participant slopes.
@@ -25,8 +26,7 @@ words the result.
 from __future__ import annotations
 
 from analysis.stats.contrast import CONTRAST_TESTS, contrast_test
-from analysis.stats.contrast_details import ContrastDetails
-from analysis.stats.details import AnovaDetails, Dropped, Interval, TrendDetails
+from analysis.stats.details import AnovaDetails, ContrastDetails, Dropped, Interval, TrendDetails
 from analysis.stats.errors import (
     ALTERNATIVES,
     MIN_PARTICIPANTS,

@@ -16,8 +16,7 @@ import numpy as np
 from scipy import stats as sps
 
 from analysis.stats.checks import check_alpha, check_alternative, check_not_constant, single
-from analysis.stats.contrast_details import ContrastDetails
-from analysis.stats.details import Dropped, Interval
+from analysis.stats.details import ContrastDetails, Dropped, Interval
 from analysis.stats.errors import Alternative, StatsError
 from analysis.stats.results import TestResult
 from analysis.stats.wording import apa_report, number, p_clause

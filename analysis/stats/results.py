@@ -16,8 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from analysis.stats.contrast_details import ContrastDetails
-from analysis.stats.details import AnovaDetails, Dropped, Interval, Record, TrendDetails
+from analysis.stats.details import (
+    AnovaDetails,
+    ContrastDetails,
+    Dropped,
+    Interval,
+    Record,
+    TrendDetails,
+)
 from analysis.stats.errors import Alternative
 
 Details = ContrastDetails | AnovaDetails | TrendDetails
