@@ -147,7 +147,7 @@ LAYERS = {
         ["analysis.hypotheses"],
         ["analysis.load", "analysis.plan", "analysis.stats"],
         ["analysis.metrics"],
-        ["analysis.authors_effort", "analysis.errors", "analysis.schema"],
+        ["analysis.authors_effort", "analysis.errors", "analysis.layout", "analysis.schema"],
     ],
 }
 

@@ -51,6 +51,7 @@ from analysis.export.video import (
     video_feature,
     write_videos,
 )
+from analysis.layout import META
 from analysis.load import load
 from analysis.schema import N_JOINTS, vector_columns
 
@@ -227,7 +228,7 @@ def export_lerobot(
     trials, steps, left_out = _episodes_of_run(run_dir)
     if trials.empty:
         raise ExportError(f"{run_dir}: no trial with recorded steps to export")
-    meta = json.loads((run_dir / "meta.json").read_text(encoding="utf-8"))
+    meta = json.loads((run_dir / META).read_text(encoding="utf-8"))
     dt, fps = _fps(trials)
     codec = pick_codec() if video is not None else ""  # before anything is written
     needed = [c for f in FEATURES for c in f.columns]

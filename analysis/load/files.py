@@ -1,7 +1,8 @@
-"""The files of a run folder: their names, the errors that name them, and their readers.
+"""The files of a run folder: the errors that name them, and their readers.
 
-A run folder holds ``meta.json``, ``trials.parquet``, ``steps/<participant>.parquet``
-and, once the survey ran, ``survey.parquet`` (``journal.jsonl``, ``models/`` and
+The file names are :mod:`analysis.layout`'s (re-exported here). A run folder
+holds ``meta.json``, ``trials.parquet``, ``steps/<participant>.parquet`` and,
+once the survey ran, ``survey.parquet`` (``journal.jsonl``, ``models/`` and
 ``parts/`` are the recorder's and are not read here). Every reader raises a
 :class:`RunFolderError` that names the file at fault.
 """
@@ -18,13 +19,8 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from analysis.errors import AnalysisError
+from analysis.layout import FINISHED, META, STEPS, SURVEY, TRIALS
 from analysis.schema import SURVEY_COLUMNS
-
-META, TRIALS, SURVEY, STEPS = "meta.json", "trials.parquet", "survey.parquet", "steps"
-
-FINISHED = "finished.json"
-"""When the run last finished (``{"finished": ISO time, "trials": n}``), written by the
-runner once every participant ran (absent in runs that stopped, or made before it existed)."""
 
 KEYS: tuple[str, ...] = ("participant", "trial_id")
 """The key of a trial in a run (also in front of every step row)."""
@@ -36,6 +32,25 @@ _SURVEY_DTYPES = {
     "value": "float64",
     "synthetic": "bool",
 }
+
+
+__all__ = [
+    "FINISHED",
+    "KEYS",
+    "META",
+    "STEPS",
+    "SURVEY",
+    "TRIALS",
+    "CorruptFileError",
+    "MissingFileError",
+    "RunFolderError",
+    "check_footer",
+    "read_json",
+    "read_meta",
+    "read_parquet",
+    "read_survey",
+    "to_pandas",
+]
 
 
 class RunFolderError(AnalysisError):

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from analysis.layout import PARTS
 from analysis.load.files import (
     META,
     STEPS,
@@ -51,9 +52,7 @@ def load(run_dir: str | Path, *, steps: bool = False) -> Run:
     trials_path = folder / TRIALS
     if not trials_path.is_file():
         hint = " (the run did not finish: `sari resume` completes it)"
-        raise MissingFileError(
-            trials_path, "missing" + (hint if (folder / "parts").is_dir() else "")
-        )
+        raise MissingFileError(trials_path, "missing" + (hint if (folder / PARTS).is_dir() else ""))
     recorded = to_pandas(read_parquet(trials_path))
     survey = read_survey(folder / SURVEY)
     step_files: dict[str, Path] = {}

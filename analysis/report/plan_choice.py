@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from analysis.layout import JOURNAL
 from analysis.load import Run
 from analysis.plan import (
     AnalysisPlan,
@@ -90,7 +91,7 @@ def choose_plan(run: Run, other: AnalysisPlan | str | Path | None = None) -> Pla
         PlanError: If ``other`` or the stored plan is invalid.
     """
     choice = _choose(run, other)
-    integrity = tuple(hash_deviations(run.meta, read_header(run.folder / "journal.jsonl")))
+    integrity = tuple(hash_deviations(run.meta, read_header(run.folder / JOURNAL)))
     if not integrity:
         return choice
     note = choice.note

@@ -13,7 +13,8 @@ from pathlib import Path
 from typing import Any
 
 from analysis.errors import AnalysisError
-from analysis.load import META, STEPS, TRIALS, Run, load
+from analysis.layout import META, MODELS, PARTS, STEPS, TRIALS
+from analysis.load import Run, load
 from analysis.plan import AnalysisPlan
 from analysis.report.document import statistics, stats_document
 from analysis.report.page import render_html
@@ -24,7 +25,7 @@ SCHEMA_PATH = Path(__file__).parents[1] / "report_schema.json"
 REPORT_DIR = "report"
 """Folder of the report inside the run folder."""
 
-_PROTECTED = (STEPS, "models", "parts")
+_PROTECTED = (STEPS, MODELS, PARTS)
 
 FILE_MODE = 0o644
 """Mode of the written report files: readable by everyone who can reach the folder

@@ -13,11 +13,11 @@ guarantees are told in :mod:`study.store.run_store`.
 
 from __future__ import annotations
 
+from analysis.layout import JOURNAL, META, MODELS, PARTS, STEPS, SURVEY, TRIALS
 from study.ids import PSEUDONYM, TRIAL_ID
 from study.store.atomic import atomic_write_bytes, atomic_write_json, atomic_write_parquet
 from study.store.encoding import PARQUET_COMPRESSION
 from study.store.errors import RecordingError
-from study.store.layout import JOURNAL, META, MODELS, PARTS, STEPS, SURVEY, TRIALS
 from study.store.meta import FORMAT_VERSION
 from study.store.reader import SURVEY_COLUMNS, RunReader
 from study.store.run_store import RunStore

@@ -15,9 +15,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from analysis.layout import JOURNAL
 from analysis.plan.identity import hash_deviations
 from study.store.errors import RecordingError
-from study.store.layout import JOURNAL
 from study.store.reader import RunReader
 
 

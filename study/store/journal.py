@@ -12,7 +12,7 @@ that line existed starts with a record. Every other line is a compact JSON objec
   ``sha256``, ``sidecar_sha256`` (None without a sidecar);
 - ``survey``: ``participant``, ``part``, ``sha256``, ``rows``.
 
-File paths must be the ones :mod:`study.store.layout` gives. Reading
+File paths must be the ones :mod:`analysis.layout` gives. Reading
 (:func:`read_journal`) refuses a corrupt or repeated line, except that a
 cut-off *last* line, left by a write the process did not finish, is set aside
 and reported: the record it began does not count.
@@ -25,10 +25,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+from analysis.layout import model_file, survey_part, trial_part, trial_row_file
 from analysis.plan.identity import HEADER_FIELDS, HEADER_KIND
 from study.store.checks import check_int, check_participant, check_sha, check_trial_id
 from study.store.errors import RecordingError
-from study.store.layout import model_file, survey_part, trial_part, trial_row_file
 
 
 @dataclass(frozen=True)

@@ -15,12 +15,12 @@ from typing import Any, Self
 
 import pandas as pd
 
+from analysis.layout import JOURNAL, META, MODELS, PARTS, survey_part, trial_part
 from analysis.schema import SURVEY_COLUMNS as _SURVEY_TABLE_COLUMNS
 from study.store.atomic import is_temp_file
 from study.store.encoding import sha256_hex, through_parquet
 from study.store.errors import RecordingError
 from study.store.journal import Entry, Journal, read_journal
-from study.store.layout import JOURNAL, META, MODELS, PARTS, survey_part, trial_part
 from study.store.meta import read_meta
 
 SURVEY_COLUMNS = tuple(c for c in _SURVEY_TABLE_COLUMNS if c != "participant")

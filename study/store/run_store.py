@@ -1,6 +1,6 @@
 """Run folders that survive a crash: the store that records a run (DESIGN §8).
 
-The folder's layout is in :mod:`study.store.layout`. Every file is written
+The folder's layout is in :mod:`analysis.layout`. Every file is written
 atomically (:mod:`study.store.atomic`). A trial, checkpoint or survey counts
 once its journal line (:mod:`study.store.journal`) is complete, and that line
 is appended (and fsynced) only after its files are in place. After a ``kill -9``
@@ -25,6 +25,19 @@ from typing import Any
 
 import pandas as pd
 
+from analysis.layout import (
+    JOURNAL,
+    META,
+    MODELS,
+    PARTS,
+    STEPS,
+    SURVEY,
+    TRIALS,
+    model_file,
+    survey_part,
+    trial_part,
+    trial_row_file,
+)
 from analysis.plan.identity import header_line
 from study.store.atomic import TMP_SUFFIX, atomic_write_bytes, atomic_write_parquet, fsync_dir
 from study.store.checks import (
@@ -39,19 +52,6 @@ from study.store.checks import (
 from study.store.encoding import json_bytes, parquet_bytes, sha256_hex
 from study.store.errors import RecordingError
 from study.store.journal import Journal, encode_line, parse_line
-from study.store.layout import (
-    JOURNAL,
-    META,
-    MODELS,
-    PARTS,
-    STEPS,
-    SURVEY,
-    TRIALS,
-    model_file,
-    survey_part,
-    trial_part,
-    trial_row_file,
-)
 from study.store.meta import check_meta, new_meta
 from study.store.reader import SURVEY_COLUMNS, RunReader
 

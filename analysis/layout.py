@@ -1,7 +1,8 @@
-"""Where a run folder keeps what: the file names and the paths of every recorded part.
+"""Where a run folder keeps what: the one definition of its file names and paths.
 
-Paths are relative to the run folder, with ``/`` separators (as the journal
-writes them)::
+The recorder (``study.store``) writes these files and ``analysis.load`` reads
+them; both take the names from here. Paths are relative to the run folder, with
+``/`` separators (as the journal writes them)::
 
     meta.json                               caller's meta + protocol sha256, versions, creation time
     journal.jsonl                           one line per finished trial, model checkpoint, survey
@@ -10,6 +11,9 @@ writes them)::
     parts/<participant>/_survey.parquet     the participant's survey answers
     models/<participant>/<round>.pt (+ .json)
     trials.parquet, steps/<participant>.parquet, survey.parquet   rebuilt by finalize()
+    finished.json                           when the run last finished, written by the runner
+
+Standard library only, so any package may import it.
 """
 
 from __future__ import annotations
@@ -17,6 +21,10 @@ from __future__ import annotations
 META, JOURNAL = "meta.json", "journal.jsonl"
 TRIALS, SURVEY = "trials.parquet", "survey.parquet"
 PARTS, MODELS, STEPS = "parts", "models", "steps"
+
+FINISHED = "finished.json"
+"""When the run last finished (``{"finished": ISO time, "trials": n}``), written by the
+runner once every participant ran (absent in runs that stopped, or made before it existed)."""
 
 
 def trial_part(participant: str, trial_id: str) -> str:
