@@ -147,7 +147,13 @@ LAYERS = {
         ["analysis.hypotheses"],
         ["analysis.load", "analysis.plan", "analysis.stats"],
         ["analysis.metrics"],
-        ["analysis.authors_effort", "analysis.errors", "analysis.layout", "analysis.schema"],
+        [
+            "analysis.authors_effort",
+            "analysis.errors",
+            "analysis.layout",
+            "analysis.lazy",
+            "analysis.schema",
+        ],
     ],
 }
 
@@ -350,3 +356,31 @@ def test_the_command_line_starts_without_the_heavy_libraries() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == ""
+
+
+def test_a_lazy_face_loads_a_name_once_and_refuses_unknown_ones() -> None:
+    code = (
+        "import sys, robot\n"
+        "assert 'robot.scene' not in sys.modules\n"
+        "scene = robot.Scene\n"
+        "assert 'robot.scene' in sys.modules and vars(robot)['Scene'] is scene\n"
+        "try:\n"
+        "    robot.Nothing\n"
+        "except AttributeError as exc:\n"
+        "    print(exc)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "module 'robot' has no attribute 'Nothing'"
+
+
+def test_the_four_lazy_faces_share_one_helper() -> None:
+    faces = [
+        m
+        for m in modules()
+        if _source(m).name == "__init__.py" and "_LAZY" in vars(importlib.import_module(m))
+    ]
+    assert sorted(faces) == ["analysis", "robot", "study.run", "study.trial"]
+    for face in faces:
+        text = _source(face).read_text(encoding="utf-8")
+        assert "__getattr__ = lazy_names(__name__, _LAZY)" in text, face
+        assert "def __getattr__" not in text, face
