@@ -1,26 +1,32 @@
-"""The batched lean loops against the step-by-step ones they replace (tests/support/old_loops.py).
+"""The batched lean loops against golden arrays of the step-by-step loops they replaced.
 
-Drawing a chunk of steps' random numbers first and gathering their minibatches
-at once must not change a single value: same weights, same losses, same
-generator state afterwards, for every kind of policy input.
+tests/data/lean_loops_golden.npz holds the inputs (stacked training tensors,
+each network's initial weights, the discriminator's samples) and what the old
+loops (one draw, one gather, one ``float`` per step) returned: drawing a chunk
+of steps' random numbers first and gathering their minibatches at once must not
+change a single value: same weights, same losses, same generator state
+afterwards, for every kind of policy input. The goldens were made with the
+torch of ``torch_version`` in the file, on CPU, with one thread (as each worker
+of a study trains); the tests train with one thread too, since the order of a
+multi-threaded sum changes the last bits.
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
-from support.assist_data import dataset
-from support.old_loops import old_discriminator_loop, old_policy_loop
+from torch.nn.utils import vector_to_parameters
 
-from assist.history import Normalizer
 from assist.lean import discriminator_loop
 from assist.networks import MLP, Encoder
 from assist.recipe import Recipe, policy_loop, schedule
-from assist.steps import stack
 
+GOLDEN = Path(__file__).parent / "data" / "lean_loops_golden.npz"
 RECIPE = Recipe(
     batch=32,
     lr=3e-3,
@@ -33,30 +39,38 @@ RECIPE = Recipe(
 )
 
 
+@pytest.fixture(autouse=True)
+def one_thread() -> Iterator[None]:
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
 @pytest.fixture(scope="module")
-def tensors() -> dict[str, torch.Tensor]:
-    pairs = [(np.asarray(i.q), np.asarray(i.a_h)) for i in dataset(per_goal=2, seed=0)]
-    norm = Normalizer.fit(
-        np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
-    )
-    data = stack(norm, pairs)
-    rows = np.flatnonzero(data.active)
-    return {
-        "feats": torch.as_tensor(data.features, dtype=torch.float32),
-        "q": torch.as_tensor(data.q, dtype=torch.float32),
-        "a": torch.as_tensor(data.a, dtype=torch.float32),
-        "rows": torch.as_tensor(rows),
-        "start": torch.as_tensor(data.start[rows]),
-        "q_over_a": torch.as_tensor(norm.q_scale / norm.a_scale, dtype=torch.float32),
-    }
+def golden() -> dict[str, np.ndarray]:
+    with np.load(GOLDEN) as data:
+        return dict(data)
 
 
-def _nets(kind: str, n_features: int) -> tuple[MLP | None, MLP]:
+@pytest.fixture(scope="module")
+def tensors(golden: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
+    names = ("feats", "q", "a", "rows", "start", "q_over_a")
+    return {k: torch.from_numpy(golden[f"in_{k}"].copy()) for k in names}
+
+
+def _nets(kind: str, n_features: int, init: np.ndarray | None = None) -> tuple[MLP | None, MLP]:
     torch.manual_seed(4)
     if kind == "latent":
-        return Encoder(n_features, 4, 16).mlp, MLP([7 + 4, 24, 24, 7])
-    width = 7 + (n_features if kind == "history" else 0)
-    return None, MLP([width, 24, 24, 7])
+        nets: tuple[MLP | None, MLP] = Encoder(n_features, 4, 16).mlp, MLP([7 + 4, 24, 24, 7])
+    else:
+        width = 7 + (n_features if kind == "history" else 0)
+        nets = None, MLP([width, 24, 24, 7])
+    if init is not None:
+        params = [p for n in nets if n is not None for p in n.parameters()]
+        with torch.no_grad():
+            vector_to_parameters(torch.from_numpy(init.copy()), params)
+    return nets
 
 
 def _weights(*nets: MLP | None) -> torch.Tensor:
@@ -68,41 +82,48 @@ def _weights(*nets: MLP | None) -> torch.Tensor:
     [("latent", 0.15, 230), ("latent", 0.0, 100), ("state", 0.15, 130), ("history", 0.15, 7)],
 )
 def test_the_batched_policy_loop_is_the_step_by_step_loop_bit_for_bit(
-    tensors: dict[str, torch.Tensor], kind: str, state_noise: float, steps: int
+    golden: dict[str, np.ndarray],
+    tensors: dict[str, torch.Tensor],
+    kind: str,
+    state_noise: float,
+    steps: int,
 ) -> None:
-    recipe = replace(RECIPE, state_noise=state_noise)
-    runs = []
-    for loop in (old_policy_loop, policy_loop):
-        encoder, decoder = _nets(kind, tensors["feats"].shape[1])
-        gen = torch.Generator().manual_seed(11)
-        with torch.no_grad():
-            losses = loop(encoder, decoder, tensors, recipe, steps, gen, kind == "history")
-        runs.append((losses, _weights(encoder, decoder), gen.get_state()))
-    (old_losses, old_w, old_state), (new_losses, new_w, new_state) = runs
-    assert new_losses == old_losses
-    assert len(new_losses) == (steps - 1) // 100 + 1
-    assert torch.equal(new_w, old_w)
-    assert torch.equal(new_state, old_state)  # the same number of draws
+    tag = f"{kind}_{state_noise:g}_{steps}"
+    encoder, decoder = _nets(kind, tensors["feats"].shape[1], golden[f"{tag}_init"])
+    gen = torch.Generator().manual_seed(11)
+    with torch.no_grad():
+        losses = policy_loop(
+            encoder,
+            decoder,
+            tensors,
+            replace(RECIPE, state_noise=state_noise),
+            steps,
+            gen,
+            kind == "history",
+        )
+    assert losses == golden[f"{tag}_losses"].tolist()
+    assert len(losses) == (steps - 1) // 100 + 1
+    assert np.array_equal(_weights(encoder, decoder).numpy(), golden[f"{tag}_weights"])
+    assert np.array_equal(gen.get_state().numpy(), golden[f"{tag}_gen"])  # as many draws
 
 
 @pytest.mark.parametrize("steps", [1, 100, 257])
-def test_the_batched_discriminator_loop_is_the_step_by_step_loop(steps: int) -> None:
-    gen = torch.Generator().manual_seed(2)
-    xp, xn = torch.randn(300, 9, generator=gen) + 0.5, torch.randn(500, 9, generator=gen)
-    rates = schedule(3e-3, steps, 0.05)
-    runs = []
-    for loop in (old_discriminator_loop, discriminator_loop):
-        torch.manual_seed(5)
-        disc = MLP([9, 16, 16, 1])
-        g = torch.Generator().manual_seed(7)
-        with torch.no_grad():
-            loss = loop(disc, xp, xn, 32, rates, g)
-        runs.append((loss, _weights(disc), g.get_state()))
-    (old_loss, old_w, old_state), (new_loss, new_w, new_state) = runs
-    assert torch.equal(new_w, old_w)
-    assert torch.equal(new_state, old_state)
+def test_the_batched_discriminator_loop_is_the_step_by_step_loop(
+    golden: dict[str, np.ndarray], steps: int
+) -> None:
+    xp, xn = (torch.from_numpy(golden[k].copy()) for k in ("disc_xp", "disc_xn"))
+    disc = MLP([9, 16, 16, 1])
+    with torch.no_grad():
+        vector_to_parameters(
+            torch.from_numpy(golden[f"disc_{steps}_init"].copy()), list(disc.parameters())
+        )
+    g = torch.Generator().manual_seed(7)
+    with torch.no_grad():
+        loss = discriminator_loop(disc, xp, xn, 32, schedule(3e-3, steps, 0.05), g)
+    assert np.array_equal(_weights(disc).numpy(), golden[f"disc_{steps}_weights"])
+    assert np.array_equal(g.get_state().numpy(), golden[f"disc_{steps}_gen"])
     # the loss is reduced per step in one call after the loop instead of one call a step
-    assert new_loss == pytest.approx(old_loss, rel=1e-6)
+    assert loss == pytest.approx(float(golden[f"disc_{steps}_loss"]), rel=1e-6)
 
 
 def test_an_empty_loop_trains_nothing(tensors: dict[str, torch.Tensor]) -> None:

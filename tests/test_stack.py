@@ -1,72 +1,91 @@
-"""Stacking steps in place (assist/steps.py, assist/history.py) against the old concatenation."""
+"""Stacking steps in place (assist/steps.py, assist/history.py) against golden arrays.
+
+tests/data/stack_golden.npz holds the inputs (interactions, their scaling,
+negatives with their onsets) and what the old code, one summary array per
+interaction concatenated afterwards, returned for them: stacking in place must
+give the same arrays bit for bit.
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
-from support.assist_data import dataset
-from support.old_steps import old_batch_features, old_stack
 
-from assist.deform import negatives_with_onset
 from assist.errors import AssistError
 from assist.history import FEATURES, Normalizer, batch_features
 from assist.steps import stack
 
+GOLDEN = Path(__file__).parent / "data" / "stack_golden.npz"
+
 
 @pytest.fixture(scope="module")
-def pairs() -> list:
-    pairs = [(np.asarray(i.q), np.asarray(i.a_h)) for i in dataset(per_goal=2, seed=3)]
-    # edge cases: all idle, idle at the start, a single step, a single active step
-    q0, a0 = pairs[0]
-    idle_start = a0.copy()
-    idle_start[:9] = 0.0
-    one_active = np.zeros_like(a0[:6])
-    one_active[4] = a0[4]
-    return [
-        *pairs,
-        (q0, np.zeros_like(a0)),
-        (q0, idle_start),
-        (q0[:1], a0[:1]),
-        (q0[:6], one_active),
-    ]
+def golden() -> dict[str, np.ndarray]:
+    with np.load(GOLDEN) as data:
+        return dict(data)
 
 
-def _norm(pairs: list) -> Normalizer:
-    return Normalizer.fit(
-        np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
+def _split(golden: dict[str, np.ndarray], prefix: str = "") -> list:
+    """The interactions ``(q, a_h)`` stored end to end, cut at their lengths."""
+    cuts = np.cumsum(golden[f"{prefix}lengths"])[:-1]
+    return list(
+        zip(
+            np.split(golden[f"{prefix}q"], cuts),
+            np.split(golden[f"{prefix}a_h"], cuts),
+            strict=True,
+        )
     )
 
 
-def test_batch_features_in_place_are_the_old_summaries_bit_for_bit(pairs: list) -> None:
-    norm = _norm(pairs)
-    for q, a_h in pairs:
-        want = old_batch_features(norm, q, a_h)
+def _norm(golden: dict[str, np.ndarray]) -> Normalizer:
+    return Normalizer(golden["q_mean"], golden["q_scale"], golden["a_scale"])
+
+
+@pytest.fixture(scope="module")
+def pairs(golden: dict[str, np.ndarray]) -> list:
+    return _split(golden)
+
+
+def test_the_golden_inputs_hold_the_edge_cases(golden: dict[str, np.ndarray], pairs: list) -> None:
+    lengths = [len(q) for q, _ in pairs]
+    assert 1 in lengths and 6 in lengths  # a single step; a single active step
+    assert any(not a.any() for _, a in pairs)  # all idle
+    assert (golden["neg_onsets"] > 0).any()
+
+
+def test_batch_features_in_place_are_the_old_summaries_bit_for_bit(
+    golden: dict[str, np.ndarray], pairs: list
+) -> None:
+    norm = _norm(golden)
+    wants = np.split(golden["stack_plain_features"], np.cumsum(golden["lengths"])[:-1])
+    for (q, a_h), want in zip(pairs, wants, strict=True):
         assert np.array_equal(batch_features(norm, q, a_h), want)
         out = np.full((len(q), FEATURES), np.nan)
         assert batch_features(norm, q, a_h, out=out) is out
         assert np.array_equal(out, want)
 
 
-def test_batch_features_refuses_a_wrong_output_array(pairs: list) -> None:
+def test_batch_features_refuses_a_wrong_output_array(
+    golden: dict[str, np.ndarray], pairs: list
+) -> None:
     q, a_h = pairs[0]
+    norm = _norm(golden)
     with pytest.raises(AssistError, match="out must be float64 of shape"):
-        batch_features(_norm(pairs), q, a_h, out=np.empty((len(q), FEATURES), dtype=np.float32))
+        batch_features(norm, q, a_h, out=np.empty((len(q), FEATURES), dtype=np.float32))
     with pytest.raises(AssistError, match="out must be float64 of shape"):
-        batch_features(_norm(pairs), q, a_h, out=np.empty((len(q) + 1, FEATURES)))
+        batch_features(norm, q, a_h, out=np.empty((len(q) + 1, FEATURES)))
 
 
 @pytest.mark.parametrize("with_onsets", [False, True])
-def test_stack_is_the_old_stack_bit_for_bit(pairs: list, with_onsets: bool) -> None:
-    norm = _norm(pairs)
-    data = pairs
-    onsets = None
+def test_stack_is_the_old_stack_bit_for_bit(
+    golden: dict[str, np.ndarray], pairs: list, with_onsets: bool
+) -> None:
+    data, onsets, tag = pairs, None, "plain"
     if with_onsets:
-        made = negatives_with_onset(pairs[:6], 12, np.random.default_rng(1))
-        data = [(q, a) for q, a, _ in made]
-        onsets = [o for _, _, o in made]
-        assert any(o > 0 for o in onsets)
-    new, old = stack(norm, data, onsets), old_stack(norm, data, onsets)
+        data, onsets, tag = _split(golden, "neg_"), golden["neg_onsets"].tolist(), "onsets"
+    new = stack(_norm(golden), data, onsets)
     for field in ("features", "q", "a", "active", "start"):
-        got, want = getattr(new, field), getattr(old, field)
+        got, want = getattr(new, field), golden[f"stack_{tag}_{field}"]
         assert got.dtype == want.dtype, field
         assert np.array_equal(got, want), field
