@@ -1,6 +1,6 @@
 """Power: what the observed effects say about the participants a study needs.
 
-- :mod:`~analysis.power.per_test`: each single test's closed-form power and
+- :mod:`~analysis.power.closed_form`: each single test's closed-form power and
   sample size (:func:`power_analysis`), with floors flagged.
 - :mod:`~analysis.power.rules`: the power of each hypothesis' whole decision
   rule (every test, the correction, all must pass, the magnitude criterion) by
@@ -14,7 +14,7 @@
 
 from __future__ import annotations
 
-from analysis.power.per_test import (
+from analysis.power.closed_form import (
     COLUMNS,
     N_MAX,
     N_MIN,

@@ -28,7 +28,7 @@ from analysis.hypotheses import NotEvaluable
 from analysis.hypotheses.decision import holm_adjusted
 from analysis.hypotheses.features import RuleFeatures, rule_features
 from analysis.plan import AnalysisPlan, HypothesisPlan
-from analysis.power.per_test import PowerError, wilcoxon_min_n
+from analysis.power.closed_form import PowerError, wilcoxon_min_n
 from analysis.stats import StatsError
 
 N_GRID: tuple[int, ...] = (3, 4, 5, 6, 7, 8, 9, 10, 12, 14, 16, 18, 20, 25, 30, 40, 50, 60, 80, 100)
