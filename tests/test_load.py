@@ -1,7 +1,6 @@
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 
 import numpy as np
@@ -134,11 +133,35 @@ def test_a_run_without_survey_has_an_empty_survey_table(tmp_path: Path) -> None:
     assert not run.synthetic_survey
 
 
-def test_loading_the_smoke_run_is_fast(smoke_run: Path) -> None:
-    start = time.perf_counter()
+def test_loading_reads_the_metric_columns_once_and_the_whole_steps_once_on_first_use(
+    smoke_run: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """What keeps loading fast: no step file read twice, the full tables only when asked."""
+    import analysis.load.metrics_on_read as on_read
+    import analysis.load.run as run_module
+
+    reads: list[tuple[str, tuple[str, ...] | None]] = []
+
+    def counting(read):  # type: ignore[no-untyped-def]
+        def wrapper(path, columns=None):  # type: ignore[no-untyped-def]
+            reads.append((Path(path).parent.name, None if columns is None else tuple(columns)))
+            return read(path, columns)
+
+        return wrapper
+
+    monkeypatch.setattr(on_read, "read_parquet", counting(on_read.read_parquet))
+    monkeypatch.setattr(run_module, "read_parquet", counting(run_module.read_parquet))
     run = load(smoke_run)
-    _ = run.steps
-    assert time.perf_counter() - start < 1.0
+    on_load = [r for r in reads if r[0] == "steps"]
+    assert len(on_load) == len(run.participants) >= 2  # one read per participant
+    needed = {"participant", "trial_id", *METRIC_STEP_COLUMNS}
+    assert all(cols is not None and set(cols) <= needed for _, cols in on_load)
+    assert "steps" not in vars(run)  # the whole step tables wait for first use
+    reads.clear()
+    first = run.steps
+    assert reads == [("steps", None)] * len(run.participants)
+    reads.clear()
+    assert run.steps is first and reads == []  # kept
 
 
 # ---------------------------------------------------------------- errors name the file

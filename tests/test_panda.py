@@ -166,14 +166,25 @@ def test_gui_helpers_read_a_direct_client_and_fail_cleanly_once_it_is_gone():
         gui.keyboard_events(client)
 
 
-def test_pacer_waits_until_the_step_is_due():
-    import time
-
+def test_pacer_waits_until_the_step_is_due(monkeypatch: pytest.MonkeyPatch) -> None:
+    import robot.gui
     from robot.gui import Pacer
 
+    clock = [100.0]
+    slept: list[float] = []
+
+    def sleep(seconds: float) -> None:
+        slept.append(seconds)
+        clock[0] += seconds
+
+    monkeypatch.setattr(robot.gui.time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(robot.gui.time, "sleep", sleep)
     pacer = Pacer(0.01)
-    pacer.wait(3)
-    assert time.perf_counter() - pacer.start >= 0.03
-    t0 = time.perf_counter()
-    pacer.wait(1)  # long past due: returns at once
-    assert time.perf_counter() - t0 < 0.01
+    clock[0] += 0.005
+    pacer.wait(3)  # due at start + 0.03: sleeps the 0.025 s left
+    assert slept == [pytest.approx(0.025)]
+    assert clock[0] == pytest.approx(100.03)
+    clock[0] += 0.5
+    pacer.wait(4)  # long past due: no sleep at all
+    assert len(slept) == 1
+    assert pacer.achieved_hz(4) == pytest.approx(4 / 0.53)
