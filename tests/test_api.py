@@ -83,6 +83,12 @@ def _imports(module: str) -> list[tuple[int, str]]:
     return out
 
 
+def _python(code: str) -> str:
+    """What ``code`` prints, run in a fresh interpreter (nothing imported yet)."""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    return out.stdout.strip()
+
+
 def test_the_packages_have_modules_to_check() -> None:
     found = modules()
     assert {"study.run.runner", "analysis.schema", "robot.safety"} <= set(found)
@@ -303,8 +309,8 @@ def test_a_package_pulls_in_none_of_its_forbidden_modules_at_run_time(package: s
         f"for m in {names!r}: importlib.import_module(m)\n"
         f"print(','.join(m for m in {FORBIDDEN[package]!r} if m in sys.modules))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "", f"{package} imported {out.stdout.strip()}"
+    pulled = _python(code)
+    assert pulled == "", f"{package} imported {pulled}"
 
 
 @pytest.mark.parametrize("module", modules())
@@ -354,8 +360,7 @@ def test_the_command_line_starts_without_the_heavy_libraries() -> None:
         "print(','.join(m for m in ('torch', 'pybullet', 'matplotlib', 'pandas', 'scipy') "
         "if m in sys.modules))"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    assert _python(code) == ""
 
 
 def test_a_lazy_face_loads_a_name_once_and_refuses_unknown_ones() -> None:
@@ -369,8 +374,7 @@ def test_a_lazy_face_loads_a_name_once_and_refuses_unknown_ones() -> None:
         "except AttributeError as exc:\n"
         "    print(exc)\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "module 'robot' has no attribute 'Nothing'"
+    assert _python(code) == "module 'robot' has no attribute 'Nothing'"
 
 
 def test_the_four_lazy_faces_share_one_helper() -> None:
