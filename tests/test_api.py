@@ -388,3 +388,17 @@ def test_the_four_lazy_faces_share_one_helper() -> None:
         text = _source(face).read_text(encoding="utf-8")
         assert "__getattr__ = lazy_names(__name__, _LAZY)" in text, face
         assert "def __getattr__" not in text, face
+
+
+def test_every_test_listed_slow_still_exists() -> None:
+    """tests/slow_tests.txt names files and test functions; a renamed test must be renamed there."""
+    gone = []
+    for line in (ROOT / "tests" / "slow_tests.txt").read_text(encoding="utf-8").splitlines():
+        entry = line.split("#", 1)[0].strip()
+        if not entry:
+            continue
+        path, _, name = entry.partition("::")
+        source = ROOT / path
+        if not source.is_file() or (name and f"def {name}(" not in source.read_text("utf-8")):
+            gone.append(entry)
+    assert not gone, f"tests/slow_tests.txt lists tests that do not exist: {gone}"
