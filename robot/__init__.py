@@ -18,9 +18,9 @@ Every name loads on first use, so importing one module of the package stays ligh
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import importlib
+from typing import TYPE_CHECKING, Any
 
-from analysis.lazy import lazy_names
 from robot.errors import AssetError, RobotError, SceneConfigError, ShapeError, SimulationError
 
 if TYPE_CHECKING:
@@ -72,7 +72,13 @@ _LAZY = {
 }
 
 
-__getattr__ = lazy_names(__name__, _LAZY)
+def __getattr__(name: str) -> Any:
+    """Import a public name's module on first use."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'robot' has no attribute {name!r}")
 
 
 __all__ = [

@@ -377,14 +377,17 @@ def test_a_lazy_face_loads_a_name_once_and_refuses_unknown_ones() -> None:
     assert _python(code) == "module 'robot' has no attribute 'Nothing'"
 
 
-def test_the_four_lazy_faces_share_one_helper() -> None:
+def test_the_lazy_faces_above_robot_share_one_helper() -> None:
+    """robot, the bottom layer, imports no other package and keeps its own seven lines."""
     faces = [
         m
         for m in modules()
         if _source(m).name == "__init__.py" and "_LAZY" in vars(importlib.import_module(m))
     ]
     assert sorted(faces) == ["analysis", "robot", "study.run", "study.trial"]
-    for face in faces:
+    robot_face = _source("robot").read_text(encoding="utf-8")
+    assert "import analysis" not in robot_face and "from analysis" not in robot_face
+    for face in [f for f in faces if f != "robot"]:
         text = _source(face).read_text(encoding="utf-8")
         assert "__getattr__ = lazy_names(__name__, _LAZY)" in text, face
         assert "def __getattr__" not in text, face
