@@ -41,6 +41,25 @@ FORMAT_VERSION = 1
 """Version of the checkpoint metadata written by :meth:`AuthorsAssistant.save`."""
 
 
+def network(sizes: Sequence[int], dropout: float = 0.0) -> MLP:
+    """A tanh perceptron with the authors' dropout: after each hidden tanh, not before it.
+
+    Without dropout it is :class:`assist.networks.MLP` itself (same layers, same
+    initial weights); with it, each hidden ``tanh`` is followed by a dropout layer,
+    as in their dropout baseline's encoder and decoder.
+    """
+    mlp = MLP(sizes)
+    if dropout > 0:
+        layers: list[nn.Module] = []
+        for layer in mlp.net:
+            layers.append(layer)
+            if isinstance(layer, nn.Tanh):
+                layers.append(nn.Dropout(dropout))
+        mlp.net = nn.Sequential(*layers)
+        mlp.dropout = dropout
+    return mlp
+
+
 def _epochs(
     params: Sequence[nn.Parameter],
     loss_of: Any,
@@ -84,12 +103,14 @@ class AuthorsAssistant(Assistant):
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(cfg.seed)
             if cfg.policy == "latent":
-                self.encoder: MLP | None = MLP([n_in, *cfg.encoder_hidden, cfg.latent])
+                self.encoder: MLP | None = network(
+                    [n_in, *cfg.encoder_hidden, cfg.latent], cfg.dropout
+                )
                 dec_in = cfg.latent + 7
             else:
                 self.encoder = None
                 dec_in = n_in
-            self.decoder = MLP([dec_in, *cfg.decoder_hidden, 7], dropout=cfg.dropout)
+            self.decoder = network([dec_in, *cfg.decoder_hidden, 7], cfg.dropout)
             self.discriminator = MLP([n_disc, *cfg.discriminator_hidden, 2])
         self.trained_on = 0
         self.dt: float | None = None
@@ -125,6 +146,7 @@ class AuthorsAssistant(Assistant):
             self.decoder.train()
             params = list(self.decoder.parameters())
             if self.encoder is not None:
+                self.encoder.train()
                 params += list(self.encoder.parameters())
 
             def policy_loss(idx: torch.Tensor) -> torch.Tensor:
@@ -145,6 +167,8 @@ class AuthorsAssistant(Assistant):
                 gen,
             )
             self.decoder.eval()
+            if self.encoder is not None:
+                self.encoder.eval()
         self.dt = next(iter(dts))
         self.trained_on = len(interactions)
         self._fast = (
@@ -178,6 +202,7 @@ class AuthorsAssistant(Assistant):
         """A new trial: the next step's joint positions are its start pose."""
         self.start: np.ndarray | None = None
         self.steps = 0
+        self.confidence = 0.0
 
     def delay_steps(self) -> int:
         """Control steps of the human-only start."""
@@ -204,6 +229,7 @@ class AuthorsAssistant(Assistant):
         if self.start is None:
             self.start = q.copy()
         a_r, seen = self.proposal(q)
+        self.confidence = seen
         beta = seen if self.steps >= self.delay_steps() else 0.0
         self.steps += 1
         return a_r, beta
@@ -251,6 +277,8 @@ class AuthorsAssistant(Assistant):
                 net.load_state_dict(state[name])
         out.discriminator.load_state_dict(state["discriminator"])
         out.decoder.eval()
+        if out.encoder is not None:
+            out.encoder.eval()
         out.dt, out.trained_on = meta["dt"], meta["trained_on"]
         out._fast = (
             NumpyMLP(out.encoder) if out.encoder is not None else None,

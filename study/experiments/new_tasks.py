@@ -7,6 +7,12 @@ on each. Fig. 9: the participant only opens the drawer, at every noise level
 of :data:`study.experiments.common.SIGMAS`. The new task at every noise level
 is this harness's extension, reported apart (``extension``). Effort is input
 time over the mean No-Assist duration of that task, seed and noise level.
+
+The authors' Ours (:mod:`assist.authors`, untuned: their blend ``beta = C``
+after a 2 s human-only start) is a row of the same seeds, fit on the same
+demonstrations and tested on the same trials; the authors' own effort measure
+(``authors_effort``, :mod:`analysis.authors_effort`) is reported beside the
+time-based one for every row.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors import AuthorsAssistant, AuthorsConfig
 from assist.base import Assistant, NoAssist
 from assist.sari import SariAssistant
 from study.experiments.claims import all_of, paired
@@ -30,6 +37,10 @@ REPS = 2
 """Trials per task, model and noise level in each seed."""
 NEW_MARGIN = 0.1
 """Non-inferiority margin of the new task's effort (assisted minus No Assist), in effort units."""
+MODELS = ("noassist", "sari", "authors")
+"""The rows of the table (seeds recorded before the authors' row have the first two)."""
+MEASURES = {"effort": "effort", "success": "success", "authors_effort": "authors_effort"}
+"""Per-seed measure: the trial metric it averages."""
 
 
 def _effort(scene: Any, tasks: Sequence[str], sigma: float, model: Assistant, seed: int) -> Any:
@@ -52,7 +63,7 @@ def new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     from robot.scene import Scene
 
     rng = np.random.default_rng([seed, 4])
-    out: dict[str, Any] = {"seed": seed, "effort": {}, "success": {}}
+    out: dict[str, Any] = {"seed": seed, **{kind: {} for kind in MEASURES}}
     sigmas = (SIGMAS[0], SIGMAS[-1]) if quick else SIGMAS
     with Scene() as scene:
         demos = record_demos(scene, SEEN, 5, SimulatedConfig(sigma=0.1), rng)
@@ -60,26 +71,29 @@ def new_tasks_seed(seed: int, quick: bool = False) -> dict[str, Any]:
         # slower, less confident helper that a participant pushes along.
         sari = SariAssistant(configs(seed, quick=False)[0])
         sari.fit(demos)
+        theirs = AuthorsAssistant(AuthorsConfig(seed=seed))
+        theirs.fit(demos)
+        models: dict[str, Assistant] = {"noassist": NoAssist(), "sari": sari, "authors": theirs}
         plan: list[tuple[str, float, tuple[str, ...]]] = [("fig8", FIG8_SIGMA, (SEEN, NEW))]
         plan += [("fig9", s, (SEEN,)) for s in sigmas]
         plan += [("extension", s, (NEW,)) for s in sigmas]
         for figure, sigma, tasks in plan:
-            runs = {
-                n: _effort(scene, tasks, sigma, m, seed)
-                for n, m in (("noassist", NoAssist()), ("sari", sari))
-            }
+            # each model's trials draw from their own stream: a row added leaves the others
+            runs = {n: _effort(scene, tasks, sigma, m, seed) for n, m in models.items()}
             for task in tasks:
                 key = "seen" if task == SEEN else "new"
                 base = [r for r in runs["noassist"][task] if r.success]
                 reference = float(np.mean([r.duration_s for r in base])) if base else float("nan")
-                for name in ("noassist", "sari"):
-                    eff = [r.metrics(reference)["effort"] for r in runs[name][task]]
-                    win = [r.success for r in runs[name][task]]
-                    for target, value in ((out["effort"], eff), (out["success"], win)):
+                for name in models:
+                    metrics = [r.metrics(reference) for r in runs[name][task]]
+                    for kind, metric in MEASURES.items():
                         slot = (
-                            target.setdefault(figure, {}).setdefault(key, {}).setdefault(name, {})
+                            out[kind]
+                            .setdefault(figure, {})
+                            .setdefault(key, {})
+                            .setdefault(name, {})
                         )
-                        slot[str(sigma)] = float(np.mean(value))
+                        slot[str(sigma)] = float(np.mean([m[metric] for m in metrics]))
     return out
 
 
@@ -90,7 +104,6 @@ def new_tasks_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
         return [float(r[kind][figure][key][name][sigma]) for r in per_seed]
 
     sig = list(per_seed[0]["effort"]["fig9"]["seen"]["sari"])
-    f8 = str(FIG8_SIGMA)
     mean = {
         kind: {
             fig: {
@@ -102,49 +115,69 @@ def new_tasks_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
             }
             for fig, by_key in per_seed[0][kind].items()
         }
-        for kind in ("effort", "success")
+        for kind in MEASURES
+        if kind in per_seed[0]
     }
 
     def eff(fig: str, key: str, name: str, s: str) -> list[float]:
         return column("effort", fig, key, name, s)
 
-    fig9 = {
-        f"sigma_{s}": paired(
-            eff("fig9", "seen", "sari", s), eff("fig9", "seen", "noassist", s), "less"
-        )
-        for s in sig
+    parts = {
+        m: _claims(eff, m, sig) for m in MODELS[1:] if m in per_seed[0]["effort"]["fig8"]["seen"]
     }
-    ext = {
-        f"sigma_{s}": paired(
-            eff("extension", "new", "sari", s),
-            eff("extension", "new", "noassist", s),
-            "less",
-            NEW_MARGIN,
-        )
-        for s in sig
-    }
-    return {
+    claims, fig9, ext = parts["sari"]
+    table: dict[str, Any] = {
         "effort": mean["effort"],
         "success": mean["success"],
         "sigmas": [float(s) for s in sig],
         "fig8_sigma": FIG8_SIGMA,
         "new_margin": NEW_MARGIN,
-        "per_seed": [{"effort": r["effort"], "success": r["success"]} for r in per_seed],
-        "claims": {
-            "fig8_seen_effort_below_noassist": paired(
-                eff("fig8", "seen", "sari", f8), eff("fig8", "seen", "noassist", f8), "less"
-            ),
-            "fig8_new_effort_no_worse_than_noassist": paired(
-                eff("fig8", "new", "sari", f8),
-                eff("fig8", "new", "noassist", f8),
-                "less",
-                NEW_MARGIN,
-            ),
-            "fig9_seen_effort_below_noassist_at_every_sigma": all_of(fig9),
-        },
+        "per_seed": [{k: r[k] for k in MEASURES if k in r} for r in per_seed],
+        "claims": claims,
         "extension": {
             "claims": {"new_effort_no_worse_at_every_sigma": all_of(ext)},
             "parts": ext,
         },
         "fig9_parts": fig9,
     }
+    if "authors" in parts:  # seeds recorded before the authors' row have none
+        theirs, fig9_a, ext_a = parts["authors"]
+        table["authors_effort"] = mean["authors_effort"]
+        table["claims"].update({f"authors_{k}": v for k, v in theirs.items()})
+        table["extension"]["claims"]["authors_new_effort_no_worse_at_every_sigma"] = all_of(ext_a)
+        table["extension"]["authors_parts"] = ext_a
+        table["authors_fig9_parts"] = fig9_a
+    return table
+
+
+def _claims(eff: Any, name: str, sig: Sequence[str]) -> tuple[dict[str, Any], ...]:
+    """The claims of Fig. 8 and 9 for model ``name``, the Fig. 9 parts and the extension's."""
+    f8 = str(FIG8_SIGMA)
+    fig9 = {
+        f"sigma_{s}": paired(
+            eff("fig9", "seen", name, s), eff("fig9", "seen", "noassist", s), "less"
+        )
+        for s in sig
+    }
+    ext = {
+        f"sigma_{s}": paired(
+            eff("extension", "new", name, s),
+            eff("extension", "new", "noassist", s),
+            "less",
+            NEW_MARGIN,
+        )
+        for s in sig
+    }
+    claims = {
+        "fig8_seen_effort_below_noassist": paired(
+            eff("fig8", "seen", name, f8), eff("fig8", "seen", "noassist", f8), "less"
+        ),
+        "fig8_new_effort_no_worse_than_noassist": paired(
+            eff("fig8", "new", name, f8),
+            eff("fig8", "new", "noassist", f8),
+            "less",
+            NEW_MARGIN,
+        ),
+        "fig9_seen_effort_below_noassist_at_every_sigma": all_of(fig9),
+    }
+    return claims, fig9, ext

@@ -14,6 +14,12 @@ Beside sari's learned assistant and DAgger, the authors' recipe
 the start and current pose (``authors_bc``), untuned, each scaled by
 :data:`AUTHORS_E1_GAIN` once the robot acts alone, as their E1 script scales
 its policy.
+
+Every model is also tested under the authors' own simulated human
+(:mod:`study.experiments.authors_human`): a joint-space proportional
+controller that leads for 0.5 s from a randomised home pose, then the robot
+alone; those rows are ``final_error_m_authors_human`` and their claims carry
+the prefix ``authors_human_``.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ from assist.authors import AuthorsAssistant, AuthorsConfig
 from assist.base import Assistant
 from assist.dagger import DAgger, DaggerConfig
 from assist.sari import SariAssistant, SariConfig
+from study.experiments.authors_human import Hands, JointLead, RandomHome
 from study.experiments.claims import paired
 from study.experiments.common import Autonomous, LeadThenLetGo, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
@@ -77,6 +84,28 @@ def errors_after_lead(scene: Any, model: Assistant, test_seeds: Any) -> list[flo
     return errs
 
 
+def errors_after_authors_lead(scene: Any, model: Assistant, test_seeds: Any) -> list[float]:
+    """Final distance to each goal [m] under the authors' human (random home, joint lead)."""
+    from robot.safety import SafetyFilter
+    from study.trial.loop import run_trial
+
+    errs = []
+    for g, ts in zip(GOALS, test_seeds, strict=True):
+        task = dataclasses.replace(get_task(g), tolerance=0.0, timeout=HORIZON)
+        home, noise = (np.random.default_rng([int(ts), k]) for k in (7, 8))
+        person = JointLead(model, scene.goal_configuration(g), noise, scene.panda.dt)
+        result = run_trial(
+            RandomHome(scene, home),
+            task,
+            Hands(),
+            person,
+            SafetyFilter(),
+            rng=np.random.default_rng(int(ts)),
+        )
+        errs.append(result.final_error_m)
+    return errs
+
+
 def final_error(scene: Any, config: SariConfig | DaggerConfig, rng: np.random.Generator) -> float:
     """The tuning objective of ``sari tune sari|dagger``: mean final distance with 3 demos [m]."""
     demos = record_goal_demos(scene, 3, rng)
@@ -91,6 +120,7 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
 
     rng = np.random.default_rng([seed, 1])
     errors: dict[str, dict[str, list[float]]] = {m: {} for m in MODELS}
+    theirs_human: dict[str, dict[str, list[float]]] = {m: {} for m in MODELS}
     with Scene() as scene:
         demos = record_goal_demos(scene, 5, rng)
         test_seeds = rng.integers(2**31, size=len(GOALS))
@@ -107,25 +137,46 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
             for name, model in models.items():
                 model.fit(data)
                 errors[name][str(n)] = errors_after_lead(scene, model, test_seeds)
-    return {"seed": seed, "errors": errors}
+                theirs_human[name][str(n)] = errors_after_authors_lead(scene, model, test_seeds)
+    return {"seed": seed, "errors": errors, "errors_authors_human": theirs_human}
 
 
 def recognition_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
     """Means, per-seed values and the claims of Fig. 6."""
-    err = {
-        m: {n: [float(np.mean(r["errors"][m][n])) for r in per_seed] for n in ("3", "5")}
-        for m in MODELS
-        if all(m in r["errors"] for r in per_seed)
-    }
-    return {
-        "final_error_m": {m: {n: float(np.mean(v)) for n, v in d.items()} for m, d in err.items()},
+    err = _per_seed(per_seed, "errors")
+    table: dict[str, Any] = {
+        "final_error_m": _means(err),
         "per_seed": [r["errors"] for r in per_seed],
-        "claims": {
-            "sari_below_dagger_at_3": paired(err["sari"]["3"], err["dagger"]["3"], "less"),
-            "sari_below_dagger_at_5": paired(err["sari"]["5"], err["dagger"]["5"], "less"),
-            "sari_improves_with_demos": paired(err["sari"]["5"], err["sari"]["3"], "less"),
-            **_authors_claims(err),
-        },
+        "claims": {**_sari_claims(err), **_authors_claims(err)},
+    }
+    if all("errors_authors_human" in r for r in per_seed):  # seeds recorded before: none
+        human = _per_seed(per_seed, "errors_authors_human")
+        table["final_error_m_authors_human"] = _means(human)
+        table["per_seed_authors_human"] = [r["errors_authors_human"] for r in per_seed]
+        both = {**_sari_claims(human), **_authors_claims(human)}
+        table["claims"].update({f"authors_human_{k}": v for k, v in both.items()})
+    return table
+
+
+def _per_seed(per_seed: Sequence[dict[str, Any]], key: str) -> dict[str, dict[str, list[float]]]:
+    """Mean error over the goals per model, number of demonstrations and seed."""
+    return {
+        m: {n: [float(np.mean(r[key][m][n])) for r in per_seed] for n in ("3", "5")}
+        for m in MODELS
+        if all(m in r[key] for r in per_seed)
+    }
+
+
+def _means(err: dict[str, dict[str, list[float]]]) -> dict[str, dict[str, float]]:
+    return {m: {n: float(np.mean(v)) for n, v in d.items()} for m, d in err.items()}
+
+
+def _sari_claims(err: dict[str, dict[str, list[float]]]) -> dict[str, Any]:
+    """The claims of Fig. 6 for sari's learned assistant against DAgger."""
+    return {
+        "sari_below_dagger_at_3": paired(err["sari"]["3"], err["dagger"]["3"], "less"),
+        "sari_below_dagger_at_5": paired(err["sari"]["5"], err["dagger"]["5"], "less"),
+        "sari_improves_with_demos": paired(err["sari"]["5"], err["sari"]["3"], "less"),
     }
 
 

@@ -12,6 +12,9 @@ for both). Then the participant lifts the glass with test-time deviations
 (noise, speed, a different start pose), pushing throughout, and the mean beta
 of each is measured. The ROC and AUC of both signals, seen steps (unassisted
 deviated glass trials) against the unseen ones, are reported too.
+
+The authors' Ours and Dropout are rows of the same seeds, run as their code ran
+them (:mod:`study.experiments.returning_authors`).
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ from assist.dropout import DEFAULT_DROPOUT, DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
 from study.experiments.common import Detour, configs, record_demos
+from study.experiments.returning_authors import authors_return, authors_return_table
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 
@@ -161,6 +165,7 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
                 "beta": series[0],
                 "roc": roc(c_seen, c_unseen),
             }
+        out.update(authors_return(scene, data, seed))
     return out
 
 
@@ -182,4 +187,11 @@ def return_table(per_seed: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "sari_auc_above_dropout": paired(sari["auc"], drop["auc"], "greater"),
         "sari_keeps_most_control": against(sari["mean_beta"], "greater", 0.5),
     }
+    theirs = authors_return_table(per_seed)  # seeds recorded before the authors' rows: none
+    if theirs:
+        table["authors"] = theirs["means"]
+        for key in ("per_seed", "beta", "roc"):
+            table[key].update(theirs[key])
+        table["authors_trust_threshold"] = theirs["trust_threshold"]
+        table["claims"].update(theirs["claims"])
     return table
