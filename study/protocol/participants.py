@@ -20,7 +20,7 @@ holds them and resumes without the files.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field, ValidationInfo, model_serializer, model_validator
@@ -30,9 +30,9 @@ from study.calibrate.population import fit_population
 from study.errors import StudyError, UsageError
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem, ProtocolError
-from study.protocol.names import InputName, Pseudonym, StyleName, TaskName
+from study.protocol.names import InputName, Pseudonym, StyleName, TaskName, one_of
 from study.trial.participants import SimulatedConfig
-from study.trial.teleop import InterfaceConfig
+from study.trial.teleop import AUTHORS_SPEED, MAPPINGS, InterfaceConfig, interface_config
 from study.trial.variation import COURSE, SPREADS
 
 _SIM = SimulatedConfig()
@@ -110,16 +110,33 @@ class InterfaceSpec(StrictModel):
     """The teleoperation interface (see :class:`~study.trial.teleop.InterfaceConfig`).
 
     Attributes:
-        max_speed: End-effector speed at full joystick deflection [m/s].
+        max_speed: End-effector speed at full joystick deflection [m/s] (per axis
+            with the authors' mapping; its default there is theirs, 0.1).
+        mapping: One of :data:`~study.trial.teleop.MAPPINGS`: ``sari`` (the
+            default, left out of the resolved protocol) or ``authors`` (their
+            scripts' per-axis mapping, see :func:`~study.trial.teleop.interface_config`).
     """
 
     bounds_prefix = "interface."
 
     max_speed: float = Field(default=InterfaceConfig().max_speed, gt=0)
+    mapping: Annotated[str, one_of("mapping", MAPPINGS)] = "sari"
+
+    omitted_when_default = ("mapping",)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _authors_speed(cls, data: Any) -> Any:
+        # the authors' mapping moves at their speed unless the protocol says otherwise
+        if isinstance(data, dict) and data.get("mapping") == "authors" and "max_speed" not in data:
+            return {**data, "max_speed": AUTHORS_SPEED}
+        return data
 
     def config(self) -> InterfaceConfig:
         """The interface config the trial loop uses."""
-        return InterfaceConfig(max_speed=self.max_speed)
+        if self.mapping == "sari":  # as before the mapping existed
+            return InterfaceConfig(max_speed=self.max_speed)
+        return interface_config(self.mapping, self.max_speed)
 
 
 class SimulatedSpec(StrictModel):

@@ -5,13 +5,20 @@ into a :class:`JoystickCommand`: a Cartesian translation in [-1, 1]^3 and a
 gripper button. :func:`joystick_to_joint` is the teleoperation interface that
 turns that command into the joint velocity ``a_H`` the assistant and the
 recordings see (DESIGN §2: ``a_H = J⁺(q) · v_max · u_H``).
+
+Two mappings (:data:`MAPPINGS`, :func:`interface_config`): sari's (the
+default: the hand held pointing down and a pull towards the home posture while
+the participant pushes) and the authors' (their scripts: translation only,
+:data:`AUTHORS_SPEED` per axis at full deflection, an axis below
+:data:`AUTHORS_DEADBAND` counts as zero, the twist's rotation zero, no
+posture term).
 """
 
 from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
@@ -116,6 +123,14 @@ class InputDevice(Protocol):
         ...
 
 
+MAPPINGS = ("sari", "authors")
+"""The teleoperation mappings a protocol's ``interface.mapping`` may name."""
+AUTHORS_SPEED = 0.1
+"""The authors' hand speed per axis at full deflection [m/s] (``scaling_trans``)."""
+AUTHORS_DEADBAND = 0.1
+"""The authors' per-axis deadband [full deflection]: an axis below it counts as zero."""
+
+
 @dataclass(frozen=True)
 class InterfaceConfig:
     """The teleoperation interface between the joystick and the arm.
@@ -125,18 +140,46 @@ class InterfaceConfig:
         orientation_gain: Gain [1/s] holding the gripper pointing down while
             the participant pushes.
         posture_gain: Null-space gain [1/s] towards the home posture while pushing.
+        axis_deadband: Per-axis deadband [full deflection]: an axis whose
+            deflection is below it is zeroed, the others pass unchanged
+            (0: none, sari's; the device's own radial deadband is apart).
     """
 
     max_speed: float = 0.15
     orientation_gain: float = 2.0
     posture_gain: float = 1.0
+    axis_deadband: float = 0.0
 
     def __post_init__(self) -> None:
-        """Reject non-positive speeds and negative gains."""
+        """Reject non-positive speeds, negative gains and a deadband outside [0, 1)."""
         if not self.max_speed > 0:
             raise StudyError(f"InterfaceConfig.max_speed must be > 0, got {self.max_speed}")
         if self.orientation_gain < 0 or self.posture_gain < 0:
             raise StudyError("InterfaceConfig gains must be >= 0")
+        if not 0 <= self.axis_deadband < 1:
+            raise StudyError(
+                f"InterfaceConfig.axis_deadband must be in [0, 1), got {self.axis_deadband}"
+            )
+
+
+def interface_config(mapping: str = "sari", max_speed: float | None = None) -> InterfaceConfig:
+    """The interface of ``mapping`` (one of :data:`MAPPINGS`), at ``max_speed`` when given [m/s].
+
+    Raises:
+        StudyError: For an unknown mapping.
+    """
+    if mapping == "sari":
+        base = InterfaceConfig()
+    elif mapping == "authors":
+        base = InterfaceConfig(
+            max_speed=AUTHORS_SPEED,
+            orientation_gain=0.0,
+            posture_gain=0.0,
+            axis_deadband=AUTHORS_DEADBAND,
+        )
+    else:
+        raise StudyError(f"unknown mapping {mapping!r} (known: {', '.join(MAPPINGS)})")
+    return base if max_speed is None else replace(base, max_speed=max_speed)
 
 
 def joystick_to_joint(panda: Panda, cmd: JoystickCommand, config: InterfaceConfig) -> np.ndarray:
@@ -144,12 +187,18 @@ def joystick_to_joint(panda: Panda, cmd: JoystickCommand, config: InterfaceConfi
 
     Idle input maps to exactly zero: the hold-orientation and posture terms act
     only while the participant pushes, so that an idle step carries no human
-    action for the assistant to learn from.
+    action for the assistant to learn from. With a per-axis deadband, a command
+    whose every axis is inside it is idle too.
     """
     if not cmd.active:
         return np.zeros(7)
+    u = cmd.translation
+    if config.axis_deadband > 0:
+        u = np.where(np.abs(u) < config.axis_deadband, 0.0, u)
+        if not np.any(u):
+            return np.zeros(7)
     return panda.cartesian_to_joint(
-        config.max_speed * cmd.translation,
+        config.max_speed * u,
         posture_gain=config.posture_gain,
         orientation=panda.home_orientation,
         orientation_gain=config.orientation_gain,
