@@ -1,4 +1,4 @@
-"""The authors' teleoperation as a switch: their per-axis mapping by hand, and no change by default."""
+"""The authors' teleoperation as a switch: their per-axis mapping by hand, no change by default."""
 
 from __future__ import annotations
 
@@ -79,7 +79,9 @@ def test_on_the_arm_the_authors_mapping_follows_the_translation_without_turning_
 
     with Panda(visuals=False) as panda:
         a = joystick_to_joint(
-            panda, JoystickCommand(translation=[0.5, 0.05, -1.0]), interface_config("authors")
+            panda,
+            JoystickCommand(translation=np.array([0.5, 0.05, -1.0])),
+            interface_config("authors"),
         )
         twist = panda.jacobian("ee") @ a
     assert np.allclose(twist[:3], [0.05, 0.0, -0.1], atol=1e-6)

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -39,6 +39,9 @@ from study.experiments.claims import paired
 from study.experiments.common import Autonomous, LeadThenLetGo, configs, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
+
+if TYPE_CHECKING:
+    from robot.scene import Scene
 
 GOALS = ("soup_can", "notepad", "tape")
 DEMO_TOLERANCE = 0.002
@@ -95,7 +98,7 @@ def errors_after_authors_lead(scene: Any, model: Assistant, test_seeds: Any) -> 
         home, noise = (np.random.default_rng([int(ts), k]) for k in (7, 8))
         person = JointLead(model, scene.goal_configuration(g), noise, scene.panda.dt)
         result = run_trial(
-            RandomHome(scene, home),
+            cast("Scene", RandomHome(scene, home)),  # the scene, its resets randomised
             task,
             Hands(),
             person,
