@@ -176,3 +176,25 @@ def test_the_recognition_table_decides_every_row_under_the_authors_human_too() -
     assert swapped["estimate"] == pytest.approx(0.053) and not swapped["holds"]
     assert claims["authors_human_sari_below_dagger_at_5"]["estimate"] == pytest.approx(0.053)
     assert table["final_error_m_authors_human"]["dagger"]["3"] == pytest.approx(0.115)
+
+
+def test_the_arm_stops_for_good_where_their_trial_would_have_ended() -> None:
+    from assist.authors.geometry import hand_position
+    from study.experiments.authors_human import STOP_DISTANCE, STOP_HEIGHT
+
+    home = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    assert hand_position(home)[2] > STOP_HEIGHT
+    model = _Echo()
+    goal = home + np.array([0.5 * STOP_DISTANCE, 0, 0, 0, 0, 0, 0])
+    lead = JointLead(model, goal, np.random.default_rng(1), dt=0.02)
+    lead.reset()
+    far = home + np.array([0.3, 0, 0, 0, 0, 0, 0])
+    assert np.any(lead.act(far, np.zeros(7))[0])  # far from the goal: the person leads
+    # within 0.02 rad of the goal: nothing more, even back far away
+    assert not np.any(lead.act(home, np.zeros(7))[0])
+    assert not np.any(lead.act(far, np.zeros(7))[0]) and len(model.seen) == 1
+    low = home.copy()
+    low[1], low[3] = 0.9, -1.2  # leaning forward: the hand low over the table
+    assert hand_position(low)[2] < STOP_HEIGHT
+    lead.reset()
+    assert not np.any(lead.act(low, np.zeros(7))[0])

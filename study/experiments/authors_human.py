@@ -9,7 +9,11 @@ joint, ``clip(q_goal - q, ±SPEED) + clip(n, ±NOISE_CLIP)`` with one
 acts alone (beta 1) with whatever the learned model proposes (their factor 4
 on their policies is the model's own ``gain``). Before every trial the home
 pose is randomised: ``U(±π/8)`` on the first joint, ``U(±π/16)`` on the second
-and third (:data:`HOME_SPREAD`).
+and third (:data:`HOME_SPREAD`). Their trial ends once the arm is within
+:data:`STOP_DISTANCE` of the goal configuration (joint-space norm) or the hand
+is below :data:`STOP_HEIGHT` in the arm's base frame; here the arm is then held
+still for the rest of the horizon, so the distance measured at the end is the
+one where their trial stopped.
 
 Here the person's joint command is what the model is given as ``a_H`` during
 the lead, and what the arm executes (the loop's blend at beta 1), so a model
@@ -22,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors.geometry import hand_position
 from assist.base import Assistant
 from study.trial.tasks import Task
 from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
@@ -38,6 +43,10 @@ RAMP = 0.2
 """Share of its command the person gives at the first step, growing by as much per step to 1."""
 HOME_SPREAD = (np.pi / 8, np.pi / 16, np.pi / 16)
 """Half-widths of the uniform offsets of the first three joints' home positions [rad]."""
+STOP_DISTANCE = 0.02
+"""Joint-space distance to the goal configuration at which their trial ends [rad]."""
+STOP_HEIGHT = 0.15
+"""Hand height in the arm's base frame below which their trial ends [m]."""
 
 
 def home_offsets(rng: np.random.Generator) -> np.ndarray:
@@ -105,21 +114,33 @@ class JointLead(Assistant):
         self.lead_steps = round(LEAD / dt)
         self.noise = np.zeros(7)
         self.k = 0
+        self.stopped = False
 
     def reset(self) -> None:
         """A new trial: the model's reset and the person's noise for it."""
         self.inner.reset()
         self.noise = self.rng.normal(0.0, NOISE_SD, size=7)
         self.k = 0
+        self.stopped = False
 
     def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
-        """The person's command during the lead, then the model's proposal; beta 1 throughout."""
+        """The person's command during the lead, then the model's proposal; beta 1 throughout.
+
+        Once their trial would have ended (:data:`STOP_DISTANCE`, :data:`STOP_HEIGHT`)
+        the command is zero for good.
+        """
         q = np.asarray(q, dtype=float)
-        if self.k < self.lead_steps:
+        self.stopped = self.stopped or bool(
+            np.linalg.norm(q - self.goal) <= STOP_DISTANCE or hand_position(q)[2] < STOP_HEIGHT
+        )
+        if self.stopped:
+            out: np.ndarray = np.zeros(7)
+        elif self.k < self.lead_steps:
             person = lead_command(q, self.goal, self.noise, self.k)
             self.inner.act(q, person)
             out = person
         else:
             out, _ = self.inner.act(q, np.zeros(7))
+            out = np.asarray(out, dtype=float)
         self.k += 1
         return np.asarray(out, dtype=float), 1.0
