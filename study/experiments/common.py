@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors import AuthorsConfig
 from assist.base import Assistant, NoAssist
 from assist.dagger import DaggerConfig
 from assist.data import Interaction
@@ -114,6 +115,16 @@ def configs(seed: int, quick: bool) -> tuple[SariConfig, DaggerConfig]:
         sari = dataclasses.replace(sari, steps=900, disc_steps=500, warm_steps=150)
         dagger = dataclasses.replace(dagger, steps=900)
     return sari, dagger
+
+
+QUICK_EPOCHS = 50
+"""Epochs of each of the authors' networks in a quick (smoke) run; theirs are 500."""
+
+
+def authors_config(seed: int, quick: bool) -> AuthorsConfig:
+    """The authors' recipe for one seed (``quick``: :data:`QUICK_EPOCHS`, for smoke runs only)."""
+    theirs = AuthorsConfig(seed=seed)
+    return dataclasses.replace(theirs, epochs=QUICK_EPOCHS) if quick else theirs
 
 
 def worker_init() -> None:

@@ -30,13 +30,19 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
-from assist.authors import AuthorsAssistant, AuthorsConfig
+from assist.authors import AuthorsAssistant
 from assist.base import Assistant
 from assist.dagger import DAgger, DaggerConfig
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.authors_human import Hands, JointLead, RandomHome
 from study.experiments.claims import paired
-from study.experiments.common import Autonomous, LeadThenLetGo, configs, record_demos
+from study.experiments.common import (
+    Autonomous,
+    LeadThenLetGo,
+    authors_config,
+    configs,
+    record_demos,
+)
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 
@@ -130,7 +136,7 @@ def recognition_seed(seed: int, quick: bool = False) -> dict[str, Any]:
         for n in (3, 5):
             data = [d for g in GOALS for d in demos[g][:n]]
             sari_config, dagger_config = configs(seed, quick)
-            theirs = AuthorsConfig(seed=seed, gain=AUTHORS_E1_GAIN)
+            theirs = dataclasses.replace(authors_config(seed, quick), gain=AUTHORS_E1_GAIN)
             models: dict[str, Assistant] = {
                 "sari": SariAssistant(sari_config),
                 "dagger": DAgger(dagger_config),

@@ -165,7 +165,7 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
                 "beta": series[0],
                 "roc": roc(c_seen, c_unseen),
             }
-        out.update(authors_return(scene, data, seed))
+        out.update(authors_return(scene, data, seed, quick))
     return out
 
 

@@ -24,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
-from assist.authors import AuthorsAssistant, AuthorsConfig, AuthorsDropout
+from assist.authors import AuthorsAssistant, AuthorsDropout
 from assist.data import Interaction
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import Detour
+from study.experiments.common import Detour, authors_config
 from study.trial.participants import SimulatedParticipant
 from study.trial.tasks import get_task
 
@@ -48,12 +48,14 @@ def authors_confidences(model: AuthorsAssistant, inter: Interaction, onset: int 
     return np.asarray(out)
 
 
-def authors_return(scene: Any, data: dict[str, Any], seed: int) -> dict[str, Any]:
+def authors_return(
+    scene: Any, data: dict[str, Any], seed: int, quick: bool = False
+) -> dict[str, Any]:
     """The authors' rows of one seed: fit, confidences, and the deviated trials."""
     from robot.safety import SafetyFilter
     from study.trial.loop import run_trial
 
-    theirs = AuthorsConfig(seed=seed)
+    theirs = authors_config(seed, quick)
     models: dict[str, AuthorsAssistant] = {
         "authors": AuthorsAssistant(theirs),
         "authors_dropout": AuthorsDropout(theirs),
