@@ -127,6 +127,17 @@ def authors_config(seed: int, quick: bool) -> AuthorsConfig:
     return dataclasses.replace(theirs, epochs=QUICK_EPOCHS) if quick else theirs
 
 
+def replayed_confidences(model: Any, inter: Interaction, onset: int = 0) -> np.ndarray:
+    """``model.confidence`` after every human-input step of ``inter`` from ``onset`` (replayed)."""
+    model.reset()
+    out = []
+    for k, (q, a_h) in enumerate(zip(inter.q, inter.a_h, strict=True)):
+        model.act(q, a_h)
+        if k >= onset and np.any(a_h != 0.0):
+            out.append(model.confidence)
+    return np.asarray(out)
+
+
 def worker_init() -> None:
     """Set up a worker process: one torch thread."""
     import torch

@@ -31,7 +31,7 @@ from assist.deform import DeformConfig, negatives_with_onset
 from assist.dropout import DEFAULT_DROPOUT, DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import Detour, configs, record_demos
+from study.experiments.common import Detour, configs, record_demos, replayed_confidences
 from study.experiments.returning_authors import authors_return, authors_return_table
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
@@ -45,13 +45,7 @@ MODELS = ("sari", "dropout")
 
 def confidences(model: SariAssistant, inter: Interaction, onset: int = 0) -> np.ndarray:
     """The model's confidence on every human-input step of ``inter`` from ``onset`` (replayed)."""
-    model.reset()
-    out = []
-    for k, (q, a_h) in enumerate(zip(inter.q, inter.a_h, strict=True)):
-        model.act(q, a_h)
-        if k >= onset and np.any(a_h != 0.0):
-            out.append(model.confidence)
-    return np.asarray(out)
+    return replayed_confidences(model, inter, onset)
 
 
 def matched(base: ArbitrationConfig, threshold: float) -> ArbitrationConfig:

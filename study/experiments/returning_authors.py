@@ -25,9 +25,8 @@ from typing import Any
 import numpy as np
 
 from assist.authors import AuthorsAssistant, AuthorsDropout
-from assist.data import Interaction
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import Detour, authors_config
+from study.experiments.common import Detour, authors_config, replayed_confidences
 from study.trial.participants import SimulatedParticipant
 from study.trial.tasks import get_task
 
@@ -35,17 +34,6 @@ AUTHORS_MODELS = ("authors", "authors_dropout")
 """The authors' rows of the table."""
 KEYS = ("mean_beta", "mean_beta_trial", "success", "auc", "unseen_trusted", "seen_trusted")
 """What each of their rows measures per seed."""
-
-
-def authors_confidences(model: AuthorsAssistant, inter: Interaction, onset: int = 0) -> np.ndarray:
-    """C on every human-input step of ``inter`` from ``onset`` (replayed; any start delay)."""
-    model.reset()
-    out = []
-    for k, (q, a_h) in enumerate(zip(inter.q, inter.a_h, strict=True)):
-        model.act(q, a_h)
-        if k >= onset and np.any(a_h != 0.0):
-            out.append(model.confidence)
-    return np.asarray(out)
 
 
 def authors_return(
@@ -63,8 +51,8 @@ def authors_return(
     out: dict[str, Any] = {}
     for name, model in models.items():
         model.fit(data["demos"])
-        c_unseen = np.concatenate([authors_confidences(model, d, o) for d, o in data["unseen"]])
-        c_seen = np.concatenate([authors_confidences(model, d) for d in data["seen"]])
+        c_unseen = np.concatenate([replayed_confidences(model, d, o) for d, o in data["unseen"]])
+        c_seen = np.concatenate([replayed_confidences(model, d) for d in data["seen"]])
         after, whole, wins, series = [], [], [], []
         for cfg, ts in data["deviations"]:
             result = run_trial(
