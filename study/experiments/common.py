@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from assist.authors import AuthorsConfig
 from assist.base import Assistant, NoAssist
 from assist.dagger import DaggerConfig
 from assist.data import Interaction
@@ -114,6 +115,27 @@ def configs(seed: int, quick: bool) -> tuple[SariConfig, DaggerConfig]:
         sari = dataclasses.replace(sari, steps=900, disc_steps=500, warm_steps=150)
         dagger = dataclasses.replace(dagger, steps=900)
     return sari, dagger
+
+
+QUICK_EPOCHS = 50
+"""Epochs of each of the authors' networks in a quick (smoke) run; theirs are 500."""
+
+
+def authors_config(seed: int, quick: bool) -> AuthorsConfig:
+    """The authors' recipe for one seed (``quick``: :data:`QUICK_EPOCHS`, for smoke runs only)."""
+    theirs = AuthorsConfig(seed=seed)
+    return dataclasses.replace(theirs, epochs=QUICK_EPOCHS) if quick else theirs
+
+
+def replayed_confidences(model: Any, inter: Interaction, onset: int = 0) -> np.ndarray:
+    """``model.confidence`` after every human-input step of ``inter`` from ``onset`` (replayed)."""
+    model.reset()
+    out = []
+    for k, (q, a_h) in enumerate(zip(inter.q, inter.a_h, strict=True)):
+        model.act(q, a_h)
+        if k >= onset and np.any(a_h != 0.0):
+            out.append(model.confidence)
+    return np.asarray(out)
 
 
 def worker_init() -> None:
