@@ -289,7 +289,8 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         metavar="KEY=V1,V2",
         help="a protocol override path (a bare name: participants.simulated.NAME) and its "
-        "values; repeat for a grid",
+        "values; repeat for a grid; variation=fixed,varied,doubled,practice,fatigue sweeps "
+        "named participant variants",
     )
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     _studies_options(p, simulate=False)

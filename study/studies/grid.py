@@ -9,12 +9,18 @@ Values are YAML scalars or flow lists (numbers read as in a protocol:
 ``5e-2``), separated by commas outside brackets:
 ``--vary style_pool=[direct],[direct,arc]``. The grid is the product of the
 keys' values, the first key varying slowest.
+
+The key ``variation`` takes names of participant variants
+(:data:`study.trial.variation.VARIANTS`: ``fixed``, ``varied``, ``doubled``,
+``practice``, ``fatigue``): a point keeps the name (the tables and figures show
+it) and stands for every spread, practice and fatigue setting of the variant
+(:func:`point_overrides`).
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import yaml
@@ -25,6 +31,23 @@ from study.protocol.loader import yaml_value
 
 SIMULATED = "participants.simulated"
 """Where a bare participant setting's name points."""
+
+VARIATION = "variation"
+"""The key of a named participant variant."""
+
+
+def point_overrides(point: Mapping[str, Any]) -> dict[str, Any]:
+    """The protocol overrides of a grid point (a ``variation`` name as its settings).
+
+    A setting the point also names by itself wins over its variant's.
+    """
+    from study.trial.variation import VARIANTS
+
+    out: dict[str, Any] = {}
+    if VARIATION in point:
+        out.update({f"{SIMULATED}.{k}": v for k, v in VARIANTS[point[VARIATION]].items()})
+    out.update({k: v for k, v in point.items() if k != VARIATION})
+    return out
 
 
 def split_values(text: str) -> list[str]:
@@ -74,6 +97,14 @@ def parse_vary(option: str) -> tuple[str, list[Any]]:
             raise UsageError(f"--vary {option!r}: {raw!r} is not a YAML value ({exc})") from None
         if value in values:
             raise UsageError(f"--vary {option!r}: the value {raw!r} is given twice")
+        if key == VARIATION:
+            from study.trial.variation import VARIANTS
+
+            if value not in VARIANTS:
+                raise UsageError(
+                    f"--vary {option!r}: {raw!r} is no participant variant "
+                    f"(known: {', '.join(VARIANTS)})"
+                )
         values.append(value)
     return full_key(key), values
 

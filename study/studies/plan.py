@@ -32,6 +32,7 @@ from study.errors import UsageError
 from study.protocol import Protocol, parse_protocol, with_overrides
 from study.run.learners import DEFAULT_PROFILE
 from study.run.seeds import seed_of
+from study.studies.grid import point_overrides
 
 STUDY_TAG = 1_000_101
 """Entropy tag of a simulated study's run seed (far from the run's own tags)."""
@@ -120,7 +121,7 @@ class StudiesPlan:
         base = parse_protocol(self.protocol, self.source)
         if base.participants.simulated is None:
             raise UsageError(f"{self.source}: studies of studies need simulated participants")
-        changes = {**self.points[point], "participants.simulated.count": self.n_max}
+        changes = {**point_overrides(self.points[point]), "participants.simulated.count": self.n_max}
         return with_overrides(base, **changes)
 
     def units(self) -> list[tuple[int, int]]:

@@ -46,6 +46,36 @@ SPREADS = ("speed_cv", "delay_cv", "via_sd", "lateral_sd", "hesitation")
 COURSE = ("practice_gain", "practice_rate", "fatigue_onset", "fatigue_rate")
 """The practice and fatigue parameters."""
 
+_OFF: dict[str, float] = {name: 0.0 for name in SPREADS} | {
+    "practice_gain": 0.0,
+    "practice_rate": 0.5,
+    "fatigue_onset": 0.0,
+    "fatigue_rate": 0.0,
+}
+_VARIED = _OFF | {
+    "speed_cv": 0.1,
+    "delay_cv": 0.15,
+    "via_sd": 0.02,
+    "lateral_sd": 0.02,
+    "hesitation": 0.3,
+}
+
+VARIANTS: dict[str, dict[str, float]] = {
+    "fixed": dict(_OFF),
+    "varied": dict(_VARIED),
+    "doubled": _VARIED | {name: 2 * _VARIED[name] for name in SPREADS},
+    "practice": _VARIED | {"practice_gain": 0.3},
+    "fatigue": _VARIED | {"fatigue_onset": 40.0, "fatigue_rate": 0.005},
+}
+"""Named participant variants: every spread, practice and fatigue setting, absolute.
+
+``fixed`` is the participant without any of them (every protocol that names
+none); ``varied`` the spreads of ``protocols/paper.yaml``; ``doubled`` those
+spreads twice over; ``practice`` adds a first trial of a task 30 % slower
+(``practice_gain`` 0.3, ninth trial 10 %); ``fatigue`` adds 0.5 % per trial after
+the session's 40th (a 72-trial session ends 16 % slower). ``sari sweep --vary
+variation=fixed,varied`` sweeps them (:mod:`study.studies.grid`)."""
+
 
 @dataclass(frozen=True)
 class TrialDraw:
