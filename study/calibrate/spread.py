@@ -147,7 +147,7 @@ def cruise_level(u: np.ndarray, half: int = 5) -> tuple[float, float]:
     return level, se / level
 
 
-def _sd_interval(name: str, ss: float, df: int, shift: float, note: str) -> Estimate:
+def sd_interval(name: str, ss: float, df: int, shift: float, note: str) -> Estimate:
     """An SD from a sum of squares on ``df`` degrees of freedom, its variance less ``shift``."""
     lo_q, hi_q = stats.chi2.ppf([0.975, 0.025], df)
 
@@ -195,7 +195,7 @@ def fit_spread(
     out = {}
     if df_speed >= 1:
         noise = float(np.mean([v.level_se**2 for v in values]))
-        est = _sd_interval(
+        est = sd_interval(
             "speed_cv", ss_speed, df_speed, noise,
             "SD of the log cruise level, less the noise's share of each trial's",
         )  # fmt: skip
@@ -207,7 +207,7 @@ def fit_spread(
     if len(timed) >= 2:
         logs = np.log([v.delay for v in timed])
         mean_delay = float(np.mean([v.delay for v in timed]))
-        out["delay_cv"] = _sd_interval(
+        out["delay_cv"] = sd_interval(
             "delay_cv",
             float(np.sum((logs - logs.mean()) ** 2)),
             len(timed) - 1,

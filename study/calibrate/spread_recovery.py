@@ -1,13 +1,15 @@
 """Recovery of the trial-to-trial spread: simulated people with known spreads, fitted back.
 
 :func:`spread_recovery` draws ``n`` participants with a seeded generator
-(:func:`draw_spread_truth`: speed, delay, noise, a style per task and the three
-spreads; path spread on), runs each through ``trials`` No Assist trials of every
-task of :data:`TASKS` (each trial's generator from the seed, the participant and
-the trial), reads every trial's values (:func:`~study.calibrate.spread.trial_values`,
-with the participant's own ``patience``), fits the spreads
-(:func:`~study.calibrate.spread.fit_spread`) and counts how often the 95 %
-intervals hold the truth (:func:`~study.calibrate.coverage.coverage_test`).
+(:func:`draw_spread_truth`: speed, delay, noise, a style per task and the five
+spreads), runs each through ``trials`` No Assist trials of every task of
+:data:`TASKS` (each trial's generator from the seed, the participant and the
+trial), reads every trial's values (:func:`~study.calibrate.spread.trial_values`,
+with the participant's own ``patience``; :func:`~study.calibrate.path_spread.path_values`,
+aimed from the position seen the trial's read delay ago), fits the spreads
+(:func:`~study.calibrate.spread.fit_spread`,
+:func:`~study.calibrate.path_spread.fit_path_spread`) and counts how often the
+95 % intervals hold the truth (:func:`~study.calibrate.coverage.coverage_test`).
 
 Run it as ``python -m study.calibrate.spread_recovery N TRIALS SEED OUT.csv``.
 """
@@ -22,6 +24,7 @@ import numpy as np
 import pandas as pd
 
 from study.calibrate.coverage import coverage_test
+from study.calibrate.path_spread import fit_path_spread, path_values
 from study.calibrate.spread import fit_spread, trial_values
 from study.trial.participants import SimulatedConfig
 
@@ -38,16 +41,20 @@ SPREAD_DRAWS: dict[str, tuple[float, float]] = {
 }
 """Ranges the truths are drawn from (uniform); speeds stay below the joystick's stop."""
 
-FITTED = ("speed_cv", "delay_cv", "hesitation")
+PATH_DRAWS: dict[str, tuple[float, float]] = {"via_sd": (0.0, 0.04), "lateral_sd": (0.0, 0.04)}
+"""Ranges of the path spreads (drawn after the styles)."""
+
+FITTED = ("speed_cv", "delay_cv", "hesitation", "via_sd", "lateral_sd")
 """The parameters recovered."""
 
 
 def draw_spread_truth(rng: np.random.Generator) -> SimulatedConfig:
-    """A participant with known spreads (path spread on: via 2 cm, sideways 2 cm)."""
+    """A participant with known spreads, speed, delay, noise and a style per task."""
     values: dict[str, Any] = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in SPREAD_DRAWS.items()}
     styles = ("direct", "arc", "cautious")
     values["styles"] = {t: styles[int(rng.integers(len(styles)))] for t in TASKS}
-    return SimulatedConfig(via_sd=0.02, lateral_sd=0.02, **values)
+    values.update({k: float(rng.uniform(lo, hi)) for k, (lo, hi) in PATH_DRAWS.items()})
+    return SimulatedConfig(**values)
 
 
 def spread_recovery(n: int, trials: int, seed: int) -> pd.DataFrame:
@@ -65,7 +72,7 @@ def spread_recovery(n: int, trials: int, seed: int) -> pd.DataFrame:
         for i in range(n):
             truth = draw_spread_truth(rng)
             person = SimulatedParticipant(truth)
-            values = []
+            values, paths = [], []
             for k in range(trials * len(TASKS)):
                 task = TASKS[k % len(TASKS)]
                 trial_rng = np.random.default_rng(np.random.SeedSequence([seed, i, k]))
@@ -73,7 +80,20 @@ def spread_recovery(n: int, trials: int, seed: int) -> pd.DataFrame:
                     scene, get_task(task), person, NoAssist(), SafetyFilter(), rng=trial_rng
                 )
                 values.append(trial_values(result.steps["u_h"], result.dt, task, truth.patience))
-            for name, est in fit_spread(values, result.dt).items():
+                paths.append((result, task))
+            read = [v.delay for v in values if np.isfinite(v.delay)]
+            fallback = float(np.median(read)) if read else 0.0
+            path = []
+            for (result, task), value in zip(paths, values, strict=True):
+                delay = value.delay if np.isfinite(value.delay) else fallback
+                path.append(
+                    path_values(
+                        result.steps["ee"], result.steps["u_h"], result.target, task,
+                        truth.style_for(task), int(max(0.0, delay) // result.dt),
+                    )  # fmt: skip
+                )
+            fits = {**fit_spread(values, result.dt), **fit_path_spread(path)}
+            for name, est in fits.items():
                 true = float(getattr(truth, name))
                 rows.append(
                     {
