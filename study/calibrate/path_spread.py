@@ -37,6 +37,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+
 from study.calibrate.estimate import Estimate
 from study.calibrate.spread import sd_interval
 
@@ -77,9 +78,7 @@ def _sideways(v: np.ndarray) -> np.ndarray:
 def _median_se(values: np.ndarray) -> tuple[float, float]:
     if len(values) < 2:
         return float(np.median(values)), float("inf")
-    return float(np.median(values)), 1.2533 * float(np.std(values, ddof=1)) / math.sqrt(
-        len(values)
-    )
+    return float(np.median(values)), 1.2533 * float(np.std(values, ddof=1)) / math.sqrt(len(values))
 
 
 def path_values(

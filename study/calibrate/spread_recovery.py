@@ -88,8 +88,12 @@ def spread_recovery(n: int, trials: int, seed: int) -> pd.DataFrame:
                 delay = value.delay if np.isfinite(value.delay) else fallback
                 path.append(
                     path_values(
-                        result.steps["ee"], result.steps["u_h"], result.target, task,
-                        truth.style_for(task), int(max(0.0, delay) // result.dt),
+                        result.steps["ee"],
+                        result.steps["u_h"],
+                        result.target,
+                        task,
+                        truth.style_for(task),
+                        int(max(0.0, delay) // result.dt),
                     )  # fmt: skip
                 )
             fits = {**fit_spread(values, result.dt), **fit_path_spread(path)}

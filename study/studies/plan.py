@@ -121,7 +121,10 @@ class StudiesPlan:
         base = parse_protocol(self.protocol, self.source)
         if base.participants.simulated is None:
             raise UsageError(f"{self.source}: studies of studies need simulated participants")
-        changes = {**point_overrides(self.points[point]), "participants.simulated.count": self.n_max}
+        changes = {
+            **point_overrides(self.points[point]),
+            "participants.simulated.count": self.n_max,
+        }
         return with_overrides(base, **changes)
 
     def units(self) -> list[tuple[int, int]]:
