@@ -9,10 +9,11 @@ at the path's height. Every via point is moved ``lateral`` sideways
 point, each command points from the hand's position it saw (its reaction
 delay ago) at the via point, give or take the joystick noise.
 
-So each command of the first leg, drawn from the seen position as a ray, crosses
-the vertical plane of the via point (half way for direct and arc, at the target
-for cautious) near the via point itself (:func:`path_values`): the median
-crossing over the leg's commands is the trial's via point, read from what the
+So each command of the first leg (a moving mean over 11 steps, which averages
+the noise out of the ratio below), drawn from the seen position as a ray,
+crosses the vertical plane of the via point (half way for direct and arc, at
+the target for cautious) near the via point itself (:func:`path_values`): the
+median crossing over the leg's commands is the trial's via point, read from what the
 participant did rather than from where the arm went (no arm dynamics, no
 corner cutting). Its height above the style's reference is the trial's via
 height, its sideways offset the trial's ``lateral``.
@@ -45,6 +46,9 @@ CLEARANCE = 0.04
 """Commands within this horizontal distance [m] of the via plane are left out (the
 participant turns towards the target within 3 cm of the via point)."""
 
+SMOOTH = 5
+"""Half width [steps] of the moving mean of the commands the rays follow."""
+
 FORWARD = 0.2
 """Commands whose forward share (along start-to-target) is below this are left out."""
 
@@ -76,9 +80,17 @@ def _sideways(v: np.ndarray) -> np.ndarray:
 
 
 def _median_se(values: np.ndarray) -> tuple[float, float]:
-    if len(values) < 2:
+    """The median of the smoothed crossings, and its standard error from blocks.
+
+    Neighbouring smoothed values share their commands, so the error is read
+    from the means of consecutive blocks of one smoothing width (about
+    independent): their SD over the square root of their number.
+    """
+    width = 2 * SMOOTH + 1
+    blocks = [values[i : i + width].mean() for i in range(0, len(values) - width + 1, width)]
+    if len(blocks) < 2:
         return float(np.median(values)), float("inf")
-    return float(np.median(values)), 1.2533 * float(np.std(values, ddof=1)) / math.sqrt(len(values))
+    return float(np.median(values)), float(np.std(blocks, ddof=1)) / math.sqrt(len(blocks))
 
 
 def path_values(
@@ -108,21 +120,29 @@ def path_values(
     seen = ee[np.clip(steps - lag, 0, None)]
     along = (seen - start) @ forward
     size = np.linalg.norm(u, axis=1)
-    push = u @ forward
-    keep = (size > 0) & (steps >= lag) & (along < plane - CLEARANCE) & (push > FORWARD * size)
+    keep = (size > 0) & (steps >= lag) & (along < plane - CLEARANCE)
+    keep &= u @ forward > FORWARD * size
     # the first leg only: up to the first step that reached the plane
     passed = np.flatnonzero(along >= plane - CLEARANCE)
     if len(passed):
         keep &= steps < passed[0]
     if not keep.any():
         raise ValueError(f"a {task} trial has no command of its first leg")
-    reach_out = (plane - along[keep]) / push[keep]
-    crossing = seen[keep] + reach_out[:, None] * u[keep]
-    lateral, lateral_se = _median_se((crossing - start) @ side)
+    # a ray's crossing divides by its forward push: the noise of one command would bias it
+    # (a ratio), so the rays follow the moving mean of the commands (the noise averaged out)
+    kernel = np.ones(2 * SMOOTH + 1)
+    smooth = np.stack([np.convolve(u[:, i], kernel, mode="same") for i in range(3)], axis=1)
+
+    def crossings(commands: np.ndarray) -> np.ndarray:
+        ahead = commands[keep] @ forward
+        return seen[keep] + ((plane - along[keep]) / ahead)[:, None] * commands[keep]
+
+    points = crossings(smooth)
+    base = target[2] if style == "cautious" else max(float(start[2]), float(target[2]))
+    lateral, lateral_se = _median_se((points - start) @ side)
     height, height_se = float("nan"), float("nan")
     if style != "direct":
-        base = target[2] if style == "cautious" else max(float(start[2]), float(target[2]))
-        height, height_se = _median_se(crossing[:, 2] - base)
+        height, height_se = _median_se(points[:, 2] - base)
     return PathValues(task, style, height, lateral, height_se, lateral_se)
 
 
