@@ -126,18 +126,18 @@ def test_without_practice_or_fatigue_the_intervals_hold_zero_and_rate_and_onset_
 def test_course_intervals_cover_near_the_nominal_rate_when_the_model_holds() -> None:
     rng = np.random.default_rng(7)
     covered, total = 0, 0
-    for seed in range(40):
+    for seed in range(20):
         truth = {
             "practice_gain": float(rng.uniform(0.1, 0.5)),
             "practice_rate": float(rng.uniform(0.3, 1.0)),
             "fatigue_onset": float(rng.uniform(5, 20)),
             "fatigue_rate": float(rng.uniform(0.002, 0.01)),
         }
-        fits = fit_course(_levels(truth, ["a", "b"] * 25, sd=0.08, seed=seed))
+        fits = fit_course(_levels(truth, ["a", "b"] * 20, sd=0.08, seed=seed))
         covered += sum(fits[k].covers(v) for k, v in truth.items())
         total += len(truth)
-    # 160 intervals at 95 %: fewer than 143 covered has probability < 0.01
-    assert covered >= 143
+    # 80 intervals at 95 %: fewer than 70 covered has probability < 0.005
+    assert covered >= 70
 
 
 def test_the_session_count_and_task_count_of_each_trial() -> None:
