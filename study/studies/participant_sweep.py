@@ -66,7 +66,7 @@ def point_rows(folder: Path, n_sim: int = 1000) -> tuple[pd.DataFrame, pd.DataFr
         stats = statistics(load(run_dir), n_sim=n_sim)
         power = stats.rule_power.set_index("hypothesis")
         for result in stats.results:
-            if result.hypothesis not in power.index or result.hypothesis == "Likert":
+            if result.hypothesis not in power.index or result.hypothesis not in dict(PANELS):
                 continue
             p_values = [t.p if t.p_corrected is None else t.p_corrected for t in result.tests]
             row = power.loc[result.hypothesis]
