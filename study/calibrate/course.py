@@ -117,15 +117,15 @@ def fit_course(trials: Sequence[CourseTrial], level: float = 0.95) -> dict[str, 
         )
         rows[start : start + CHUNK] = rss.min(axis=1)
         cols = np.minimum(cols, rss.min(axis=0))
-    rows = np.maximum(rows, 0.0).reshape(len(gain), len(rate))
-    cols = np.maximum(cols, 0.0).reshape(len(onset), len(frate))
-    best = float(rows.min())
+    by_practice = np.maximum(rows, 0.0).reshape(len(gain), len(rate))
+    by_fatigue = np.maximum(cols, 0.0).reshape(len(onset), len(frate))
+    best = float(by_practice.min())
     limit = best * (1.0 + stats.f.ppf(level, 1, n - p) / (n - p))
     return {
-        "practice_gain": _interval("practice_gain", gain, rows.min(axis=1), limit),
-        "practice_rate": _interval("practice_rate", rate, rows.min(axis=0), limit),
-        "fatigue_onset": _interval("fatigue_onset", onset, cols.min(axis=1), limit),
-        "fatigue_rate": _interval("fatigue_rate", frate, cols.min(axis=0), limit),
+        "practice_gain": _interval("practice_gain", gain, by_practice.min(axis=1), limit),
+        "practice_rate": _interval("practice_rate", rate, by_practice.min(axis=0), limit),
+        "fatigue_onset": _interval("fatigue_onset", onset, by_fatigue.min(axis=1), limit),
+        "fatigue_rate": _interval("fatigue_rate", frate, by_fatigue.min(axis=0), limit),
     }
 
 

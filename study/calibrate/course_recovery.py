@@ -41,7 +41,8 @@ def _person(rng: np.random.Generator, course: dict[str, float]) -> SimulatedConf
     values: dict[str, Any] = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in SPREAD_DRAWS.items()}
     styles = ("direct", "arc", "cautious")
     values["styles"] = {t: styles[int(rng.integers(len(styles)))] for t in TASKS}
-    return SimulatedConfig(via_sd=0.02, lateral_sd=0.02, **values, **course)
+    values.update(course)
+    return SimulatedConfig(via_sd=0.02, lateral_sd=0.02, **values)
 
 
 def _rows(fits: dict, truth: dict[str, float], scope: str, unit: int) -> list[dict[str, Any]]:

@@ -69,7 +69,9 @@ def point_rows(folder: Path, n_sim: int = 1000) -> tuple[pd.DataFrame, pd.DataFr
             if result.hypothesis not in power.index or result.hypothesis not in dict(PANELS):
                 continue
             p_values = [t.p if t.p_corrected is None else t.p_corrected for t in result.tests]
-            row = power.loc[result.hypothesis]
+            row: dict[str, Any] = {
+                str(k): v for k, v in power[power.index == result.hypothesis].iloc[0].items()
+            }
             rows.append(
                 {
                     "point": point,
@@ -130,7 +132,8 @@ def course_table(course: pd.DataFrame, width: int = 9) -> pd.DataFrame:
 
     blocks = course.assign(block=(course["session_trial"] - 1) // width)
     out = []
-    for block, part in blocks.groupby("block"):
+    for block in sorted(int(b) for b in blocks["block"].unique()):
+        part = blocks[blocks["block"] == block]
         # one value per participant (its mean log ratio): the trials of a person are not independent
         per = np.log(part["ratio"]).groupby(part["participant"]).mean()
         mean, se = float(per.mean()), float(per.std(ddof=1) / np.sqrt(len(per)))
