@@ -9,7 +9,9 @@ widened by its interval, :func:`~study.calibrate.nuisance.widen`), and checks
 the fit against the recorded No Assist trials
 (:func:`~study.calibrate.goodness.goodness_of_fit`). The trial-to-trial spreads
 (``speed_cv``, ``delay_cv``, ``hesitation``) come from the No Assist trials' own
-values with the fitted patience (:mod:`study.calibrate.spread`). The document it returns
+values with the fitted patience (:mod:`study.calibrate.spread`), the path spread
+and practice and fatigue from their via points and the course of their cruise
+levels (:mod:`study.calibrate.spread_streams`). The document it returns
 is what ``sari calibrate`` writes (:mod:`study.calibrate.files` reads it back).
 """
 
@@ -25,7 +27,8 @@ from study.calibrate.goodness import goodness_of_fit
 from study.calibrate.motor import fit_motor
 from study.calibrate.nuisance import widen
 from study.calibrate.rule import RANGES, fit_rule
-from study.calibrate.spread import fit_spread, trial_values
+from study.calibrate.spread import STOP_LEVEL, fit_spread, trial_values
+from study.calibrate.spread_streams import path_and_course
 from study.calibrate.streams import streams_of
 from study.errors import UsageError
 from study.store.provenance import code_revision
@@ -83,8 +86,15 @@ def calibrate(
     rule = fit_rule(streams, with_motor, interface, motor.lag, seed=seed, n_random=n_random)
     fitted = rule.config(with_motor)
     told = widen(rule.estimates, motor.estimates, streams, fitted, interface, RANGES)
-    values = [trial_values(s.u, s.dt, s.task, fitted.patience) for s in noassist if s.active.any()]
-    spread = fit_spread(values, noassist[0].dt)
+    read = {
+        s.trial_id: trial_values(s.u, s.dt, s.task, fitted.patience)
+        for s in noassist
+        if s.active.any()
+    }
+    # the stop caps the speed before the cautious style slows it: judged on the fitted speed
+    at_stop = fitted.speed > STOP_LEVEL
+    spread = fit_spread(list(read.values()), noassist[0].dt, at_stop=at_stop)
+    spread.update(path_and_course(streams, read, fitted, motor.lag))
     estimates = {**motor.estimates, **told, **spread}
     doc: dict[str, Any] = {
         "format": FORMAT,
