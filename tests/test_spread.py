@@ -94,3 +94,12 @@ def test_the_hesitation_interval_is_the_exact_exponential_one_widened_by_half_a_
     # 2 n mean / theta is chi-square with 2 n = 8 degrees of freedom
     low, high = 8 * mean / stats.chi2.ppf([0.975, 0.025], 8)
     assert (est.low, est.high) == pytest.approx((low - DT / 2, high + DT / 2))
+
+
+def test_delays_within_one_step_keep_an_upper_end_of_half_a_step() -> None:
+    # every trial reads the same step: no spread is seen, but one up to half a step may hide
+    values = [TrialValues("a", 0.21, 0.5, 0.6) for _ in range(6)]
+    est = fit_spread(values, DT)["delay_cv"]
+    assert est.value == 0.0 and est.low == 0.0
+    assert est.high == pytest.approx(DT / (2 * 0.21))
+    assert est.covers(0.01)

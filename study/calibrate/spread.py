@@ -25,7 +25,8 @@ From the trials (:func:`fit_spread`):
   ``n - tasks`` degrees of freedom treated the same way;
 - ``delay_cv``: the SD of the log delays, less the rounding to steps (variance
   ``dt^2 / 12`` over the squared mean delay), with the chi-square interval treated
-  the same way;
+  the same way, its upper end at least ``dt / (2 * mean delay)`` (delays that all
+  fall in one step read as no spread, though they may spread up to half a step);
 - ``hesitation``: the mean per-trial hesitation with the exact interval of an
   exponential mean (``2 n mean / chi2(2 n)``), widened by half a control step
   (the values are read to within a step).
@@ -207,12 +208,19 @@ def fit_spread(
     if len(timed) >= 2:
         logs = np.log([v.delay for v in timed])
         mean_delay = float(np.mean([v.delay for v in timed]))
-        out["delay_cv"] = sd_interval(
+        est = sd_interval(
             "delay_cv",
             float(np.sum((logs - logs.mean()) ** 2)),
             len(timed) - 1,
             dt * dt / 12.0 / mean_delay**2,
-            "SD of the log delay, less the rounding to control steps",
+            "SD of the log delay, less the rounding to control steps; the upper end at least "
+            "half a step (a spread within one step is not seen)",
         )
+        # delays read to one step: a spread inside one step (SD at most dt/2) can read as 0
+        floor = dt / (2.0 * mean_delay)
+        out["delay_cv"] = Estimate(
+            est.name, est.value, est.low, max(est.high, floor), est.method, est.identifiable,
+            est.note,
+        )  # fmt: skip
         out["hesitation"] = _exponential_mean([v.hesitation for v in timed], dt)
     return out
