@@ -166,18 +166,14 @@ def fit_path_spread(values: Sequence[PathValues]) -> dict[str, Estimate]:
     A parameter is left out when fewer than two trials of one task carry it
     (``via_sd`` needs arc or cautious tasks).
     """
-    out = {}
-    ss, df, shift = _centred(values, "lateral")
-    if df >= 1:
-        out["lateral_sd"] = sd_interval(
-            "lateral_sd", ss, df, shift,
-            "SD of the via point's sideways offset about each task's mean, less its reading error",
-        )  # fmt: skip
     raised = [v for v in values if v.style != "direct"]
-    ss, df, shift = _centred(raised, "height")
-    if df >= 1:
-        out["via_sd"] = sd_interval(
-            "via_sd", ss, df, shift,
-            "SD of the via height about each arc or cautious task's mean, less its reading error",
-        )  # fmt: skip
+    parts = (
+        ("lateral_sd", values, "lateral", "the via point's sideways offset about each task's mean"),
+        ("via_sd", raised, "height", "the via height about each arc or cautious task's mean"),
+    )
+    out = {}
+    for name, trials, attr, what in parts:
+        ss, df, shift = _centred(trials, attr)
+        if df >= 1:
+            out[name] = sd_interval(name, ss, df, shift, f"SD of {what}, less its reading error")
     return out
