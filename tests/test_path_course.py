@@ -172,3 +172,56 @@ def test_a_sweep_over_variants_sets_each_points_participants() -> None:
 def test_an_unknown_variant_is_refused_by_name() -> None:
     with pytest.raises(UsageError, match="no participant variant.*known: fixed"):
         expand_grid(["variation=fixed,tired"])
+
+
+# ---------------------------------------------------------------- from a participant's streams
+
+
+def _streams(scene: Scene, config: SimulatedConfig, n: int) -> list:
+    from study.calibrate.streams import TrialStream
+
+    person, out = SimulatedParticipant(config), []
+    for k in range(n):
+        task = ("notepad", "tape")[k % 2]
+        r = run_trial(
+            scene, get_task(task), person, NoAssist(), SafetyFilter(),
+            rng=np.random.default_rng(100 + k),
+        )  # fmt: skip
+        steps = r.steps
+        out.append(
+            TrialStream(
+                f"t{k}",
+                task,
+                "noassist",
+                r.success,
+                False,
+                r.dt,
+                steps["ee"],
+                np.zeros_like(steps["ee"]),
+                steps["grasped"],
+                steps["progress"],
+                np.repeat(r.target[None, :], len(steps["u_h"]), axis=0),
+                steps["u_h"],
+            )  # fmt: skip
+        )
+    return out
+
+
+def test_a_participants_streams_give_the_path_spread_and_a_course_unless_at_the_stop(
+    scene: Scene,
+) -> None:
+    from study.calibrate.spread import trial_values
+    from study.calibrate.spread_streams import path_and_course
+
+    for speed, at_stop in [(0.55, False), (1.0, True)]:
+        config = SimulatedConfig(
+            style="arc", speed=speed, speed_cv=0.05, via_sd=0.02, lateral_sd=0.02, delay_cv=0.1
+        )
+        streams = _streams(scene, config, 8)
+        read = {s.trial_id: trial_values(s.u, s.dt, s.task, config.patience) for s in streams}
+        fits = path_and_course(streams, read, config, lag=10)
+        assert {"via_sd", "lateral_sd", "practice_gain", "fatigue_rate"} <= set(fits)
+        assert 0.005 < fits["via_sd"].value < 0.05 and 0.005 < fits["lateral_sd"].value < 0.05
+        assert fits["practice_gain"].identifiable is False or not at_stop
+        if at_stop:
+            assert "stop" in fits["fatigue_rate"].note
