@@ -43,3 +43,20 @@ def test_the_course_is_the_geometric_mean_ratio_per_block_over_participants() ->
     half = 12.706 * np.std(per, ddof=1) / math.sqrt(2)  # t(0.975, 1)
     assert table["high"].iloc[1] == pytest.approx(math.exp(np.mean(per) + half), rel=1e-3)
     assert list(table["participants"]) == [2, 2]
+
+
+def test_round_effort_is_the_mean_of_participant_means_per_round_of_three() -> None:
+    from study.studies.participant_sweep import round_effort
+
+    rows = [
+        {"participant": p, "phase": "learn", "condition": "sari", "repetition": k,
+         "included": True, "effort": e}
+        for p, base in (("S01", 0.9), ("S02", 0.7))
+        for k in range(6)
+        for e in [base - 0.1 * (k // 3)]
+    ]  # fmt: skip
+    rows.append(dict(rows[0], condition="noassist", effort=5.0))  # another condition: not counted
+    out = round_effort(pd.DataFrame(rows))
+    assert [r["condition"] for r in out] == ["sari round 1", "sari round 2"]
+    assert out[0]["mean"] == pytest.approx(0.8) and out[1]["mean"] == pytest.approx(0.7)
+    assert out[0]["sd"] == pytest.approx(np.std([0.9, 0.7], ddof=1)) and out[0]["n"] == 2

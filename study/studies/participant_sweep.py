@@ -32,7 +32,8 @@ from study.studies.work import study_folder
 PANELS: tuple[tuple[str, tuple[tuple[str, str, str], ...]], ...] = (
     ("H1", (("known_demos", "noassist", "No Assist"), ("known", "bayes", "Bayes"),
             ("known", "sari", "Ours"))),
-    ("H2", (("learn", "noassist", "No Assist"), ("learn", "sari", "Ours, all rounds"))),
+    ("H2", (("learn", "noassist", "No Assist"), ("learn", "sari round 1", "Ours r1"),
+            ("learn", "sari round 2", "r2"), ("learn", "sari round 3", "r3"))),
     ("H3", (("revisit", "noassist", "No Assist"), ("revisit", "sari_task", "Ours (task)"),
             ("revisit", "sari_all", "Ours (all)"))),
 )  # fmt: skip
@@ -85,12 +86,37 @@ def point_rows(folder: Path, n_sim: int = 1000) -> tuple[pd.DataFrame, pd.DataFr
                     "n": int(row["n_observed"]),
                 }
             )
+        label = {"point": point, "variant": _label(plan, point)}
         for _, e in stats.effort.iterrows():
-            effort.append(
-                {"point": point, "variant": _label(plan, point)}
-                | {k: e[k] for k in ("phase", "condition", "n", "mean", "sd")}
-            )
+            effort.append(label | {k: e[k] for k in ("phase", "condition", "n", "mean", "sd")})
+        effort += [label | row for row in round_effort(load(run_dir).trials)]
     return pd.DataFrame(rows), pd.DataFrame(effort)
+
+
+def round_effort(trials: pd.DataFrame, size: int = 3) -> list[dict[str, Any]]:
+    """The learning phase's assisted effort per round of ``size`` repetitions of a task.
+
+    Each participant's mean per round, then their mean and SD (as the effort table's rows,
+    condition ``sari round R``).
+    """
+    learn = trials[(trials["phase"] == "learn") & (trials["condition"] == "sari")]
+    if "included" in learn:
+        learn = learn[learn["included"].astype(bool)]
+    rounds = learn.assign(round=learn["repetition"] // size + 1)
+    out = []
+    for r in sorted(int(x) for x in rounds["round"].unique()):
+        mine = rounds[rounds["round"] == r]
+        per = mine.groupby("participant")["effort"].mean()
+        out.append(
+            {
+                "phase": "learn",
+                "condition": f"sari round {r}",
+                "n": int(per.size),
+                "mean": float(per.mean()),
+                "sd": float(per.std(ddof=1)),
+            }
+        )
+    return out
 
 
 def session_order(trials: pd.DataFrame) -> pd.DataFrame:
