@@ -227,9 +227,10 @@ def course_figure(courses: dict[str, pd.DataFrame], title: str = "") -> Any:
         per = np.log(course["ratio"]).groupby(course["session_trial"])
         ax.plot(per.mean().index, np.exp(per.mean().to_numpy()), marker=".", lw=1, label=name)
     edges = courses[next(iter(courses))].groupby("phase", sort=False)["session_trial"].min()
-    for phase, first in edges.items():
+    top = ax.get_ylim()[1]
+    for i, (phase, first) in enumerate(edges.items()):
         ax.axvline(first - 0.5, color="grey", lw=0.6)
-        ax.text(first, ax.get_ylim()[1], f" {phase}", va="top", fontsize=8, color="grey")
+        ax.text(first, top, f" {phase}", va="top" if i % 2 == 0 else "bottom", fontsize=8)
     ax.axhline(1.0, color="black", lw=0.6)
     ax.set_xlabel("trial of the session")
     ax.set_ylabel("duration against the same trial without (ratio)")
