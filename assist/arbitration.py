@@ -25,6 +25,10 @@ class ArbitrationConfig:
         agreement_zero: Mean cosine at and below which the gate is shut (beta 0).
         confidence: ``learned`` (the discriminator's C) or ``fixed`` (C taken as 1, so
             the gate alone returns control: the ablation's ``sari_gateonly``).
+        start_delay: Time [s] from the interaction's first control step during which
+            the robot takes no control, with or without input (the authors' 2 s
+            human-only start; 0: none, only ``warmup``). Counted in control steps
+            of the period the model was fit on (:meth:`Arbiter.set_period`).
     """
 
     gain: float = 1.3
@@ -36,6 +40,7 @@ class ArbitrationConfig:
     agreement_full: float = 0.5
     agreement_zero: float = 0.0
     confidence: str = "learned"
+    start_delay: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate the ranges."""
@@ -48,6 +53,7 @@ class ArbitrationConfig:
             "agreement_window": self.agreement_window >= 0,
             "agreement_zero": -1 <= self.agreement_zero < self.agreement_full <= 1,
             "confidence": self.confidence in ("learned", "fixed"),
+            "start_delay": 0 <= self.start_delay < float("inf"),
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
@@ -72,14 +78,24 @@ class Arbiter:
     so the gate stays in the default.
     """
 
-    def __init__(self, config: ArbitrationConfig | None = None) -> None:
+    def __init__(self, config: ArbitrationConfig | None = None, dt: float | None = None) -> None:
         self.config = config or ArbitrationConfig()
+        self.hold = 0
+        if dt is not None:
+            self.set_period(dt)
         self.reset()
+
+    def set_period(self, dt: float) -> None:
+        """The control period [s]: ``start_delay`` becomes ``round(start_delay / dt)`` steps."""
+        if not dt > 0:
+            raise AssistError(f"Arbiter: the control period must be > 0, got {dt}")
+        self.hold = round(self.config.start_delay / dt)
 
     def reset(self) -> None:
         """A new interaction: no input seen, no control taken."""
         self.beta = 0.0
         self.inputs = 0
+        self.steps = 0
         self.agreement = 1.0
 
     def step(self, confidence: float, active: bool, cosine: float | None = None) -> float:
@@ -92,6 +108,7 @@ class Arbiter:
                 this step (None or NaN: no update, e.g. either one is zero).
         """
         cfg = self.config
+        self.steps += 1
         if active:
             self.inputs += 1
             if cfg.agreement_window > 0 and cosine is not None and cosine == cosine:
@@ -100,7 +117,8 @@ class Arbiter:
         if cfg.confidence == "fixed":
             confidence = 1.0
         target = 0.0
-        if self.inputs >= cfg.warmup and confidence == confidence:  # NaN confidence: no control
+        started = self.steps > self.hold  # step k (from 0) is at k * dt: none before the delay
+        if started and self.inputs >= cfg.warmup and confidence == confidence:  # NaN: no control
             target = min(cfg.beta_max, max(0.0, cfg.gain * (confidence - cfg.offset)))
             target *= self.gate()
         self.beta = cfg.smoothing * self.beta + (1.0 - cfg.smoothing) * target

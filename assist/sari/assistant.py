@@ -29,10 +29,11 @@ from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_lo
 from assist.recipe import Recipe, fit_policy
 from assist.sari.config import FORMAT_VERSION, SariConfig
 from assist.sari.departures import departure_inputs
+from assist.sari.positions import WIDTH, position_features, position_inputs
 from assist.sari.rollouts import shared_rollouts
 from assist.sari.samples import discriminator_samples
 from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
-from assist.steps import Pair, stack
+from assist.steps import Pair, Steps, stack
 
 
 class SariAssistant(Assistant):
@@ -53,6 +54,8 @@ class SariAssistant(Assistant):
         self._fast: tuple[NumpyMLP, NumpyMLP, NumpyMLP] | None = None
         self._history: History | None = None
         self.confidence = 0.0
+        self.dt: float | None = None  # control period of the data of the last fit [s]
+        self._start: np.ndarray | None = None  # the interaction's first pose (positions input)
         self._logit: float | None = None
         # the encoder's output for the history summary it was computed from, reused until the
         # summary changes (idle steps leave it as it is): (features, encoder, latent mean)
@@ -66,7 +69,8 @@ class SariAssistant(Assistant):
             self.decoder = MLP(
                 [7 + cfg.latent, cfg.decoder_hidden, cfg.decoder_hidden, 7], dropout=cfg.dropout
             )
-            self.discriminator = MLP([FEATURES + 21, cfg.hidden, cfg.hidden, 1])
+            width = WIDTH if cfg.disc_input == "positions" else FEATURES + 21
+            self.discriminator = MLP([width, cfg.hidden, cfg.hidden, 1])
 
     # ------------------------------------------------------------------ run time
     @property
@@ -80,6 +84,7 @@ class SariAssistant(Assistant):
         self.confidence = 0.0
         self._logit = None
         self._latent = None
+        self._start = None
         if self.norm is not None:
             self._history = History(self.norm)
 
@@ -87,22 +92,17 @@ class SariAssistant(Assistant):
         """Recognize, replicate, arbitrate (see the module docstring)."""
         if self._fast is None or self.norm is None or self._history is None:
             return np.zeros(7), 0.0
-        enc, dec, disc = self._fast
+        disc = self._fast[2]
         norm, hist = self.norm, self._history
-        h = hist.features
-        qn = norm.q(q)
-        cached = self._latent
-        if cached is None or cached[0] is not h or cached[1] is not enc:
-            cached = self._latent = (h, enc, enc(h)[: self.config.latent])
-        z = cached[2]  # the latent's mean: deterministic assistance
-        predicted = dec(np.concatenate([qn, z]))
+        if self._start is None:
+            self._start = np.array(q, dtype=float)
+        qn, predicted = self._predict(q)
         a_r = predicted * norm.a_scale
         active = any(x != 0.0 for x in np.asarray(a_h).tolist())
         cosine: float | None = None
         if active:
             an = norm.a(a_h)
-            gap = an - predicted if self.config.disc_residual else np.zeros_like(an)
-            logit = float(disc(np.concatenate([h, qn, an, gap]))[0])
+            logit = float(disc(self._disc_row(q, qn, an, predicted))[0])
             window = self.config.confidence_window
             if window > 0:  # judge the interaction so far, not this step alone
                 self._logit = (
@@ -116,6 +116,77 @@ class SariAssistant(Assistant):
             cosine = float(an @ predicted) / size if size > 1e-12 else None
             hist.update_normalized(qn, an)  # = hist.update(q, a_h), reusing the scaling
         return a_r, self.arbiter.step(self.confidence, active, cosine)
+
+    def _predict(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The normalized state and the decoder's normalized proposal at ``q``."""
+        if self._fast is None or self.norm is None or self._history is None:
+            raise AssistError("the assistant is not trained")
+        enc, dec = self._fast[0], self._fast[1]
+        h = self._history.features
+        qn = self.norm.q(q)
+        cached = self._latent
+        if cached is None or cached[0] is not h or cached[1] is not enc:
+            cached = self._latent = (h, enc, enc(h)[: self.config.latent])
+        z = cached[2]  # the latent's mean: deterministic assistance
+        return qn, dec(np.concatenate([qn, z]))
+
+    def _disc_row(
+        self, q: np.ndarray, qn: np.ndarray, an: np.ndarray, predicted: np.ndarray
+    ) -> np.ndarray:
+        """The discriminator's input at this step (``SariConfig.disc_input``)."""
+        if self.config.disc_input == "positions":
+            if self.norm is None or self._start is None:  # pragma: no cover - act sets both
+                raise AssistError("the assistant is not trained")
+            return position_features(self._start, np.asarray(q, dtype=float), self.norm)
+        if self._history is None:  # pragma: no cover - act checks it
+            raise AssistError("the assistant is not trained")
+        gap = an - predicted if self.config.disc_residual else np.zeros_like(an)
+        return np.concatenate([self._history.features, qn, an, gap])
+
+    def input_groups(self) -> dict[str, slice]:
+        """Where each group of inputs sits in the discriminator's input vector."""
+        if self.config.disc_input == "positions":
+            return {"start": slice(0, 3), "current": slice(3, 6)}
+        f = FEATURES
+        return {
+            "history": slice(0, f),
+            "state": slice(f, f + 7),
+            "action": slice(f + 7, f + 14),
+            "residual": slice(f + 14, f + 21),
+        }
+
+    def discriminator_input(self, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
+        """The discriminator's input for ``(q, a_h)`` now, before :meth:`act` takes the step.
+
+        Changes nothing (for analysis: :mod:`study.experiments.return_probe`).
+        """
+        if self.norm is None:
+            raise AssistError("discriminator_input: the assistant is not trained")
+        if self._start is None:
+            self._start = np.array(q, dtype=float)
+        qn, predicted = self._predict(q)
+        return self._disc_row(q, qn, self.norm.a(np.asarray(a_h, dtype=float)), predicted)
+
+    def discriminator_logit(self, x: np.ndarray) -> float:
+        """The discriminator's logit (positive: seen) of input rows ``x``."""
+        if self._fast is None:
+            raise AssistError("discriminator_logit: the assistant is not trained")
+        return float(self._fast[2](np.asarray(x, dtype=float))[0])
+
+    def training_inputs(self, interactions: Sequence[Interaction]) -> np.ndarray:
+        """The discriminator's inputs on the active steps of recorded ``interactions``."""
+        if self.norm is None:
+            raise AssistError("training_inputs: the assistant is not trained")
+        data = stack(self.norm, [(np.asarray(i.q), np.asarray(i.a_h)) for i in interactions])
+        return self._inputs(data).numpy().astype(float)
+
+    def _inputs(self, data: Steps) -> torch.Tensor:
+        """The discriminator's inputs on the active steps of ``data``."""
+        if self.norm is None:  # pragma: no cover - fit sets it first
+            raise AssistError("fit: no normalizer")
+        if self.config.disc_input == "positions":
+            return position_inputs(data, self.norm)
+        return discriminator_inputs(self.encoder, self.decoder, data, self.config.disc_residual)
 
     def latent(self) -> np.ndarray:
         """Mean of the latent for the history so far (for analysis)."""
@@ -173,6 +244,7 @@ class SariAssistant(Assistant):
             raise AssistError("fit: no normalizer")
         rng = np.random.default_rng(cfg.seed + len(interactions))
         dt = interactions[0].dt
+        self.dt = dt
         with torch.random.fork_rng(devices=[]):
             gen = set_seed_locally(cfg.seed + len(interactions))
             steps = cfg.warm_steps if warm else cfg.steps
@@ -234,8 +306,7 @@ class SariAssistant(Assistant):
             raise AssistError("fit: no normalizer")
         cfg = self.config
         pos, neg = discriminator_samples(pairs, norm, cfg, rng, dt, augment)
-        xp = discriminator_inputs(self.encoder, self.decoder, pos, cfg.disc_residual)
-        xn = discriminator_inputs(self.encoder, self.decoder, neg, cfg.disc_residual)
+        xp, xn = self._inputs(pos), self._inputs(neg)
         if augment and cfg.rollouts > 0:
             seen, unseen = shared_rollouts(
                 pairs,
@@ -253,22 +324,8 @@ class SariAssistant(Assistant):
             if seen:
                 more_pos = stack(norm, seen)
                 more_neg = stack(norm, [(q, a) for q, a, _ in unseen], [o for _, _, o in unseen])
-                xp = torch.cat(
-                    [
-                        xp,
-                        discriminator_inputs(
-                            self.encoder, self.decoder, more_pos, cfg.disc_residual
-                        ),
-                    ]
-                )
-                xn = torch.cat(
-                    [
-                        xn,
-                        discriminator_inputs(
-                            self.encoder, self.decoder, more_neg, cfg.disc_residual
-                        ),
-                    ]
-                )
+                xp = torch.cat([xp, self._inputs(more_pos)])
+                xn = torch.cat([xn, self._inputs(more_neg)])
         if augment and cfg.departures > 0:
             count = int(round(cfg.departures * len(xn)))
             xd = departure_inputs(
@@ -293,12 +350,18 @@ class SariAssistant(Assistant):
             NumpyMLP(self.decoder),
             NumpyMLP(self.discriminator),
         )
+        if self.dt is not None:
+            self.arbiter.set_period(self.dt)
         self.reset()
 
     # ------------------------------------------------------------------ checkpoints
     def metadata(self) -> dict[str, Any]:
-        """Everything needed to rebuild the networks, without the weights."""
-        return {
+        """Everything needed to rebuild the networks, without the weights.
+
+        The control period is written only when the arbitration needs it (a
+        ``start_delay``), so other checkpoints keep their bytes.
+        """
+        out = {
             "kind": self.name,
             "format": FORMAT_VERSION,
             "config": self.config.to_dict(),
@@ -306,6 +369,9 @@ class SariAssistant(Assistant):
             "trained_on": self.trained_on,
             "torch": torch.__version__,
         }
+        if self.config.arbitration.start_delay > 0:
+            out["dt"] = self.dt
+        return out
 
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (weights, ``.pt``) and ``path`` with suffix ``.json`` (metadata)."""
@@ -356,6 +422,9 @@ class SariAssistant(Assistant):
             ) from exc
         assistant.norm = norm
         assistant.trained_on = int(meta.get("trained_on", 0))
+        assistant.dt = meta.get("dt")
+        if config.arbitration.start_delay > 0 and not isinstance(assistant.dt, float):
+            raise AssistError(f"{meta_path}: a start delay needs the control period 'dt'")
         assistant._freeze()
         return assistant
 
@@ -364,6 +433,6 @@ class SariAssistant(Assistant):
         other = type(self).__new__(type(self))
         other.__dict__.update(self.__dict__)
         other.config = replace(self.config, arbitration=arbitration)
-        other.arbiter = Arbiter(arbitration)
+        other.arbiter = Arbiter(arbitration, self.dt)
         other.reset()
         return other

@@ -13,6 +13,14 @@ from assist.sari.departures import MODES
 FORMAT_VERSION = 1
 """Version of the checkpoint metadata written by :meth:`SariAssistant.save`."""
 
+DISC_INPUTS = ("history", "positions")
+"""What the discriminator reads (``SariConfig.disc_input``)."""
+
+OPTIONAL = {"disc_input": "history", "neg_home": False}
+"""Fields added after checkpoints were first recorded, with their defaults: left out of
+:meth:`SariConfig.to_dict` at the default, so a checkpoint of a run with them off stays
+byte for byte what it was (``start_delay`` of the arbitration likewise)."""
+
 
 @dataclass(frozen=True)
 class SariConfig:
@@ -71,6 +79,13 @@ class SariConfig:
         rollouts: Shared-control rollouts (:mod:`assist.sari.rollouts`) of each kind,
             seen and unseen, per recorded interaction (0: none).
         rollout_beta: The robot's share of control in those rollouts.
+        disc_input: What the discriminator reads: ``history`` (the history summary,
+            state, human action and decoder residual) or ``positions`` (the hand's
+            position at the interaction's start and now, 6 numbers, the authors'
+            choice; :mod:`assist.sari.positions`).
+        neg_home: Negatives keep their steps before the deformation's onset (the
+            shared start near home, labelled unseen as well as seen, as the
+            authors' overlapping negatives do; False: those steps are dropped).
         deform: How negatives are made.
         arbitration: How confidence becomes beta.
     """
@@ -102,6 +117,8 @@ class SariConfig:
     confidence_window: int = 0
     rollouts: float = 0.0
     rollout_beta: float = 0.6
+    disc_input: str = "history"
+    neg_home: bool = False
     deform: DeformConfig = field(default_factory=DeformConfig)
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
 
@@ -128,6 +145,13 @@ class SariConfig:
             raise AssistError(
                 f"SariConfig.departure_bound must be in (-1, 1], got {self.departure_bound}"
             )
+        if self.disc_input not in DISC_INPUTS:
+            raise AssistError(
+                f"SariConfig.disc_input must be one of {', '.join(DISC_INPUTS)}, "
+                f"got {self.disc_input!r}"
+            )
+        if self.disc_input == "positions" and self.departures > 0:
+            raise AssistError("SariConfig: departures change actions only; positions cannot see them")
         if self.departure_mode not in MODES:
             raise AssistError(
                 f"SariConfig.departure_mode must be one of {', '.join(MODES)}, "
@@ -135,8 +159,14 @@ class SariConfig:
             )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form."""
-        return asdict(self)
+        """JSON-ready form (the :data:`OPTIONAL` fields only when they are not at the default)."""
+        out = asdict(self)
+        for key, default in OPTIONAL.items():
+            if out[key] == default:
+                del out[key]
+        if out["arbitration"]["start_delay"] == 0.0:
+            del out["arbitration"]["start_delay"]
+        return out
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SariConfig:

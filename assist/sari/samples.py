@@ -2,7 +2,8 @@
 
 :func:`discriminator_samples` makes the discriminator's
 seen behaviour (the recordings, plus noisier copies) and unseen behaviour
-(deformations of them, counted from where they leave the recording).
+(deformations of them, counted from where they leave the recording, or whole
+with ``SariConfig.neg_home``).
 """
 
 from __future__ import annotations
@@ -48,5 +49,7 @@ def discriminator_samples(
     made = negatives_with_onset(
         pairs, cfg.negatives_per_interaction * len(pairs), rng, cfg.deform, dt
     )
-    neg = stack(norm, [(q, a) for q, a, _ in made], [onset for _, _, onset in made])
+    # neg_home: the steps before the onset (the shared start) stay in, labelled unseen too
+    onsets = None if cfg.neg_home else [onset for _, _, onset in made]
+    neg = stack(norm, [(q, a) for q, a, _ in made], onsets)
     return stack(norm, positives), neg
