@@ -167,6 +167,12 @@ class SariAssistant(Assistant):
         qn, predicted = self._predict(q)
         return self._disc_row(q, qn, self.norm.a(np.asarray(a_h, dtype=float)), predicted)
 
+    def proposal(self, q: np.ndarray) -> np.ndarray:
+        """The robot's action a_R [rad/s] at ``q`` for the interaction so far (changes nothing)."""
+        if self.norm is None:
+            raise AssistError("proposal: the assistant is not trained")
+        return self._predict(np.asarray(q, dtype=float))[1] * self.norm.a_scale
+
     def discriminator_logit(self, x: np.ndarray) -> float:
         """The discriminator's logit (positive: seen) of input rows ``x``."""
         if self._fast is None:

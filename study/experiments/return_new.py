@@ -43,6 +43,24 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "window": {**GATE_OFF, "confidence_window": 25},
     "window_dep": {**GATE_OFF, "confidence_window": 25, "departures": 1.0},
     "rollouts_dep": {**GATE_OFF, "rollouts": 1.0, "departures": 1.0},
+    # the authors' choices, each alone and combined, gate off
+    "labels_off": {**GATE_OFF, "state_noise": 0.0},
+    "positions": {**GATE_OFF, "disc_input": "positions"},
+    "start2s": {**GATE_OFF, "arbitration": {"agreement_window": 0, "start_delay": 2.0}},
+    "neg_home": {**GATE_OFF, "neg_home": True},
+    "authors_all": {
+        **GATE_OFF,
+        "state_noise": 0.0,
+        "disc_input": "positions",
+        "neg_home": True,
+        "arbitration": {"agreement_window": 0, "start_delay": 2.0},
+    },
+    "history_all": {
+        **GATE_OFF,
+        "state_noise": 0.0,
+        "neg_home": True,
+        "arbitration": {"agreement_window": 0, "start_delay": 2.0},
+    },
 }
 """Named variants of the tuning log (SariConfig overrides, explicit about the gate and the
 window so that they mean the same whatever the defaults; ``shipped`` is the default, kept
@@ -83,9 +101,9 @@ def _ci(values: np.ndarray) -> tuple[float, float, float]:
 
 def measure(run_dir: str | Path) -> dict[str, Any]:
     """The numbers of one run folder (see the module docstring)."""
-    import analysis
+    from analysis.load import load  # not ``analysis.load``: the submodule shadows the name
 
-    trials = analysis.load(run_dir).trials
+    trials = load(run_dir).trials
     trials = trials[trials["included"]]
     out: dict[str, Any] = {}
     for name, phase, base_phase in (("learn", "learn", "learn"), ("known", "known", "known_demos")):
@@ -103,10 +121,14 @@ def measure(run_dir: str | Path) -> dict[str, Any]:
         out[f"{name}_beta"] = float(mine["mean_beta"].astype(float).mean())
         per_task = {}
         for task, rows in mine.groupby("task"):
+            ta = rows.groupby("participant")["effort"].mean()
+            tb = base[base["task"] == task].groupby("participant")["effort"].mean()
+            t_mean, t_lo, t_hi = _ci((ta / tb.reindex(ta.index)).to_numpy(dtype=float))
             per_task[str(task)] = {
                 "success": float(rows["success"].astype(float).mean()),
                 "effort": float(rows["effort"].mean()),
                 "beta": float(rows["mean_beta"].astype(float).mean()),
+                "ratio": {"mean": t_mean, "lo": t_lo, "hi": t_hi},
             }
         out[f"{name}_tasks"] = per_task
     out["participants"] = int(trials["participant"].nunique())
