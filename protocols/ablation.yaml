@@ -80,6 +80,38 @@ assistants:
     label: No residual
   sari_noresidual_task: {<<: *noresidual, scope: task, label: No residual (task)}
   sari_noresidual_all: {<<: *noresidual, scope: all, label: No residual (all)}
+  # The authors' choices (gate off in each), alone and combined; known and learn only.
+  sari_nolabels:
+    kind: sari
+    config: {state_noise: 0.0, arbitration: {agreement_window: 0}}
+    label: No corrective labels
+  sari_positions:
+    kind: sari
+    config: {disc_input: positions, arbitration: {agreement_window: 0}}
+    label: Positions discriminator
+  sari_start2s:
+    kind: sari
+    config: {arbitration: {agreement_window: 0, start_delay: 2.0}}
+    label: 2 s human-only start
+  sari_neghome:
+    kind: sari
+    config: {neg_home: true, arbitration: {agreement_window: 0}}
+    label: Negatives with the start
+  sari_authors:
+    kind: sari
+    config:
+      state_noise: 0.0
+      disc_input: positions
+      neg_home: true
+      arbitration: {agreement_window: 0, start_delay: 2.0}
+    label: All four (authors' choices)
+  sari_history4:
+    kind: sari
+    config:
+      state_noise: 0.0
+      neg_home: true
+      arbitration: {agreement_window: 0, start_delay: 2.0}
+    label: All but positions (history discriminator)
 
 phases:
   # As in paper.yaml: the known goals done alone (demonstrations, No Assist reference).
@@ -94,7 +126,19 @@ phases:
   - name: known
     requires: [known_demos]
     tasks: [notepad, tape]
-    conditions: [bayes, sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual]
+    conditions:
+      - bayes
+      - sari
+      - sari_nogate
+      - sari_window
+      - sari_gateonly
+      - sari_noresidual
+      - sari_nolabels
+      - sari_positions
+      - sari_start2s
+      - sari_neghome
+      - sari_authors
+      - sari_history4
     known_goals: [notepad, tape]
     trials_per_task: 3
     order: alternating
@@ -107,7 +151,19 @@ phases:
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
-    conditions: [sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual, noassist]
+    conditions:
+      - sari
+      - sari_nogate
+      - sari_window
+      - sari_gateonly
+      - sari_noresidual
+      - sari_nolabels
+      - sari_positions
+      - sari_start2s
+      - sari_neghome
+      - sari_authors
+      - sari_history4
+      - noassist
     counterbalance: false
     trials_per_task: 9
     order: blocked
@@ -274,6 +330,19 @@ analysis:
     H3_noresidual:
       <<: *H3
       conditions: {new: sari_noresidual_all, reference: sari_noresidual_task, noassist: noassist}
+    # the authors' choices, gate off: H1 and H2 (they do not run in revisit)
+    H1_nolabels: {<<: *H1, conditions: {new: sari_nolabels, reference: bayes, noassist: noassist}}
+    H2_nolabels: {<<: *H2, conditions: {new: sari_nolabels, noassist: noassist}}
+    H1_positions: {<<: *H1, conditions: {new: sari_positions, reference: bayes, noassist: noassist}}
+    H2_positions: {<<: *H2, conditions: {new: sari_positions, noassist: noassist}}
+    H1_start2s: {<<: *H1, conditions: {new: sari_start2s, reference: bayes, noassist: noassist}}
+    H2_start2s: {<<: *H2, conditions: {new: sari_start2s, noassist: noassist}}
+    H1_neghome: {<<: *H1, conditions: {new: sari_neghome, reference: bayes, noassist: noassist}}
+    H2_neghome: {<<: *H2, conditions: {new: sari_neghome, noassist: noassist}}
+    H1_authors: {<<: *H1, conditions: {new: sari_authors, reference: bayes, noassist: noassist}}
+    H2_authors: {<<: *H2, conditions: {new: sari_authors, noassist: noassist}}
+    H1_history4: {<<: *H1, conditions: {new: sari_history4, reference: bayes, noassist: noassist}}
+    H2_history4: {<<: *H2, conditions: {new: sari_history4, noassist: noassist}}
     Likert:
       rule: likert                      # every scale above the neutral point
       test: wilcoxon
