@@ -62,24 +62,12 @@ assistants:
     label: No gate
   sari_nogate_task: {<<: *nogate, scope: task, label: No gate (task)}
   sari_nogate_all: {<<: *nogate, scope: all, label: No gate (all)}
-  sari_window: &window
-    kind: sari
-    config: {confidence_window: 25, arbitration: {agreement_window: 0}}
-    label: Windowed C
-  sari_window_task: {<<: *window, scope: task, label: Windowed C (task)}
-  sari_window_all: {<<: *window, scope: all, label: Windowed C (all)}
   sari_gateonly: &gateonly
     kind: sari
     config: {arbitration: {confidence: fixed}}
     label: Gate only
   sari_gateonly_task: {<<: *gateonly, scope: task, label: Gate only (task)}
   sari_gateonly_all: {<<: *gateonly, scope: all, label: Gate only (all)}
-  sari_noresidual: &noresidual
-    kind: sari
-    config: {disc_residual: false}
-    label: No residual
-  sari_noresidual_task: {<<: *noresidual, scope: task, label: No residual (task)}
-  sari_noresidual_all: {<<: *noresidual, scope: all, label: No residual (all)}
   # The authors' choices (gate off in each), alone and combined; known and learn only.
   sari_nolabels:
     kind: sari
@@ -130,9 +118,7 @@ phases:
       - bayes
       - sari
       - sari_nogate
-      - sari_window
       - sari_gateonly
-      - sari_noresidual
       - sari_nolabels
       - sari_positions
       - sari_start2s
@@ -154,9 +140,7 @@ phases:
     conditions:
       - sari
       - sari_nogate
-      - sari_window
       - sari_gateonly
-      - sari_noresidual
       - sari_nolabels
       - sari_positions
       - sari_start2s
@@ -182,12 +166,8 @@ phases:
       - sari_all
       - sari_nogate_task
       - sari_nogate_all
-      - sari_window_task
-      - sari_window_all
       - sari_gateonly_task
       - sari_gateonly_all
-      - sari_noresidual_task
-      - sari_noresidual_all
     trials_per_task: 3
     order: alternating
     retrain_every: 0
@@ -300,16 +280,6 @@ analysis:
     H3_nogate:
       <<: *H3
       conditions: {new: sari_nogate_all, reference: sari_nogate_task, noassist: noassist}
-    # the learned part alone, windowed: H1-H3 with sari_window in the role of Ours
-    H1_window:
-      <<: *H1
-      conditions: {new: sari_window, reference: bayes, noassist: noassist}
-    H2_window:
-      <<: *H2
-      conditions: {new: sari_window, noassist: noassist}
-    H3_window:
-      <<: *H3
-      conditions: {new: sari_window_all, reference: sari_window_task, noassist: noassist}
     # the gate alone: H1-H3 with sari_gateonly in the role of Ours
     H1_gateonly:
       <<: *H1
@@ -320,16 +290,6 @@ analysis:
     H3_gateonly:
       <<: *H3
       conditions: {new: sari_gateonly_all, reference: sari_gateonly_task, noassist: noassist}
-    # no residual input: H1-H3 with sari_noresidual in the role of Ours
-    H1_noresidual:
-      <<: *H1
-      conditions: {new: sari_noresidual, reference: bayes, noassist: noassist}
-    H2_noresidual:
-      <<: *H2
-      conditions: {new: sari_noresidual, noassist: noassist}
-    H3_noresidual:
-      <<: *H3
-      conditions: {new: sari_noresidual_all, reference: sari_noresidual_task, noassist: noassist}
     # the authors' choices, gate off: H1 and H2 (they do not run in revisit)
     H1_nolabels: {<<: *H1, conditions: {new: sari_nolabels, reference: bayes, noassist: noassist}}
     H2_nolabels: {<<: *H2, conditions: {new: sari_nolabels, noassist: noassist}}

@@ -237,19 +237,25 @@ def test_without_the_residual_the_discriminator_sees_zeros_there() -> None:
 
 def test_the_ablation_protocol_runs_every_variant_in_known_learn_and_revisit() -> None:
     protocol = load_protocol(ABLATION)
-    variants = ("sari_nogate", "sari_gateonly", "sari_noresidual")
+    # the windowed and no-residual variants were measured in an earlier run and left out
+    # to keep the protocol's cost down (docs/ablation.md); the authors' choices run in
+    # known and learn only
+    variants = ("sari_nogate", "sari_gateonly")
+    learned_only = ("sari_nolabels", "sari_positions", "sari_start2s", "sari_neghome")
     for name in ("known", "learn"):
         phase = protocol.phase(name)
-        assert {"sari", *variants} <= set(phase.conditions) and not phase.share_data
+        assert {"sari", *variants, *learned_only} <= set(phase.conditions)
+        assert not phase.share_data
     revisit = protocol.phase("revisit").conditions
     for v in variants:
         assert {f"{v}_task", f"{v}_all"} <= set(revisit)
         assert protocol.variant(f"{v}_all").scope == "all"
-    assert protocol.variant("sari_nogate").config == {"arbitration": {"agreement_window": 0}}
-    assert protocol.variant("sari_gateonly").config == {"arbitration": {"confidence": "fixed"}}
-    assert protocol.variant("sari_noresidual").config == {"disc_residual": False}
+    assert protocol.variant("sari_nogate").config["arbitration"] == {"agreement_window": 0}
+    assert protocol.variant("sari_gateonly").config["arbitration"]["confidence"] == "fixed"
     names = [h.name for h in protocol.plan.hypotheses]
-    for short in ("nogate", "gateonly", "noresidual"):
+    for v in learned_only:
+        assert {f"H1_{v[5:]}", f"H2_{v[5:]}"} <= set(names)
+    for short in ("nogate", "gateonly"):
         assert {f"H1_{short}", f"H2_{short}", f"H3_{short}"} <= set(names)
         h3 = protocol.plan.hypothesis(f"H3_{short}")
         assert (h3.new, h3.reference) == (f"sari_{short}_all", f"sari_{short}_task")
@@ -257,7 +263,7 @@ def test_the_ablation_protocol_runs_every_variant_in_known_learn_and_revisit() -
             protocol.plan.hypothesis(f"H2_{short}").margin == protocol.plan.hypothesis("H2").margin
         )
     text = describe(protocol)
-    assert "assistant sari_nogate: sari: arbitration.agreement_window=0" in text
+    assert "assistant sari_nogate: sari: " in text and "arbitration.agreement_window=0" in text
 
 
 def test_a_protocol_without_variants_dumps_and_hashes_as_before() -> None:

@@ -102,9 +102,13 @@ def test_the_positions_input_refuses_departures() -> None:
 def test_the_home_steps_are_among_the_negatives_only_with_neg_home(home: bool) -> None:
     data = dataset(per_goal=2, seed=5)
     pairs = [(np.asarray(i.q), np.asarray(i.a_h)) for i in data]
-    norm = Normalizer.fit(np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
+    norm = Normalizer.fit(
+        np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs])
+    )
     cfg = SariConfig(neg_home=home)
-    pos, neg = discriminator_samples(pairs, norm, cfg, np.random.default_rng(3), 0.02, augment=False)
+    pos, neg = discriminator_samples(
+        pairs, norm, cfg, np.random.default_rng(3), 0.02, augment=False
+    )
     made = negatives_with_onset(pairs, 3 * len(pairs), np.random.default_rng(3), cfg.deform, 0.02)
     active = [np.any(a != 0.0, axis=1) for _, a, _ in made]
     before = [int(act[:onset].sum()) for act, (_, _, onset) in zip(active, made, strict=True)]
@@ -116,7 +120,9 @@ def test_the_home_steps_are_among_the_negatives_only_with_neg_home(home: bool) -
     first = int(np.argmax(active[i]))
     row = sum(len(q) for q, _, _ in made[:i]) + first
     assert bool(neg.active[row]) is home
-    hit = np.all(np.isclose(pos.q, neg.q[row]), axis=1) & np.all(np.isclose(pos.a, neg.a[row]), axis=1)
+    hit = np.all(np.isclose(pos.q, neg.q[row]), axis=1) & np.all(
+        np.isclose(pos.a, neg.a[row]), axis=1
+    )
     assert hit.any()
 
 

@@ -16,6 +16,11 @@
   confidence through :class:`assist.arbitration.Arbiter`. On idle steps the
   last confidence is kept. ``SariConfig.confidence_window`` (off by default)
   judges the interaction so far: the step logits' exponential mean.
+  ``SariConfig.disc_input = "positions"`` (off by default) makes the
+  discriminator read only where the hand started and where it is
+  (:mod:`assist.sari.positions`, the paper's authors' choice);
+  ``SariConfig.neg_home`` keeps the negatives' shared start, and
+  ``ArbitrationConfig.start_delay`` leaves the first seconds to the person.
 
 At run time the networks are evaluated with numpy copies of their weights and
 the history is carried from step to step, so :meth:`SariAssistant.act` does a
@@ -25,6 +30,7 @@ Inside: ``config`` (:class:`SariConfig`, sizes and training settings),
 ``samples`` (training steps stacked from interactions; the discriminator's seen
 and unseen examples), ``departures`` and ``rollouts`` (optional extra negatives:
 the person pushing away from the robot's proposal; shared-control rollouts),
+``positions`` (the positions-only discriminator input),
 ``training`` (the gradient loops of the encoder-decoder
 and the discriminator) and ``assistant`` (:class:`SariAssistant`: run time,
 fitting rounds, checkpoints).

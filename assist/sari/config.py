@@ -17,9 +17,11 @@ DISC_INPUTS = ("history", "positions")
 """What the discriminator reads (``SariConfig.disc_input``)."""
 
 OPTIONAL = {"disc_input": "history", "neg_home": False}
-"""Fields added after checkpoints were first recorded, with their defaults: left out of
-:meth:`SariConfig.to_dict` at the default, so a checkpoint of a run with them off stays
-byte for byte what it was (``start_delay`` of the arbitration likewise)."""
+"""Fields added after checkpoints were first recorded, with the value every checkpoint
+without them had: left out of :meth:`SariConfig.to_dict` at that value, so a checkpoint
+of a run with them off stays byte for byte what it was, and filled in with it by
+:meth:`SariConfig.from_dict` whatever today's default (``start_delay`` of the arbitration
+likewise, 0)."""
 
 
 @dataclass(frozen=True)
@@ -151,7 +153,9 @@ class SariConfig:
                 f"got {self.disc_input!r}"
             )
         if self.disc_input == "positions" and self.departures > 0:
-            raise AssistError("SariConfig: departures change actions only; positions cannot see them")
+            raise AssistError(
+                "SariConfig: departures change actions only; positions cannot see them"
+            )
         if self.departure_mode not in MODES:
             raise AssistError(
                 f"SariConfig.departure_mode must be one of {', '.join(MODES)}, "
@@ -176,5 +180,5 @@ class SariConfig:
             k: tuple(v) if isinstance(v, list) else v for k, v in data.pop("deform").items()
         }
         deform = DeformConfig(**fields)
-        arbitration = ArbitrationConfig(**data.pop("arbitration"))
-        return cls(**data, deform=deform, arbitration=arbitration)
+        arbitration = ArbitrationConfig(**{"start_delay": 0.0, **data.pop("arbitration")})
+        return cls(**{**OPTIONAL, **data}, deform=deform, arbitration=arbitration)

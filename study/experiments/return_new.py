@@ -55,6 +55,14 @@ VARIANTS: dict[str, dict[str, Any]] = {
         "neg_home": True,
         "arbitration": {"agreement_window": 0, "start_delay": 2.0},
     },
+    # what the probe points to: the positions discriminator with sari's corrective labels,
+    # plus one of the authors' ways of keeping beta down near home
+    "pos_start": {
+        **GATE_OFF,
+        "disc_input": "positions",
+        "arbitration": {"agreement_window": 0, "start_delay": 2.0},
+    },
+    "pos_home": {**GATE_OFF, "disc_input": "positions", "neg_home": True},
     "history_all": {
         **GATE_OFF,
         "state_noise": 0.0,

@@ -61,9 +61,7 @@ def settled_offset(beta: float, v_perp: float, gain: float) -> float:
     return (1.0 - beta) * v_perp / (beta * gain)
 
 
-def path_distance(
-    points: np.ndarray, paths: Sequence[np.ndarray]
-) -> tuple[np.ndarray, np.ndarray]:
+def path_distance(points: np.ndarray, paths: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """Distance of each point (N, D) from the nearest polyline, and that segment's unit tangent.
 
     Each path (T_i, D) is a polyline through its rows; a path of one row is a point.
@@ -138,8 +136,13 @@ class Probe(Assistant):
         return a_r, beta
 
 
-def gain_probe(model: SariAssistant, demos: Sequence[Interaction], rng: np.random.Generator,
-               eps: float = 0.02, samples: int = 200) -> float:
+def gain_probe(
+    model: SariAssistant,
+    demos: Sequence[Interaction],
+    rng: np.random.Generator,
+    eps: float = 0.02,
+    samples: int = 200,
+) -> float:
     """The decoder's pull-back gain [1/s] across the seen paths, median over sampled states.
 
     At a recorded state q (latent of the interaction so far, replayed) the change of
@@ -166,8 +169,13 @@ def gain_probe(model: SariAssistant, demos: Sequence[Interaction], rng: np.rando
     return float(np.median(gains))
 
 
-def summarize(rows: list[dict[str, Any]], demos: Sequence[Interaction], dt: float,
-              gain: float, settle: float = 1.0) -> dict[str, Any]:
+def summarize(
+    rows: list[dict[str, Any]],
+    demos: Sequence[Interaction],
+    dt: float,
+    gain: float,
+    settle: float = 1.0,
+) -> dict[str, Any]:
     """Per-step arrays and their summary (medians over the active steps after ``settle`` s)."""
     q = np.array([r["q"] for r in rows])
     a_h = np.array([r["a_h"] for r in rows])
@@ -178,8 +186,9 @@ def summarize(rows: list[dict[str, Any]], demos: Sequence[Interaction], dt: floa
     along = np.einsum("ij,ij->i", a_h, tangent)
     v_perp = np.linalg.norm(a_h - along[:, None] * tangent, axis=1)
     nh, nr = np.linalg.norm(a_h, axis=1), np.linalg.norm(a_r, axis=1)
-    cos = np.where(nh * nr > 1e-12, np.einsum("ij,ij->i", a_h, a_r) / np.maximum(nh * nr, 1e-12),
-                   np.nan)
+    cos = np.where(
+        nh * nr > 1e-12, np.einsum("ij,ij->i", a_h, a_r) / np.maximum(nh * nr, 1e-12), np.nan
+    )
     unit_h = a_h / np.maximum(nh, 1e-12)[:, None]
     oppose = np.maximum(0.0, -np.einsum("ij,ij->i", a_r, unit_h))
     beta = np.array([r["beta"] for r in rows])
@@ -189,10 +198,16 @@ def summarize(rows: list[dict[str, Any]], demos: Sequence[Interaction], dt: floa
     late = active & (t >= settle)
     groups = sorted({k for r in rows for k in r if k.startswith("contrib_")})
     steps: dict[str, list[float]] = {
-        "t": t.tolist(), "active": active.astype(float).tolist(), "beta": beta.tolist(),
-        "confidence": [r["confidence"] for r in rows], "cos": cos.tolist(),
-        "oppose": oppose.tolist(), "dist_q": dist_q.tolist(), "dist_hand": dist_hand.tolist(),
-        "v_perp": v_perp.tolist(), "predicted": predicted.tolist(),
+        "t": t.tolist(),
+        "active": active.astype(float).tolist(),
+        "beta": beta.tolist(),
+        "confidence": [r["confidence"] for r in rows],
+        "cos": cos.tolist(),
+        "oppose": oppose.tolist(),
+        "dist_q": dist_q.tolist(),
+        "dist_hand": dist_hand.tolist(),
+        "v_perp": v_perp.tolist(),
+        "predicted": predicted.tolist(),
     }
     for g in groups:
         steps[g] = [float(r.get(g, np.nan)) for r in rows]
@@ -204,9 +219,15 @@ def summarize(rows: list[dict[str, Any]], demos: Sequence[Interaction], dt: floa
 
     home = active & (t < 1.0)
     summary = {
-        "steps": len(rows), "active_steps": int(active.sum()),
-        "dist_q": med(dist_q), "dist_hand": med(dist_hand), "predicted": med(predicted),
-        "v_perp": med(v_perp), "beta": med(beta), "cos": med(cos), "oppose": med(oppose),
+        "steps": len(rows),
+        "active_steps": int(active.sum()),
+        "dist_q": med(dist_q),
+        "dist_hand": med(dist_hand),
+        "predicted": med(predicted),
+        "v_perp": med(v_perp),
+        "beta": med(beta),
+        "cos": med(cos),
+        "oppose": med(oppose),
         "confidence": med(np.array(steps["confidence"])),
         "confidence_first_s": med(np.array(steps["confidence"]), home),
         "dist_q_max": float(dist_q[active].max()) if active.any() else float("nan"),
@@ -217,8 +238,13 @@ def summarize(rows: list[dict[str, Any]], demos: Sequence[Interaction], dt: floa
     return {"summary": summary, "steps": steps}
 
 
-def probe(variant: dict[str, Any], seed: int, tasks: Sequence[str] = NEW,
-          betas: Sequence[float | None] = (None, 0.8), demos_per_task: int = 3) -> dict[str, Any]:
+def probe(
+    variant: dict[str, Any],
+    seed: int,
+    tasks: Sequence[str] = NEW,
+    betas: Sequence[float | None] = (None, 0.8),
+    demos_per_task: int = 3,
+) -> dict[str, Any]:
     """Fit on the known tasks' demonstrations, probe a pushing person on each new task.
 
     Args:
@@ -241,7 +267,9 @@ def probe(variant: dict[str, Any], seed: int, tasks: Sequence[str] = NEW,
     pushing = dataclasses.replace(person, probe_after=1e6, probe_max=1e6)
     out: dict[str, Any] = {"seed": seed, "variant": variant, "runs": []}
     with Scene() as scene:
-        demos = [d for task in KNOWN for d in record_demos(scene, task, demos_per_task, person, rng)]
+        demos = [
+            d for task in KNOWN for d in record_demos(scene, task, demos_per_task, person, rng)
+        ]
         model = SariAssistant(config)
         model.fit(demos)
         means = model.training_inputs(demos).mean(axis=0)
@@ -252,11 +280,19 @@ def probe(variant: dict[str, Any], seed: int, tasks: Sequence[str] = NEW,
             trial_seed = int(rng.integers(2**31))
             for beta in betas:
                 wrapped = Probe(model, means, beta)
-                result = run_trial(scene, get_task(task), SimulatedParticipant(pushing), wrapped,
-                                   SafetyFilter(), rng=np.random.default_rng(trial_seed))
+                result = run_trial(
+                    scene,
+                    get_task(task),
+                    SimulatedParticipant(pushing),
+                    wrapped,
+                    SafetyFilter(),
+                    rng=np.random.default_rng(trial_seed),
+                )
                 info = summarize(wrapped.rows, demos, result.dt, gain)
                 info["summary"].update(
-                    task=task, fixed_beta=beta, success=bool(result.success),
+                    task=task,
+                    fixed_beta=beta,
+                    success=bool(result.success),
                     duration=float(result.duration_s),
                 )
                 out["runs"].append(info)
@@ -271,8 +307,13 @@ def main() -> None:
     parser.add_argument("variant", choices=sorted(VARIANTS))
     parser.add_argument("--seed", type=int, default=20)
     parser.add_argument("--out", required=True, help="folder for the JSON log")
-    parser.add_argument("--beta", type=float, action="append", default=None,
-                        help="also run with beta held at this value (repeatable)")
+    parser.add_argument(
+        "--beta",
+        type=float,
+        action="append",
+        default=None,
+        help="also run with beta held at this value (repeatable)",
+    )
     args = parser.parse_args()
     if args.seed in (1, 2, 3):
         parser.error("run seeds 1-3 are the held-out report seeds; probe on 20-29")
@@ -283,8 +324,16 @@ def main() -> None:
     path = folder / f"probe-{args.variant}-s{args.seed}.json"
     path.write_text(json.dumps(result))
     summaries = [r["summary"] for r in result["runs"]]
-    print(json.dumps({"gain_learned": result["gain_learned"],
-                      "gain_nominal": result["gain_nominal"], "runs": summaries}, indent=1))
+    print(
+        json.dumps(
+            {
+                "gain_learned": result["gain_learned"],
+                "gain_nominal": result["gain_nominal"],
+                "runs": summaries,
+            },
+            indent=1,
+        )
+    )
 
 
 if __name__ == "__main__":
