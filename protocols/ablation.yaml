@@ -77,6 +77,10 @@ assistants:
     kind: sari
     config: {disc_input: positions, arbitration: {agreement_window: 0}}
     label: Positions discriminator
+  sari_posgate:
+    kind: sari
+    config: {disc_input: positions, arbitration: {agreement_window: 25}}
+    label: Positions discriminator with the gate
   sari_start2s:
     kind: sari
     config: {arbitration: {agreement_window: 0, start_delay: 2.0}}
@@ -121,6 +125,7 @@ phases:
       - sari_gateonly
       - sari_nolabels
       - sari_positions
+      - sari_posgate
       - sari_start2s
       - sari_neghome
       - sari_authors
@@ -143,6 +148,7 @@ phases:
       - sari_gateonly
       - sari_nolabels
       - sari_positions
+      - sari_posgate
       - sari_start2s
       - sari_neghome
       - sari_authors
@@ -295,6 +301,8 @@ analysis:
     H2_nolabels: {<<: *H2, conditions: {new: sari_nolabels, noassist: noassist}}
     H1_positions: {<<: *H1, conditions: {new: sari_positions, reference: bayes, noassist: noassist}}
     H2_positions: {<<: *H2, conditions: {new: sari_positions, noassist: noassist}}
+    H1_posgate: {<<: *H1, conditions: {new: sari_posgate, reference: bayes, noassist: noassist}}
+    H2_posgate: {<<: *H2, conditions: {new: sari_posgate, noassist: noassist}}
     H1_start2s: {<<: *H1, conditions: {new: sari_start2s, reference: bayes, noassist: noassist}}
     H2_start2s: {<<: *H2, conditions: {new: sari_start2s, noassist: noassist}}
     H1_neghome: {<<: *H1, conditions: {new: sari_neghome, reference: bayes, noassist: noassist}}

@@ -63,6 +63,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
         "arbitration": {"agreement_window": 0, "start_delay": 2.0},
     },
     "pos_home": {**GATE_OFF, "disc_input": "positions", "neg_home": True},
+    "pos_gate": {"disc_input": "positions", "arbitration": {"agreement_window": 25}},
     "history_all": {
         **GATE_OFF,
         "state_noise": 0.0,
