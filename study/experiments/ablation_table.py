@@ -11,6 +11,9 @@ new tasks and a ``known`` phase), per learned condition:
   demonstrations' (``known_demos``), its CI, success and beta, and the paired
   difference to the default ``sari`` (mean and 95 % t CI).
 
+Only the participants with every trial count (a run stopped early keeps its
+whole participants).
+
 ``python -m study.experiments.ablation_table RUN [--json]``
 """
 
@@ -39,7 +42,9 @@ def ablation_table(run_dir: str | Path, round_size: int = 3) -> dict[str, Any]:
     from analysis.load import load
 
     trials = load(run_dir).trials
-    trials = trials[trials["included"]].copy()
+    counts = trials.groupby("participant").size()
+    complete = counts[counts == counts.max()].index  # a stopped run: whole participants only
+    trials = trials[trials["included"] & trials["participant"].isin(complete)].copy()
     learn = trials[trials["phase"] == "learn"].copy()
     learn["order"] = learn.groupby(["participant", "condition", "task"]).cumcount()
     first = learn[learn["order"] < round_size]
