@@ -79,14 +79,14 @@ def auc_seed(seed: int, variants: dict[str, dict[str, Any]], quick: bool = False
     return out
 
 
-def auc_table(seeds: int, workers: int = 1, quick: bool = False) -> dict[str, Any]:
-    """Per-variant AUC on the first ``seeds`` evaluation seeds: mean, 95 % t CI, per seed."""
+def auc_table(seeds: int, workers: int = 1, quick: bool = False, skip: int = 0) -> dict[str, Any]:
+    """Per-variant AUC on ``seeds`` evaluation seeds after the first ``skip``: mean, 95 % t CI."""
     from scipy import stats
 
     from study.experiments.common import evaluation_seeds, map_seeds
 
     variants = variant_overrides()
-    chosen = list(evaluation_seeds(seeds))
+    chosen = list(evaluation_seeds(skip + seeds))[skip:]
     t0 = time.perf_counter()
     per_seed = map_seeds(partial(auc_seed, variants=variants, quick=quick), chosen, workers)
     table: dict[str, Any] = {"evaluation_seeds": chosen, "quick": quick, "variants": variants}
@@ -116,9 +116,10 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--skip", type=int, default=0, help="start after this many seeds")
     parser.add_argument("--out", help="also write the JSON here")
     args = parser.parse_args()
-    table = auc_table(args.seeds, args.workers, args.quick)
+    table = auc_table(args.seeds, args.workers, args.quick, args.skip)
     text = json.dumps(table, indent=1)
     if args.out:
         Path(args.out).write_text(text)
