@@ -62,24 +62,48 @@ assistants:
     label: No gate
   sari_nogate_task: {<<: *nogate, scope: task, label: No gate (task)}
   sari_nogate_all: {<<: *nogate, scope: all, label: No gate (all)}
-  sari_window: &window
-    kind: sari
-    config: {confidence_window: 25, arbitration: {agreement_window: 0}}
-    label: Windowed C
-  sari_window_task: {<<: *window, scope: task, label: Windowed C (task)}
-  sari_window_all: {<<: *window, scope: all, label: Windowed C (all)}
   sari_gateonly: &gateonly
     kind: sari
     config: {arbitration: {confidence: fixed}}
     label: Gate only
   sari_gateonly_task: {<<: *gateonly, scope: task, label: Gate only (task)}
   sari_gateonly_all: {<<: *gateonly, scope: all, label: Gate only (all)}
-  sari_noresidual: &noresidual
+  # The authors' choices (gate off in each), alone and combined; known and learn only.
+  sari_nolabels:
     kind: sari
-    config: {disc_residual: false}
-    label: No residual
-  sari_noresidual_task: {<<: *noresidual, scope: task, label: No residual (task)}
-  sari_noresidual_all: {<<: *noresidual, scope: all, label: No residual (all)}
+    config: {state_noise: 0.0, arbitration: {agreement_window: 0}}
+    label: No corrective labels
+  sari_positions:
+    kind: sari
+    config: {disc_input: positions, arbitration: {agreement_window: 0}}
+    label: Positions discriminator
+  sari_posgate:
+    kind: sari
+    config: {disc_input: positions, arbitration: {agreement_window: 25}}
+    label: Positions discriminator with the gate
+  sari_start2s:
+    kind: sari
+    config: {arbitration: {agreement_window: 0, start_delay: 2.0}}
+    label: 2 s human-only start
+  sari_neghome:
+    kind: sari
+    config: {neg_home: true, arbitration: {agreement_window: 0}}
+    label: Negatives with the start
+  sari_authors:
+    kind: sari
+    config:
+      state_noise: 0.0
+      disc_input: positions
+      neg_home: true
+      arbitration: {agreement_window: 0, start_delay: 2.0}
+    label: All four (authors' choices)
+  sari_history4:
+    kind: sari
+    config:
+      state_noise: 0.0
+      neg_home: true
+      arbitration: {agreement_window: 0, start_delay: 2.0}
+    label: All but positions (history discriminator)
 
 phases:
   # As in paper.yaml: the known goals done alone (demonstrations, No Assist reference).
@@ -94,7 +118,18 @@ phases:
   - name: known
     requires: [known_demos]
     tasks: [notepad, tape]
-    conditions: [bayes, sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual]
+    conditions:
+      - bayes
+      - sari
+      - sari_nogate
+      - sari_gateonly
+      - sari_nolabels
+      - sari_positions
+      - sari_posgate
+      - sari_start2s
+      - sari_neghome
+      - sari_authors
+      - sari_history4
     known_goals: [notepad, tape]
     trials_per_task: 3
     order: alternating
@@ -107,7 +142,18 @@ phases:
   - name: learn
     requires: [known]
     tasks: [cup, drawer]
-    conditions: [sari, sari_nogate, sari_window, sari_gateonly, sari_noresidual, noassist]
+    conditions:
+      - sari
+      - sari_nogate
+      - sari_gateonly
+      - sari_nolabels
+      - sari_positions
+      - sari_posgate
+      - sari_start2s
+      - sari_neghome
+      - sari_authors
+      - sari_history4
+      - noassist
     counterbalance: false
     trials_per_task: 9
     order: blocked
@@ -126,12 +172,8 @@ phases:
       - sari_all
       - sari_nogate_task
       - sari_nogate_all
-      - sari_window_task
-      - sari_window_all
       - sari_gateonly_task
       - sari_gateonly_all
-      - sari_noresidual_task
-      - sari_noresidual_all
     trials_per_task: 3
     order: alternating
     retrain_every: 0
@@ -244,16 +286,6 @@ analysis:
     H3_nogate:
       <<: *H3
       conditions: {new: sari_nogate_all, reference: sari_nogate_task, noassist: noassist}
-    # the learned part alone, windowed: H1-H3 with sari_window in the role of Ours
-    H1_window:
-      <<: *H1
-      conditions: {new: sari_window, reference: bayes, noassist: noassist}
-    H2_window:
-      <<: *H2
-      conditions: {new: sari_window, noassist: noassist}
-    H3_window:
-      <<: *H3
-      conditions: {new: sari_window_all, reference: sari_window_task, noassist: noassist}
     # the gate alone: H1-H3 with sari_gateonly in the role of Ours
     H1_gateonly:
       <<: *H1
@@ -264,16 +296,21 @@ analysis:
     H3_gateonly:
       <<: *H3
       conditions: {new: sari_gateonly_all, reference: sari_gateonly_task, noassist: noassist}
-    # no residual input: H1-H3 with sari_noresidual in the role of Ours
-    H1_noresidual:
-      <<: *H1
-      conditions: {new: sari_noresidual, reference: bayes, noassist: noassist}
-    H2_noresidual:
-      <<: *H2
-      conditions: {new: sari_noresidual, noassist: noassist}
-    H3_noresidual:
-      <<: *H3
-      conditions: {new: sari_noresidual_all, reference: sari_noresidual_task, noassist: noassist}
+    # the authors' choices, gate off: H1 and H2 (they do not run in revisit)
+    H1_nolabels: {<<: *H1, conditions: {new: sari_nolabels, reference: bayes, noassist: noassist}}
+    H2_nolabels: {<<: *H2, conditions: {new: sari_nolabels, noassist: noassist}}
+    H1_positions: {<<: *H1, conditions: {new: sari_positions, reference: bayes, noassist: noassist}}
+    H2_positions: {<<: *H2, conditions: {new: sari_positions, noassist: noassist}}
+    H1_posgate: {<<: *H1, conditions: {new: sari_posgate, reference: bayes, noassist: noassist}}
+    H2_posgate: {<<: *H2, conditions: {new: sari_posgate, noassist: noassist}}
+    H1_start2s: {<<: *H1, conditions: {new: sari_start2s, reference: bayes, noassist: noassist}}
+    H2_start2s: {<<: *H2, conditions: {new: sari_start2s, noassist: noassist}}
+    H1_neghome: {<<: *H1, conditions: {new: sari_neghome, reference: bayes, noassist: noassist}}
+    H2_neghome: {<<: *H2, conditions: {new: sari_neghome, noassist: noassist}}
+    H1_authors: {<<: *H1, conditions: {new: sari_authors, reference: bayes, noassist: noassist}}
+    H2_authors: {<<: *H2, conditions: {new: sari_authors, noassist: noassist}}
+    H1_history4: {<<: *H1, conditions: {new: sari_history4, reference: bayes, noassist: noassist}}
+    H2_history4: {<<: *H2, conditions: {new: sari_history4, noassist: noassist}}
     Likert:
       rule: likert                      # every scale above the neutral point
       test: wilcoxon
