@@ -233,7 +233,7 @@ def test_the_import_arrows_include_lazy_and_typing_only_imports() -> None:
     arrows = _arrows()
     # analysis/__init__ names its modules under TYPE_CHECKING only; study.cli imports lazily.
     assert ("analysis", "analysis.report") in arrows
-    assert ("study.experiments.return_new", "analysis") in arrows  # inside a function
+    assert ("study.experiments.return_new", "analysis.load") in arrows  # inside a function
 
 
 def test_every_known_offender_is_still_there() -> None:

@@ -9,7 +9,6 @@ them at their defaults nothing a recorded run holds changes.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import tempfile
 from pathlib import Path
 
@@ -126,6 +125,31 @@ def test_the_home_steps_are_among_the_negatives_only_with_neg_home(home: bool) -
     assert hit.any()
 
 
+GOLDEN = Path(__file__).parent / "data" / "return_defaults_golden.npz"
+
+
+def _default_rollout() -> tuple[np.ndarray, np.ndarray, SariAssistant]:
+    """A small default fit replayed on two of its interactions, on one torch thread."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        data = dataset(per_goal=2, seed=5)
+        model = SariAssistant(SariConfig(steps=60, disc_steps=40, warm_steps=10, trainer="lean"))
+        model.fit(data)
+        actions, betas = [], []
+        for inter in data[:2]:
+            model.reset()
+            for q, a in zip(inter.q, inter.a_h, strict=True):
+                a_r, beta = model.act(q, a)
+                actions.append(np.asarray(a_r, dtype=np.float64))
+                betas.append(float(beta))
+    finally:
+        torch.set_num_threads(threads)
+    return np.array(actions), np.array(betas), model
+
+
 def test_the_new_options_at_their_defaults_leave_recordings_as_they_were() -> None:
     """Digests computed on the commit before the options existed (50c95d7), same environment."""
     cfg = SariConfig()
@@ -136,17 +160,13 @@ def test_the_new_options_at_their_defaults_leave_recordings_as_they_were() -> No
     assert SariConfig.from_dict(out) == cfg
     on = SariConfig(neg_home=True, arbitration=ArbitrationConfig(start_delay=2.0)).to_dict()
     assert on["neg_home"] is True and on["arbitration"]["start_delay"] == 2.0
-    data = dataset(per_goal=2, seed=5)
-    model = SariAssistant(SariConfig(steps=60, disc_steps=40, warm_steps=10, trainer="lean"))
-    model.fit(data)
-    digest = hashlib.sha256()
-    for inter in data[:2]:
-        model.reset()
-        for q, a in zip(inter.q, inter.a_h, strict=True):
-            a_r, beta = model.act(q, a)
-            digest.update(np.asarray(a_r, dtype=np.float64).tobytes())
-            digest.update(np.float64(beta).tobytes())
-    assert digest.hexdigest() == "94c04776bb237595a895cf6827b54d84a0f6b9a8d86b5c689d4ae8208bad6f20"
+    a_r, beta, model = _default_rollout()
+    golden = np.load(GOLDEN)
+    # The golden arrays were written on the commit before the options existed (50c95d7),
+    # one torch thread; a tolerance, not a digest, so another CPU's float rounding passes
+    # while a changed input, sample or rule (differences of order 0.1) does not.
+    np.testing.assert_allclose(a_r, golden["a_r"], rtol=1e-4, atol=1e-5)
+    np.testing.assert_allclose(beta, golden["beta"], rtol=1e-4, atol=1e-5)
     assert "dt" not in model.metadata()
     paper = protocol_sha256(load_protocol(ROOT / "protocols" / "paper.yaml"))
     assert paper == "85a4a39bb35270ceb1985c4d7adf8d624f8e7b7aeccd2674c77d9c7e83e1b1db"

@@ -9,7 +9,6 @@ number of interactions, so the same data gives the same weights.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Sequence
@@ -27,12 +26,18 @@ from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
 from assist.recipe import Recipe, fit_policy
-from assist.sari.config import FORMAT_VERSION, SariConfig
+from assist.sari.checkpoint import checkpoint_metadata, read_checkpoint
+from assist.sari.config import SariConfig
 from assist.sari.departures import departure_inputs
 from assist.sari.positions import WIDTH, position_features, position_inputs
 from assist.sari.rollouts import shared_rollouts
 from assist.sari.samples import discriminator_samples
-from assist.sari.training import discriminator_auc, discriminator_inputs, fit_discriminator
+from assist.sari.training import (
+    discriminator_auc,
+    discriminator_inputs,
+    fit_discriminator,
+    input_groups,
+)
 from assist.steps import Pair, Steps, stack
 
 
@@ -72,7 +77,6 @@ class SariAssistant(Assistant):
             width = WIDTH if cfg.disc_input == "positions" else FEATURES + 21
             self.discriminator = MLP([width, cfg.hidden, cfg.hidden, 1])
 
-    # ------------------------------------------------------------------ run time
     @property
     def trained(self) -> bool:
         """Whether :meth:`fit` has run (an untrained assistant never takes control)."""
@@ -105,13 +109,10 @@ class SariAssistant(Assistant):
             logit = float(disc(self._disc_row(q, qn, an, predicted))[0])
             window = self.config.confidence_window
             if window > 0:  # judge the interaction so far, not this step alone
-                self._logit = (
-                    logit if self._logit is None else self._logit + (logit - self._logit) / window
-                )
-                logit = self._logit
+                last = logit if self._logit is None else self._logit
+                logit = self._logit = last + (logit - last) / window
             self.confidence = 1.0 / (1.0 + np.exp(-logit))
-            # agreement in the normalized action space the networks work in
-            # np.linalg.norm of a vector is sqrt(x . x): the same numbers, less overhead
+            # agreement in the normalized action space (two dot products: cheaper than norm)
             size = math.sqrt(float(an.dot(an))) * math.sqrt(float(predicted.dot(predicted)))
             cosine = float(an @ predicted) / size if size > 1e-12 else None
             hist.update_normalized(qn, an)  # = hist.update(q, a_h), reusing the scaling
@@ -145,15 +146,7 @@ class SariAssistant(Assistant):
 
     def input_groups(self) -> dict[str, slice]:
         """Where each group of inputs sits in the discriminator's input vector."""
-        if self.config.disc_input == "positions":
-            return {"start": slice(0, 3), "current": slice(3, 6)}
-        f = FEATURES
-        return {
-            "history": slice(0, f),
-            "state": slice(f, f + 7),
-            "action": slice(f + 7, f + 14),
-            "residual": slice(f + 14, f + 21),
-        }
+        return input_groups(self.config.disc_input)
 
     def discriminator_input(self, q: np.ndarray, a_h: np.ndarray) -> np.ndarray:
         """The discriminator's input for ``(q, a_h)`` now, before :meth:`act` takes the step.
@@ -200,7 +193,6 @@ class SariAssistant(Assistant):
             raise AssistError("latent: the assistant is not trained")
         return self._fast[0](self._history.features)[: self.config.latent]
 
-    # ------------------------------------------------------------------ training
     def continue_from(self, previous: SariAssistant) -> None:
         """Take a trained assistant's weights and normalizer, to warm-start the next fit.
 
@@ -360,77 +352,40 @@ class SariAssistant(Assistant):
             self.arbiter.set_period(self.dt)
         self.reset()
 
-    # ------------------------------------------------------------------ checkpoints
     def metadata(self) -> dict[str, Any]:
-        """Everything needed to rebuild the networks, without the weights.
-
-        The control period is written only when the arbitration needs it (a
-        ``start_delay``), so other checkpoints keep their bytes.
-        """
-        out = {
-            "kind": self.name,
-            "format": FORMAT_VERSION,
-            "config": self.config.to_dict(),
-            "normalizer": self.norm.to_dict() if self.norm else None,
-            "trained_on": self.trained_on,
-            "torch": torch.__version__,
-        }
-        if self.config.arbitration.start_delay > 0:
-            out["dt"] = self.dt
-        return out
+        """Everything needed to rebuild the networks, without the weights."""
+        return checkpoint_metadata(self.name, self.config, self.norm, self.trained_on, self.dt)
 
     def save(self, path: str | Path) -> Path:
         """Write ``path`` (weights, ``.pt``) and ``path`` with suffix ``.json`` (metadata)."""
         if not self.trained:
             raise AssistError("save: the assistant is not trained")
-        state = {
-            "encoder": self.encoder.state_dict(),
-            "decoder": self.decoder.state_dict(),
-            "discriminator": self.discriminator.state_dict(),
-        }
+        state = {name: net.state_dict() for name, net in self._networks().items()}
         return save_checkpoint(path, state, self.metadata())
+
+    def _networks(self) -> dict[str, torch.nn.Module]:
+        """The networks a checkpoint holds, by name."""
+        nets = (self.encoder, self.decoder, self.discriminator)
+        return dict(zip(("encoder", "decoder", "discriminator"), nets, strict=True))
 
     @classmethod
     def load(cls, path: str | Path) -> SariAssistant:
-        """Read a checkpoint written by :meth:`save`.
+        """Read a checkpoint written by :meth:`save` (:func:`assist.sari.checkpoint.read`).
 
         Raises:
             AssistError: If a file is missing, corrupt, of another kind or format,
                 or its weights do not fit the recorded sizes.
         """
-        weights, meta_path = Path(path), Path(path).with_suffix(".json")
+        saved = read_checkpoint(path, cls.name)
+        assistant = cls(saved.config)
         try:
-            meta = json.loads(meta_path.read_text())
-        except (OSError, ValueError) as exc:
-            raise AssistError(f"cannot read checkpoint metadata {meta_path}: {exc}") from exc
-        if meta.get("kind") != cls.name or meta.get("format") != FORMAT_VERSION:
-            raise AssistError(
-                f"{meta_path}: a {meta.get('kind')!r} checkpoint of format {meta.get('format')}, "
-                f"expected {cls.name!r} format {FORMAT_VERSION}"
-            )
-        try:
-            config = SariConfig.from_dict(meta["config"])
-            norm = Normalizer.from_dict(meta["normalizer"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise AssistError(f"{meta_path}: malformed metadata ({exc})") from exc
-        try:
-            state = torch.load(weights, weights_only=True)
-        except Exception as exc:  # torch raises many kinds on corrupt files
-            raise AssistError(f"cannot read checkpoint weights {weights}: {exc}") from exc
-        assistant = cls(config)
-        try:
-            assistant.encoder.load_state_dict(state["encoder"])
-            assistant.decoder.load_state_dict(state["decoder"])
-            assistant.discriminator.load_state_dict(state["discriminator"])
+            for name, net in assistant._networks().items():
+                net.load_state_dict(saved.state[name])
         except (KeyError, RuntimeError, TypeError) as exc:
             raise AssistError(
-                f"{weights}: weights do not match the recorded network sizes ({exc})"
+                f"{path}: weights do not match the recorded network sizes ({exc})"
             ) from exc
-        assistant.norm = norm
-        assistant.trained_on = int(meta.get("trained_on", 0))
-        assistant.dt = meta.get("dt")
-        if config.arbitration.start_delay > 0 and not isinstance(assistant.dt, float):
-            raise AssistError(f"{meta_path}: a start delay needs the control period 'dt'")
+        assistant.norm, assistant.trained_on, assistant.dt = saved.norm, saved.trained_on, saved.dt
         assistant._freeze()
         return assistant
 

@@ -11,6 +11,7 @@ from torch import nn
 from tqdm import tqdm
 
 from assist.errors import AssistError
+from assist.history import FEATURES
 from assist.lean import discriminator_loop, lean_ok
 from assist.networks import MLP, Encoder, auc
 from assist.recipe import annealed, check_trainer, schedule
@@ -116,3 +117,16 @@ def discriminator_auc(discriminator: MLP, xp: torch.Tensor, xn: torch.Tensor) ->
         sp = discriminator(xp).squeeze(1).numpy()
         sn = discriminator(xn).squeeze(1).numpy()
     return auc(sp, sn)
+
+
+def input_groups(disc_input: str) -> dict[str, slice]:
+    """Where each group of inputs sits in the discriminator's input vector (``disc_input``)."""
+    if disc_input == "positions":
+        return {"start": slice(0, 3), "current": slice(3, 6)}
+    f = FEATURES
+    return {
+        "history": slice(0, f),
+        "state": slice(f, f + 7),
+        "action": slice(f + 7, f + 14),
+        "residual": slice(f + 14, f + 21),
+    }
