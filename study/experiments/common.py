@@ -61,6 +61,21 @@ class Detour(Participant):
         return self.inner.command(obs)
 
 
+def detour_trial(scene: Any, config: SimulatedConfig, seed: int, assistant: Assistant) -> Any:
+    """One glass trial of a person who takes the detour (:class:`Detour`) under ``assistant``."""
+    from robot.safety import SafetyFilter
+    from study.trial.loop import run_trial
+
+    return run_trial(
+        scene,
+        get_task("glass"),
+        Detour(SimulatedParticipant(config)),
+        assistant,
+        SafetyFilter(),
+        rng=np.random.default_rng(seed),
+    )
+
+
 class LeadThenLetGo(Participant):
     """A participant who pushes for ``lead`` seconds of input, then lets go for good."""
 

@@ -31,10 +31,15 @@ from assist.deform import DeformConfig, negatives_with_onset
 from assist.dropout import DEFAULT_DROPOUT, DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import Detour, configs, record_demos, replayed_confidences
+from study.experiments.common import (
+    Detour,
+    configs,
+    detour_trial,
+    record_demos,
+    replayed_confidences,
+)
 from study.experiments.returning_authors import authors_return, authors_return_table
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
-from study.trial.tasks import get_task
 
 TRUST_SHARE = 0.1
 """Share of unseen steps each signal is calibrated to trust (the matched operating point)."""
@@ -111,9 +116,7 @@ def dropout_auc(
 
 def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
     """One independent seed of the return experiment."""
-    from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.trial.loop import run_trial
 
     rng = np.random.default_rng([seed, 2])
     out: dict[str, Any] = {"seed": seed}
@@ -134,14 +137,7 @@ def return_seed(seed: int, quick: bool = False) -> dict[str, Any]:
             betas, defaults, wins, series = [], [], [], []
             for cfg, ts in deviations:
                 for which, assistant in (("matched", tuned), ("default", model)):
-                    result = run_trial(
-                        scene,
-                        get_task("glass"),
-                        Detour(SimulatedParticipant(cfg)),
-                        assistant,
-                        SafetyFilter(),
-                        rng=np.random.default_rng(ts),
-                    )
+                    result = detour_trial(scene, cfg, ts, assistant)
                     if which == "matched":
                         betas.append(result.mean_beta)
                         wins.append(result.success)

@@ -26,9 +26,7 @@ import numpy as np
 
 from assist.authors import AuthorsAssistant, AuthorsDropout
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import Detour, authors_config, replayed_confidences
-from study.trial.participants import SimulatedParticipant
-from study.trial.tasks import get_task
+from study.experiments.common import authors_config, detour_trial, replayed_confidences
 
 AUTHORS_MODELS = ("authors", "authors_dropout")
 """The authors' rows of the table."""
@@ -40,9 +38,6 @@ def authors_return(
     scene: Any, data: dict[str, Any], seed: int, quick: bool = False
 ) -> dict[str, Any]:
     """The authors' rows of one seed: fit, confidences, and the deviated trials."""
-    from robot.safety import SafetyFilter
-    from study.trial.loop import run_trial
-
     theirs = authors_config(seed, quick)
     models: dict[str, AuthorsAssistant] = {
         "authors": AuthorsAssistant(theirs),
@@ -55,14 +50,7 @@ def authors_return(
         c_seen = np.concatenate([replayed_confidences(model, d) for d in data["seen"]])
         after, whole, wins, series = [], [], [], []
         for cfg, ts in data["deviations"]:
-            result = run_trial(
-                scene,
-                get_task("glass"),
-                Detour(SimulatedParticipant(cfg)),
-                model,
-                SafetyFilter(),
-                rng=np.random.default_rng(ts),
-            )
+            result = detour_trial(scene, cfg, ts, model)
             beta = np.asarray(result.steps["beta"])
             start = model.delay_steps()
             after.append(float(beta[start:].mean()) if len(beta) > start else 0.0)
