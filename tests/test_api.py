@@ -120,15 +120,8 @@ def test_no_module_imports_a_forbidden_package_or_another_packages_private_modul
 # imported). The list may only shrink: a new circle or upward arrow fails, and so does a listed
 # arrow that is gone or harmless (take it off).
 KNOWN_OFFENDERS = {
-    # study.protocol reads the participant parameters from study.calibrate (the fitter's files,
-    # the population bounds), and calibrate reads protocols: a circle, and an arrow up from the
-    # protocol layer. A participant model in a layer below study.protocol removes both.
-    ("study.protocol.participants", "study.calibrate.files"),
-    ("study.protocol.participants", "study.calibrate.population"),
     # Typing only: the bounds check names the protocol it checks.
     ("study.protocol.plausible", "study.protocol.schema"),
-    # Typing only: the trial draw names the participant config it is drawn for.
-    ("study.trial.variation", "study.trial.participants"),
 }
 
 # The layers of the subpackages (a module right under a package is its own node), top first.
@@ -141,6 +134,7 @@ LAYERS = {
         ["study.calibrate", "study.experiments", "study.replay", "study.session", "study.studies"],
         ["study.run"],
         ["study.protocol"],
+        ["study.people"],
         ["study.store", "study.trial.devices"],
         ["study.trial"],
         ["study", "study.errors", "study.ids"],

@@ -29,8 +29,9 @@ from study.calibrate.motor import fit_motor
 from study.calibrate.recovery import truth_document
 from study.calibrate.rule import fit_rule, hand_on, replay
 from study.calibrate.streams import TrialStream
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.protocol import ProtocolError, parse_protocol, protocol_sha256
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 from study.trial.teleop import IDLE, InterfaceConfig, Observation
 
@@ -233,7 +234,7 @@ def _main_participants() -> types.ModuleType | None:
     root = Path(__file__).resolve().parents[1]
     try:
         text = subprocess.run(
-            ["git", "-C", str(root), "show", "main:study/trial/participants.py"],
+            ["git", "-C", str(root), "show", "main:study/people/simulated.py"],
             capture_output=True,
             text=True,
             check=True,
@@ -243,7 +244,7 @@ def _main_participants() -> types.ModuleType | None:
     module = types.ModuleType("main_participants")
     sys.modules[module.__name__] = module  # dataclasses look their module up
     try:
-        exec(compile(text, "main:study/trial/participants.py", "exec"), module.__dict__)  # noqa: S102
+        exec(compile(text, "main:study/people/simulated.py", "exec"), module.__dict__)  # noqa: S102
     finally:
         del sys.modules[module.__name__]
     return module

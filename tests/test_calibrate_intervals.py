@@ -18,7 +18,7 @@ from study.calibrate.profile import CHI2_HALF, profile_interval
 from study.calibrate.recovery import summarize
 from study.calibrate.rule import RANGES
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 from study.trial.teleop import InterfaceConfig
 
 BOUNDS = [(-10.0, 10.0), (-10.0, 10.0)]

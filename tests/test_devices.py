@@ -573,8 +573,8 @@ def test_a_paced_gui_trial_follows_the_keyboard_in_real_time(
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
     from study.trial.loop import run_trial
-    from study.trial.participants import DeviceParticipant
     from study.trial.tasks import get_task
+    from study.trial.teleop import DeviceParticipant
 
     display, own = x_display
     xdotool = shutil.which("xdotool")

@@ -112,8 +112,8 @@ def test_the_discriminator_separates_held_out_real_from_deformed() -> None:
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
     from robot.scene import Scene
+    from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial
-    from study.trial.participants import SimulatedParticipant
     from study.trial.tasks import TASKS, get_task
 
     rng = np.random.default_rng(0)

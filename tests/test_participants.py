@@ -5,8 +5,10 @@ from assist.base import Assistant, NoAssist
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
+from study.people.table import STYLES
 from study.trial.loop import TrialResult, run_trial
-from study.trial.participants import STYLES, SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import TASKS, get_task
 from study.trial.teleop import InterfaceConfig, JoystickCommand, Observation
 

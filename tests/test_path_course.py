@@ -15,12 +15,14 @@ from robot.scene import Scene
 from study.calibrate.course import GRIDS, CourseTrial, course_trials, fit_course
 from study.calibrate.path_spread import PathValues, fit_path_spread, path_values
 from study.errors import UsageError
+from study.people.config import SimulatedConfig
+from study.people.simulated import CONTROL_DT, SimulatedParticipant
+from study.people.table import COURSE, SPREADS
+from study.people.variation import VARIANTS, time_factor, varies
 from study.protocol import load_protocol
 from study.studies import expand_grid, new_plan
 from study.trial.loop import run_trial
-from study.trial.participants import CONTROL_DT, SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
-from study.trial.variation import COURSE, SPREADS, VARIANTS, time_factor, varies
 
 PAPER = "protocols/paper.yaml"
 

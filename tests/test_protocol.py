@@ -13,6 +13,8 @@ from hypothesis import strategies as st
 
 from study.errors import StudyError, UsageError
 from study.ids import PSEUDONYM
+from study.people.config import SimulatedConfig
+from study.people.table import STYLES
 from study.protocol import (
     CONDITIONS,
     Phase,
@@ -27,7 +29,6 @@ from study.protocol import (
     trial_schedule,
     with_overrides,
 )
-from study.trial.participants import STYLES, SimulatedConfig
 from study.trial.tasks import TASKS
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -28,15 +28,16 @@ from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.cli import main
 from study.errors import UsageError
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.protocol import Protocol, load_protocol, protocol_sha256
 from study.run import PhaseOrderError, SessionHooks, TrialInfo, run_participant
 from study.session import HASHED_INDICES, participant_index, run_session
 from study.store import RecordingError, RunStore
 from study.trial.devices import ReplayDevice
 from study.trial.loop import run_trial
-from study.trial.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import Task, get_task
-from study.trial.teleop import InterfaceConfig, Participant
+from study.trial.teleop import DeviceParticipant, InterfaceConfig, Participant
 
 REPO = Path(__file__).resolve().parents[1]
 TRAIN = {"sari": {"steps": 20, "disc_steps": 5, "warm_steps": 5}}

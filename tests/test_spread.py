@@ -14,8 +14,9 @@ from assist.base import NoAssist
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.calibrate.spread import TrialValues, fit_spread, patience_steps, trial_values
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.loop import run_trial
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 
 DT = 0.02

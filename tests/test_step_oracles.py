@@ -24,7 +24,7 @@ from robot.errors import RobotError
 from robot.kinematics import com_height, frame_from_com
 from robot.limits import JointLimits
 from study.errors import StudyError
-from study.trial.participants import _length
+from study.people.simulated import _length
 from study.trial.teleop import JoystickCommand
 
 finite = st.floats(-10.0, 10.0, allow_nan=False)

@@ -8,8 +8,9 @@ from assist.base import Assistant, NoAssist
 from robot.safety import FilterStatus, SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.loop import run_trial
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import Task, get_task
 from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
 

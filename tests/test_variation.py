@@ -3,24 +3,27 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from support.old_participant import OldSimulatedParticipant
 
 from assist.base import NoAssist
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.errors import StudyError
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
+from study.people.table import STYLES
+from study.people.variation import draw_trial, time_factor
 from study.trial.loop import TrialResult, run_trial
-from study.trial.participants import STYLES, SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 from study.trial.teleop import Participant
-from study.trial.variation import draw_trial, time_factor
 
+GOLDEN = Path(__file__).parent / "data" / "participant_golden.npz"
 VARIED: dict[str, Any] = {
     "speed_cv": 0.1,
     "delay_cv": 0.15,
@@ -96,15 +99,20 @@ def test_the_spread_of_the_draws_is_the_configured_one() -> None:
 
 
 def test_off_the_participant_is_todays_bit_for_bit(scene: Scene) -> None:
-    # today's participant (tests/support/old_participant.py) against the new one with
-    # every spread, gain and rate at 0, over a sequence of trials (counts advance)
+    # the participant from before the spreads existed, recorded once as golden arrays
+    # (tests/data/participant_golden.npz: its commands and the arm's states in these real
+    # trials of every style) against today's with every spread, gain and rate at 0, over a
+    # sequence of trials (counts advance). The trials run PyBullet, so the arrays are
+    # compared to a tolerance (1e-9) far below a control step's motion, not bit for bit.
+    golden = np.load(GOLDEN)
     for style in STYLES:
-        cfg = SimulatedConfig(style=style, sigma=0.1)
-        old, new = OldSimulatedParticipant(cfg), SimulatedParticipant(cfg)
+        new = SimulatedParticipant(SimulatedConfig(style=style, sigma=0.1))
         for seed, task in enumerate(("notepad", "drawer")):
-            a, b = _run(scene, old, task, seed), _run(scene, new, task, seed)
+            b = _run(scene, new, task, seed)
             for name in ("u_h", "q", "ee", "beta"):
-                np.testing.assert_array_equal(a.steps[name], b.steps[name], err_msg=style)
+                want = golden[f"{style}/{task}/{name}"]
+                assert b.steps[name].shape == want.shape, (style, task, name)
+                np.testing.assert_allclose(b.steps[name], want, rtol=0, atol=1e-9, err_msg=style)
         assert new.trials_of == {"notepad": 1, "drawer": 1} and new.trials_done == 2
 
 

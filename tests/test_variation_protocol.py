@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from study.people.table import COURSE, SPREADS
 from study.protocol import (
     ProtocolError,
     load_protocol,
@@ -14,7 +15,6 @@ from study.protocol import (
     protocol_sha256,
     with_overrides,
 )
-from study.trial.variation import COURSE, SPREADS
 
 SMOKE = Path(__file__).resolve().parent.parent / "protocols" / "smoke.yaml"
 

@@ -1,6 +1,6 @@
 """Why paired efforts tie: exact ties counted in the run, and the probe that makes them.
 
-A simulated participant (``study.trial.participants``) pushes the joystick for
+A simulated participant (``study.people.simulated``) pushes the joystick for
 ``probe_after`` seconds, then lets go to watch the robot; when the robot goes
 the right way they keep watching, otherwise they push again and wait longer
 before the next probe (``probe_backoff`` times as long, at most ``probe_max``).

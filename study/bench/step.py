@@ -13,8 +13,8 @@ from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.bench.machine import machine
 from study.bench.train import unassisted_interactions
+from study.people.simulated import SimulatedParticipant
 from study.trial.loop import run_trial
-from study.trial.participants import SimulatedParticipant
 from study.trial.tasks import get_task
 
 

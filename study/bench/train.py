@@ -12,8 +12,8 @@ from assist.sari import SariAssistant
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.bench.machine import machine
+from study.people.simulated import SimulatedParticipant
 from study.trial.loop import run_trial
-from study.trial.participants import SimulatedParticipant
 from study.trial.tasks import TASKS, get_task
 
 

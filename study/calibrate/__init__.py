@@ -13,8 +13,8 @@
 - :mod:`~study.calibrate.profile`: profile-likelihood intervals.
 - :mod:`~study.calibrate.coverage`: interval coverage decided by exact binomial statistics.
 - :mod:`~study.calibrate.fit`: one participant's calibration document.
-- :mod:`~study.calibrate.files`: calibration files and the twin they describe.
-- :mod:`~study.calibrate.population`: a population over calibrated people, and draws from it.
+- :mod:`~study.people.files`: calibration files and the twin they describe.
+- :mod:`~study.people.population`: a population over calibrated people, and draws from it.
 - :mod:`~study.calibrate.recovery`: parameter recovery on simulated people with known settings.
 - :mod:`~study.calibrate.recovery_report`: its tables and figure.
 
@@ -25,14 +25,14 @@ populations); the fitting is :func:`study.calibrate.fit.calibrate`.
 from __future__ import annotations
 
 from study.calibrate.estimate import Estimate
-from study.calibrate.files import (
+from study.people.files import (
     FORMAT,
     CalibrationFileError,
     read_calibration,
     twin_config,
     write_calibration,
 )
-from study.calibrate.population import Population, fit_population
+from study.people.population import Population, fit_population
 
 __all__ = [
     "FORMAT",

@@ -1,6 +1,6 @@
 """Practice and fatigue from the course of a participant's cruise levels, with intervals.
 
-A simulated participant's time factor (:func:`study.trial.variation.time_factor`)
+A simulated participant's time factor (:func:`study.people.variation.time_factor`)
 divides its cruise deflection: trial ``k`` of a task, trial ``j`` of the session,
 
     log level = a_task - log(1 + g k^-r) - log(1 + f max(0, j - c)) + e,

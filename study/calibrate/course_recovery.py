@@ -26,7 +26,7 @@ import pandas as pd
 from study.calibrate.course import CourseTrial, course_trials, fit_course
 from study.calibrate.spread import cruise_level
 from study.calibrate.spread_recovery import SPREAD_DRAWS, TASKS, coverage_summary
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 
 COURSE_DRAWS: dict[str, tuple[float, float]] = {
     "practice_gain": (0.1, 0.5),
@@ -67,8 +67,8 @@ def course_recovery(groups: int, size: int, trials: int, seed: int) -> pd.DataFr
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
     from robot.scene import Scene
+    from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial
-    from study.trial.participants import SimulatedParticipant
     from study.trial.tasks import get_task
 
     rng = np.random.default_rng([seed, 2701])

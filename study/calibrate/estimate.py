@@ -11,7 +11,7 @@ class Estimate:
     """A parameter's estimate.
 
     Attributes:
-        name: The :class:`~study.trial.participants.SimulatedConfig` field.
+        name: The :class:`~study.people.config.SimulatedConfig` field.
         value: The estimate (for a parameter the data cannot identify: the
             value the participant model keeps, not a guess from the data).
         low: Lower end of the 95 % interval.

@@ -12,7 +12,7 @@ the fit against the recorded No Assist trials
 values with the fitted patience (:mod:`study.calibrate.spread`), the path spread
 and practice and fatigue from their via points and the course of their cruise
 levels (:mod:`study.calibrate.spread_streams`). The document it returns
-is what ``sari calibrate`` writes (:mod:`study.calibrate.files` reads it back).
+is what ``sari calibrate`` writes (:mod:`study.people.files` reads it back).
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 from analysis.load import Run, load
-from study.calibrate.files import FORMAT
 from study.calibrate.goodness import goodness_of_fit
 from study.calibrate.motor import fit_motor
 from study.calibrate.nuisance import widen
@@ -31,8 +30,9 @@ from study.calibrate.spread import STOP_LEVEL, fit_spread, trial_values
 from study.calibrate.spread_streams import path_and_course
 from study.calibrate.streams import streams_of
 from study.errors import UsageError
+from study.people.config import SimulatedConfig
+from study.people.files import FORMAT
 from study.store.provenance import code_revision
-from study.trial.participants import SimulatedConfig
 from study.trial.teleop import InterfaceConfig
 
 

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.teleop import InterfaceConfig
 
 

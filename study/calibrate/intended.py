@@ -1,6 +1,6 @@
 """The participant model's intended joystick deflection along a recorded trial, vectorized.
 
-:meth:`study.trial.participants.SimulatedParticipant.wanted_velocity` seen
+:meth:`study.people.simulated.SimulatedParticipant.wanted_velocity` seen
 through a reaction lag: at step ``k >= lag`` the participant wants the
 velocity that steers from the hand position seen ``lag`` steps before towards
 its style's goal (the target, or a via point first: above the path for ``arc``,
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 
 
 @dataclass(frozen=True)

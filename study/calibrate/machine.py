@@ -1,6 +1,6 @@
 """The intervention rule as a fast state machine on a recording, with the recorded switches forced.
 
-:meth:`study.trial.participants.SimulatedParticipant.command` decides, step by
+:meth:`study.people.simulated.SimulatedParticipant.command` decides, step by
 step, whether the hand is on the joystick: push for ``probe_after``, let go,
 watch (after the reaction delay) whether the robot moves the way wanted, push
 again after ``patience`` of disagreement, back off after a probe that found no
@@ -31,7 +31,8 @@ import numpy as np
 
 from study.calibrate.intended import intended_at
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.tasks import get_task
 from study.trial.teleop import InterfaceConfig
 

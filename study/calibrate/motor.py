@@ -48,7 +48,8 @@ from study.calibrate.estimate import Estimate
 from study.calibrate.intended import Geometry, geometry, intended_at, short_idle
 from study.calibrate.profile import Profile, profile_interval, union
 from study.calibrate.streams import TrialStream
-from study.trial.participants import STYLES, SimulatedConfig
+from study.people.config import SimulatedConfig
+from study.people.table import STYLES
 
 LAGS = tuple(range(0, 26))
 """Reaction lags tried [control steps]: 0 to 0.5 s at 50 Hz."""

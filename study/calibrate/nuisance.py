@@ -7,7 +7,7 @@ motor uncertainty is too narrow:
 
 - ``impatience``: the participant is behind schedule when the progress lags
   ``t / (impatience * own_time)``, and ``own_time = delay + length / cruise + 1 s``
-  (:meth:`~study.trial.participants.SimulatedParticipant.own_time`) depends on
+  (:meth:`~study.people.simulated.SimulatedParticipant.own_time`) depends on
   the fitted ``speed`` and ``delay``: the data tell ``impatience * own_time``.
 - ``agree_speed``: the robot is fast enough when its speed is at least
   ``agree_speed`` times the wanted speed, which is ``speed`` times the top speed
@@ -27,7 +27,8 @@ import numpy as np
 
 from study.calibrate.estimate import Estimate
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.tasks import get_task
 from study.trial.teleop import InterfaceConfig, Observation
 

@@ -1,7 +1,7 @@
 """The trial-to-trial spread of a participant's path (``via_sd``, ``lateral_sd``), with intervals.
 
 A simulated participant heads for its trial's via point and then for the target
-(:class:`~study.trial.participants.SimulatedParticipant`): the arc style's via
+(:class:`~study.people.simulated.SimulatedParticipant`): the arc style's via
 point lies half way, ``via_height`` above the path's higher end; the cautious
 style's lies ``via_height`` above the target; the direct style's lies half way
 at the path's height. Every via point is moved ``lateral`` sideways

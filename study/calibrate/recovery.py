@@ -23,22 +23,17 @@ import pandas as pd
 import yaml
 
 from study.calibrate.coverage import coverage_test
-from study.calibrate.files import FORMAT, write_calibration
 from study.calibrate.fit import calibrate, config_dict
 from study.calibrate.rule import draw_rule
-from study.trial.participants import STYLES, SimulatedConfig
+from study.people.config import SimulatedConfig
+from study.people.files import FORMAT, write_calibration
+from study.people.table import STYLES, motor_draws
 
 TASKS = ("notepad", "tape")
 """Tasks of the recovery protocol."""
 
-MOTOR_DRAWS: dict[str, tuple[float, float]] = {
-    "sigma": (0.03, 0.25),
-    "delay": (0.06, 0.4),
-    "deadband": (0.0, 0.15),
-    "speed": (0.5, 1.0),
-    "gain": (1.0, 4.0),
-}
-"""Ranges the motor parameters are drawn from (uniform)."""
+MOTOR_DRAWS: dict[str, tuple[float, float]] = motor_draws()
+"""Ranges the motor parameters are drawn from (uniform), from the parameter table."""
 
 
 def draw_truth(rng: np.random.Generator) -> SimulatedConfig:
@@ -219,8 +214,8 @@ def summarize_folder(folder: str | Path, *, seed: int | None = None) -> pd.DataF
     Returns:
         The summary per parameter.
     """
-    from study.calibrate.files import read_calibration
     from study.calibrate.recovery_report import figure, markdown
+    from study.people.files import read_calibration
 
     folder = Path(folder)
     rows: list[dict[str, Any]] = []

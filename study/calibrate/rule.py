@@ -1,6 +1,6 @@
 """The intervention rule by replay: when the participant lets go, watches, and pushes again.
 
-The rule (:class:`~study.trial.participants.SimulatedParticipant`'s probes,
+The rule (:class:`~study.people.simulated.SimulatedParticipant`'s probes,
 patience, agreement test, impatience and trust) has no likelihood to speak
 of: it is a deterministic function of what the participant saw. What it
 predicts can still be checked step by step: run the model, with the motor
@@ -39,21 +39,15 @@ from study.calibrate.intended import short_idle
 from study.calibrate.machine import count_mismatches, seen_of
 from study.calibrate.streams import TrialStream
 from study.errors import StudyError
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
+from study.people.table import search_ranges
 from study.trial.tasks import get_task
 from study.trial.teleop import InterfaceConfig, Observation
 
-RANGES: dict[str, tuple[float, float]] = {
-    "probe_after": (0.2, 2.0),
-    "probe_backoff": (1.0, 3.0),
-    "probe_max": (1.0, 6.0),
-    "patience": (0.0, 0.6),
-    "impatience": (0.0, 3.0),
-    "agree_cos": (0.3, 0.98),
-    "agree_speed": (0.1, 1.0),
-    "trust_rate": (0.0, 0.5),
-}
-"""The rule's parameters and the ranges searched (impatience: 0 is off, else 1 to 3)."""
+RANGES: dict[str, tuple[float, float]] = search_ranges()
+"""The rule's parameters and the ranges searched, from the parameter table (impatience: 0
+is off, else 1 to 3)."""
 
 _TIMES = ("probe_after", "probe_max", "patience")
 

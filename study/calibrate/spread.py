@@ -2,7 +2,7 @@
 
 Each No Assist trial gives three of its own values, read off the recorded
 joystick commands with the participant model's timing rules
-(:class:`~study.trial.participants.SimulatedParticipant`):
+(:class:`~study.people.simulated.SimulatedParticipant`):
 
 - **reaction delay**: after a probe (letting go to watch the robot) the model
   waits until more than its delay has passed, then ``m`` steps of ``patience``
@@ -48,7 +48,7 @@ import numpy as np
 from scipy import stats
 
 from study.calibrate.estimate import Estimate
-from study.trial.participants import CONTROL_DT
+from study.people.simulated import CONTROL_DT
 
 SHORT_RUN = 3
 """Idle runs shorter than this many steps are deadband drops, not probes."""

@@ -26,7 +26,7 @@ import pandas as pd
 from study.calibrate.coverage import coverage_test
 from study.calibrate.path_spread import fit_path_spread, path_values
 from study.calibrate.spread import fit_spread, trial_values
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 
 TASKS = ("notepad", "tape")
 """Tasks of the recovery trials."""
@@ -62,8 +62,8 @@ def spread_recovery(n: int, trials: int, seed: int) -> pd.DataFrame:
     from assist.base import NoAssist
     from robot.safety import SafetyFilter
     from robot.scene import Scene
+    from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial
-    from study.trial.participants import SimulatedParticipant
     from study.trial.tasks import get_task
 
     rng = np.random.default_rng([seed, 27])

@@ -23,7 +23,7 @@ from study.calibrate.estimate import Estimate
 from study.calibrate.path_spread import PathValues, fit_path_spread, path_values
 from study.calibrate.spread import STOP_LEVEL, TrialValues
 from study.calibrate.streams import TrialStream
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 
 
 def path_and_course(

@@ -46,8 +46,8 @@ def calibrate(args: argparse.Namespace) -> int:
     import yaml
 
     from analysis.load import load
-    from study.calibrate.files import write_calibration
     from study.calibrate.fit import calibrate as fit
+    from study.people.files import write_calibration
 
     if args.recovery is not None:
         if args.run is not None:

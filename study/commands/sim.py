@@ -80,11 +80,12 @@ def trial(args: argparse.Namespace) -> int:
     from robot.render import Camera, render, save_gif
     from robot.safety import SafetyFilter
     from robot.scene import Scene
+    from study.people.config import SimulatedConfig
+    from study.people.simulated import SimulatedParticipant
     from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, DisplaySpec
     from study.trial.loop import run_trial
-    from study.trial.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
-    from study.trial.teleop import InterfaceConfig, Participant
+    from study.trial.teleop import DeviceParticipant, InterfaceConfig, Participant
 
     task = get_task(args.task)
     config = SimulatedConfig(

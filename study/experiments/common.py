@@ -14,7 +14,8 @@ from assist.base import Assistant, NoAssist
 from assist.dagger import DaggerConfig
 from assist.data import Interaction
 from assist.sari import SariConfig
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.tasks import Task, get_task
 from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
 

@@ -27,7 +27,8 @@ from assist.base import Assistant, NoAssist
 from assist.sari import SariAssistant
 from study.experiments.claims import all_of, paired
 from study.experiments.common import SIGMAS, configs, record_demos
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.tasks import get_task
 
 SEEN, NEW = "drawer", "soup_can"

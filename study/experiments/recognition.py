@@ -43,7 +43,8 @@ from study.experiments.common import (
     configs,
     record_demos,
 )
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 from study.trial.tasks import get_task
 
 if TYPE_CHECKING:

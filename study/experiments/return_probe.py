@@ -257,8 +257,9 @@ def probe(
     from robot.safety import SafetyFilter
     from robot.scene import Scene
     from study.experiments.common import record_demos
+    from study.people.config import SimulatedConfig
+    from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial
-    from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
 
     rng = np.random.default_rng([seed, 25])

@@ -39,7 +39,8 @@ from study.experiments.common import (
     replayed_confidences,
 )
 from study.experiments.returning_authors import authors_return, authors_return_table
-from study.trial.participants import SimulatedConfig, SimulatedParticipant
+from study.people.config import SimulatedConfig
+from study.people.simulated import SimulatedParticipant
 
 TRUST_SHARE = 0.1
 """Share of unseen steps each signal is calibrated to trust (the matched operating point)."""

@@ -89,8 +89,9 @@ def score(method: str, params: dict[str, Any], seed: int) -> float:
     from robot.safety import SafetyFilter
     from robot.scene import Scene
     from study.experiments.common import configs
+    from study.people.config import SimulatedConfig
+    from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial
-    from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
 
     rng = np.random.default_rng([seed, 9])

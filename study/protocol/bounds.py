@@ -5,9 +5,10 @@ for any list item and ``*`` for any key of a mapping, or a command-line flag)
 and gives its :class:`Bound`: the unit, the range outside which a value
 cannot be meant (refused, with the range and the unit in the message), the
 range inside which values are usual (outside it: a warning, see
-:mod:`study.protocol.plausible`), and why. The plausible range is written
-as an interval: ``(0, 2]`` leaves 0 out. A new numeric parameter joins by
-adding a row; a test refuses a numeric protocol field without one. Every
+:mod:`study.protocol.plausible`), and why. The simulated participant's rows
+come from its parameter table (:data:`study.people.table.PARAMETERS`). The
+plausible range is written as an interval: ``(0, 2]`` leaves 0 out. A new
+numeric parameter joins by adding a row; a test refuses a numeric protocol field without one. Every
 number is also refused when it is not finite (``.inf``, ``.nan``), row or not.
 
 The table is printed by ``sari validate --bounds`` (and kept in
@@ -18,6 +19,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from study.people.parameter import Parameter
+from study.people.table import PARAMETERS
 
 MAX_TRIALS = 1_000_000
 """Most trials one run may hold (participants times trials per participant): at about a
@@ -87,12 +91,17 @@ def _unit(text: str, unit: str, sep: str = " ") -> str:
     return f"{text}{sep}{unit}" if unit else text
 
 
-_DEFLECTION = "full deflection"
-_FLOOR = "the table top is at 0 m, the reach ends about 0.8 m above it"
 _SIM = "participants.simulated."
 _RESPONDER = "survey.responder."
 _LIKERT_SD = Bound("Likert points", 0, 10, (0, 2), "a spread of 10 points covers any Likert scale")
 _LIKERT_GAIN = Bound("Likert points", 0, 100, (0, 10), "per unit of the experience measure")
+
+
+def _participant_bound(p: Parameter) -> Bound:
+    """The plausible range of a participant parameter, from its row of the table."""
+    r = p.plausible
+    return Bound(p.unit, r.low, r.high, p.usual, p.plausible_why, r.low_open, r.high_open)
+
 
 BOUNDS: dict[str, Bound] = {
     # ---------------------------------------------------------------- the run
@@ -109,59 +118,8 @@ BOUNDS: dict[str, Bound] = {
     _SIM + "count": Bound(
         "participants", 1, 10_000, (1, 200), "cap: 10000 participants take weeks of computing"
     ),
-    _SIM + "sigma": Bound(_DEFLECTION, 0, 2, (0, 0.5), "the stick is clipped to +-1 per axis"),
-    _SIM + "deadband": Bound(
-        _DEFLECTION, 0, 1, (0, 0.2), "a deadband of 1 swallows every push", high_open=True
-    ),
-    _SIM + "delay": Bound("s", 0, 5, (0, 1), "human reaction times are 0.1 to 1 s"),
-    _SIM + "speed": Bound(
-        _DEFLECTION, 0, 1, (0.2, 1), "a cruise deflection; the stick ends at 1", low_open=True
-    ),
-    _SIM + "gain": Bound(
-        "1/s", 0.05, 100, (0.5, 10), "approach rate near the target; 1/gain is a time constant"
-    ),
-    _SIM + "agree_cos": Bound("cosine", -1, 1, (0, 1), "a cosine"),
-    _SIM + "agree_speed": Bound(
-        "share of the wanted speed", 0, 10, (0, 2), "the robot is capped at the hand's speed"
-    ),
-    _SIM + "probe_after": Bound("s", 0, 60, (0.1, 5), "trials time out after 25 s", low_open=True),
-    _SIM + "probe_backoff": Bound("factor", 1, 100, (1, 5), "a factor on probe_after"),
-    _SIM + "probe_max": Bound("s", 0, 120, (0.5, 20), "trials time out after 25 s", low_open=True),
-    _SIM + "patience": Bound("s", 0, 60, (0, 5), "trials time out after 25 s"),
-    _SIM + "arc_rise": Bound("m", 0, 0.6, (0.02, 0.3), _FLOOR),
-    _SIM + "cautious_speed": Bound(
-        "factor", 0.02, 1, (0.1, 1), "a factor on the cruise deflection"
-    ),
-    _SIM + "cautious_height": Bound("m", 0, 0.6, (0.03, 0.3), _FLOOR),
-    # trial-to-trial variation, practice and fatigue (study/trial/variation.py)
-    _SIM + "speed_cv": Bound(
-        "SD of log speed", 0, 0.5, (0, 0.2), "movement time varies 5-15 % within a person"
-    ),
-    _SIM + "delay_cv": Bound(
-        "SD of log delay", 0, 1, (0, 0.3), "a person's reaction time varies 10-20 % per trial"
-    ),
-    _SIM + "via_sd": Bound(
-        "m", 0, 0.1, (0, 0.05), "a via point wanders centimetres, not decimetres"
-    ),
-    _SIM + "lateral_sd": Bound("m", 0, 0.1, (0, 0.05), "as via_sd, sideways"),
-    _SIM + "hesitation": Bound(
-        "s", 0, 3, (0, 1), "a mean wait before the first push; trials last 25 s"
-    ),
-    _SIM + "practice_gain": Bound(
-        "factor", 0, 2, (0, 1), "a first trial at most 3 times the practised time"
-    ),
-    _SIM + "practice_rate": Bound("exponent", 0, 2, (0.2, 1), "power-law exponents of practice"),
-    _SIM + "fatigue_onset": Bound(
-        "trials", 0, 10_000, (0, 200), "trials of the session before fatigue sets in"
-    ),
-    _SIM + "fatigue_rate": Bound(
-        "1/trial", 0, 0.1, (0, 0.02), "added to the time factor per trial after the onset"
-    ),
-    _SIM + "trust_rate": Bound("share", 0, 1, (0, 0.5), "a share of the remaining trust"),
-    _SIM + "trust_max": Bound("share", 0, 1, (0, 0.9), "full trust never lets go", high_open=True),
-    _SIM + "impatience": Bound(
-        "times own time", 0, 100, (0, 10), "0: slow help is accepted until the timeout"
-    ),
+    # every parameter of the participant model, from its table (study/people/table.py)
+    **{_SIM + name: _participant_bound(p) for name, p in PARAMETERS.items()},
     # ---------------------------------------------------------------- phases
     "phases[].trials_per_task": Bound("trials", 1, 1000, (1, 50), "per task and condition"),
     "phases[].retrain_every": Bound("trials", 0, 1000, (0, 50), "at most trials_per_task"),

@@ -3,7 +3,7 @@
 Every name a protocol may use (task, condition, style, order, data scope,
 input, pseudonym) is checked on load; an unknown one is reported with the
 known choices. Condition names come from :mod:`analysis.schema`, tasks from
-:mod:`study.trial.tasks`, styles from :mod:`study.trial.participants`, the pseudonym rule
+:mod:`study.trial.tasks`, styles from :mod:`study.people.simulated`, the pseudonym rule
 from :mod:`study.ids`.
 """
 
@@ -16,8 +16,8 @@ from pydantic import AfterValidator, Field
 
 from analysis.schema import CONDITIONS
 from study.ids import is_pseudonym
+from study.people.table import STYLES
 from study.protocol.errors import Problem
-from study.trial.participants import STYLES
 from study.trial.tasks import TASKS
 
 ORDERS = ("blocked", "alternating", "random")

@@ -11,7 +11,7 @@ Calibrated participants (``simulated.calibrated``, :class:`CalibratedSpec`):
 files written by ``sari calibrate`` (paths relative to the protocol file).
 ``draw: twins`` makes participant ``i`` the simulated twin of file ``i mod n``;
 ``draw: population`` draws every participant from the population fitted over
-the files (:mod:`study.calibrate.population`) with the participant's seed. A
+the files (:mod:`study.people.population`) with the participant's seed. A
 parameter a file did not identify keeps this section's value. On load the
 files' fitted values are copied into ``people``, so a run's recorded protocol
 holds them and resumes without the files.
@@ -25,19 +25,26 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, ValidationInfo, model_serializer, model_validator
 
-from study.calibrate.files import CalibrationFileError, identified, read_calibration, twin_config
-from study.calibrate.population import fit_population
 from study.errors import StudyError, UsageError
+from study.people.config import SimulatedConfig
+from study.people.files import CalibrationFileError, identified, read_calibration, twin_config
+from study.people.population import fit_population
+from study.people.table import DEFAULT_STYLE, OMITTED_WHEN_DEFAULT, PARAMETERS
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem, ProtocolError
 from study.protocol.names import InputName, Pseudonym, StyleName, TaskName, one_of
-from study.trial.participants import SimulatedConfig
 from study.trial.teleop import AUTHORS_SPEED, MAPPINGS, InterfaceConfig, interface_config
-from study.trial.variation import COURSE, SPREADS
 
-_SIM = SimulatedConfig()
-_VARIATION = SPREADS + COURSE  # dropped from a dump at their defaults (off)
 _SOURCE = "source"  # the validation context's key of the protocol's file (schema.SOURCE)
+
+
+def _field(name: str) -> Any:
+    """The schema field of a participant parameter.
+
+    Its default, valid values (as constraints) and meaning are its table row's.
+    """
+    row = PARAMETERS[name]
+    return Field(default=row.default, description=row.meaning, **row.valid.constraints())
 
 
 class CalibratedSpec(StrictModel):
@@ -142,75 +149,52 @@ class InterfaceSpec(StrictModel):
 class SimulatedSpec(StrictModel):
     """Simulated participants; the fields after ``style_pool`` are :class:`SimulatedConfig`'s.
 
+    Each numeric field is a row of the parameter table
+    (:data:`study.people.table.PARAMETERS`: its default, its valid values as the
+    field's constraints, its unit and meaning); this class only names it. The
+    spread, practice and fatigue settings (:data:`~study.people.table.OMITTED_WHEN_DEFAULT`)
+    are off at their defaults: see :mod:`study.people.variation` and
+    docs/participants.md for the values with published reasons.
+
     Attributes:
         count: Number of participants.
         style: Style for tasks not listed in ``styles`` (unless drawn from ``style_pool``).
         styles: Style per task.
         style_pool: Styles from which each participant's default style is drawn.
-        sigma: Joystick noise per axis [full deflection].
-        deadband: Radial deadband [full deflection].
-        delay: Reaction delay [s].
-        speed: Cruise deflection in (0, 1].
-        gain: Approach gain [1/s].
-        agree_cos: Smallest cosine of robot vs. wanted motion that counts as agreeing.
-        agree_speed: Smallest share of the wanted speed that counts as progress.
-        probe_after: Time pushing before letting go to watch the robot [s].
-        probe_backoff: Factor on ``probe_after`` after a probe that found no help.
-        probe_max: Longest time between probes [s].
-        patience: Time the robot may disagree before the participant pushes again [s].
-        arc_rise: ``arc`` style: via-point height above the path's higher end [m].
-        cautious_speed: ``cautious`` style: factor on the cruise speed.
-        cautious_height: ``cautious`` style: height where the descent starts [m].
-        trust_rate: Co-adaptation: share of the remaining trust gained per assisted success.
-        trust_max: Largest trust, in [0, 1).
-        impatience: Slow help is accepted while progress keeps up with this many
-            times the participant's own time; 0: accepted until the timeout.
-        speed_cv: Trial-to-trial spread of the cruise speed, SD of its log [1], in [0, 0.5].
-        delay_cv: Trial-to-trial spread of the reaction delay, SD of its log [1], in [0, 1].
-        via_sd: Trial-to-trial SD of the via point's height [m], in [0, 0.1].
-        lateral_sd: Trial-to-trial SD of the via point's sideways offset [m], in [0, 0.1].
-        hesitation: Mean extra wait before a trial's first input [s], in [0, 3].
-        practice_gain: First trial of a task takes ``1 + practice_gain`` times the
-            practised time [1], in [0, 2].
-        practice_rate: Exponent of the power law of practice [1], in [0, 2].
-        fatigue_onset: Trials of the session before fatigue sets in [trials], >= 0.
-        fatigue_rate: Added to the time factor per trial after the onset [1/trial], in [0, 0.1].
-        The nine are off at their defaults (0; ``practice_rate`` 0.5 matters only with a
-        gain): see :mod:`study.trial.variation` and docs/participants.md for the values
-        with published reasons.
+        calibrated: Participants calibrated to recorded people (:class:`CalibratedSpec`).
     """
 
     bounds_prefix = "participants.simulated."  # rows in study/protocol/bounds.py
     count: int = Field(ge=1)
-    style: StyleName = _SIM.style
+    style: StyleName = DEFAULT_STYLE
     styles: dict[TaskName, StyleName] = {}
     style_pool: list[StyleName] | None = Field(default=None, min_length=1)
-    sigma: float = Field(default=_SIM.sigma, ge=0)
-    deadband: float = Field(default=_SIM.deadband, ge=0, lt=1)
-    delay: float = Field(default=_SIM.delay, ge=0)
-    speed: float = Field(default=_SIM.speed, gt=0, le=1)
-    gain: float = Field(default=_SIM.gain, gt=0)
-    agree_cos: float = Field(default=_SIM.agree_cos, ge=-1, le=1)
-    agree_speed: float = Field(default=_SIM.agree_speed, ge=0)
-    probe_after: float = Field(default=_SIM.probe_after, gt=0)
-    probe_backoff: float = Field(default=_SIM.probe_backoff, ge=1)
-    probe_max: float = Field(default=_SIM.probe_max, gt=0)
-    patience: float = Field(default=_SIM.patience, ge=0)
-    arc_rise: float = _SIM.arc_rise
-    cautious_speed: float = Field(default=_SIM.cautious_speed, gt=0, le=1)
-    cautious_height: float = _SIM.cautious_height
-    trust_rate: float = Field(default=_SIM.trust_rate, ge=0, le=1)
-    trust_max: float = Field(default=_SIM.trust_max, ge=0, lt=1)
-    impatience: float = Field(default=_SIM.impatience, ge=0)
-    speed_cv: float = Field(default=_SIM.speed_cv, ge=0, le=0.5)
-    delay_cv: float = Field(default=_SIM.delay_cv, ge=0, le=1)
-    via_sd: float = Field(default=_SIM.via_sd, ge=0, le=0.1)
-    lateral_sd: float = Field(default=_SIM.lateral_sd, ge=0, le=0.1)
-    hesitation: float = Field(default=_SIM.hesitation, ge=0, le=3)
-    practice_gain: float = Field(default=_SIM.practice_gain, ge=0, le=2)
-    practice_rate: float = Field(default=_SIM.practice_rate, ge=0, le=2)
-    fatigue_onset: float = Field(default=_SIM.fatigue_onset, ge=0)
-    fatigue_rate: float = Field(default=_SIM.fatigue_rate, ge=0, le=0.1)
+    sigma: float = _field("sigma")
+    deadband: float = _field("deadband")
+    delay: float = _field("delay")
+    speed: float = _field("speed")
+    gain: float = _field("gain")
+    agree_cos: float = _field("agree_cos")
+    agree_speed: float = _field("agree_speed")
+    probe_after: float = _field("probe_after")
+    probe_backoff: float = _field("probe_backoff")
+    probe_max: float = _field("probe_max")
+    patience: float = _field("patience")
+    arc_rise: float = _field("arc_rise")
+    cautious_speed: float = _field("cautious_speed")
+    cautious_height: float = _field("cautious_height")
+    trust_rate: float = _field("trust_rate")
+    trust_max: float = _field("trust_max")
+    impatience: float = _field("impatience")
+    speed_cv: float = _field("speed_cv")
+    delay_cv: float = _field("delay_cv")
+    via_sd: float = _field("via_sd")
+    lateral_sd: float = _field("lateral_sd")
+    hesitation: float = _field("hesitation")
+    practice_gain: float = _field("practice_gain")
+    practice_rate: float = _field("practice_rate")
+    fatigue_onset: float = _field("fatigue_onset")
+    fatigue_rate: float = _field("fatigue_rate")
     calibrated: CalibratedSpec | None = None
 
     @model_serializer(mode="wrap")
@@ -224,8 +208,8 @@ class SimulatedSpec(StrictModel):
         if isinstance(data, dict):
             if data.get("calibrated") is None:
                 data.pop("calibrated", None)
-            for name in _VARIATION:
-                if name in data and data[name] == getattr(_SIM, name):
+            for name in OMITTED_WHEN_DEFAULT:
+                if name in data and data[name] == PARAMETERS[name].default:
                     data.pop(name)
         return data
 

@@ -2,7 +2,7 @@
 
 A protocol names the study and its version, the scene layout, the
 teleoperation interface, the participants (simulated, with every parameter of
-:class:`~study.trial.participants.SimulatedConfig`, or real, at a device), the
+:class:`~study.people.config.SimulatedConfig`, or real, at a device), the
 phases run in order, and the survey at the end.
 :func:`~study.protocol.load_protocol` checks a file completely before anything
 runs; every error is one line naming the file, the key path, the reason and

@@ -32,6 +32,7 @@ from assist.data import Interaction
 from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.errors import UsageError
+from study.people.simulated import SimulatedParticipant
 from study.protocol import Phase, Protocol, condition_order, trial_schedule
 from study.run.hooks import (
     SessionHooks,
@@ -46,7 +47,6 @@ from study.run.messages import Sink
 from study.run.recorded import Recorded, interaction_from_record
 from study.run.seeds import MODEL_TAG, PARTICIPANT_TAG, SURVEY_TAG, rng_of, seed_of, trial_id
 from study.trial.loop import TrialResult, run_trial
-from study.trial.participants import SimulatedParticipant
 from study.trial.survey import experience_row, recorded_metrics, synthetic_answers
 from study.trial.tasks import get_task
 from study.trial.teleop import Participant

@@ -27,9 +27,8 @@ from study.run.hooks import Decision, SessionHooks, SessionStopped, TrialInfo
 from study.session.console import Console
 from study.trial.devices import JoystickDevice, KeyboardDevice
 from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, SLOW_FRACTION, DisplaySpec
-from study.trial.participants import DeviceParticipant
 from study.trial.tasks import Task
-from study.trial.teleop import InputDevice, Participant
+from study.trial.teleop import DeviceParticipant, InputDevice, Participant
 
 ParticipantFactory = Callable[[Scene], Participant]
 """Makes the session's participant once the scene (and its window) exists."""

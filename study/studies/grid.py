@@ -11,7 +11,7 @@ Values are YAML scalars or flow lists (numbers read as in a protocol:
 keys' values, the first key varying slowest.
 
 The key ``variation`` takes names of participant variants
-(:data:`study.trial.variation.VARIANTS`: ``fixed``, ``varied``, ``doubled``,
+(:data:`study.people.variation.VARIANTS`: ``fixed``, ``varied``, ``doubled``,
 ``practice``, ``fatigue``): a point keeps the name (the tables and figures show
 it) and stands for every spread, practice and fatigue setting of the variant
 (:func:`point_overrides`).
@@ -41,7 +41,7 @@ def point_overrides(point: Mapping[str, Any]) -> dict[str, Any]:
 
     A setting the point also names by itself wins over its variant's.
     """
-    from study.trial.variation import VARIANTS
+    from study.people.variation import VARIANTS
 
     out: dict[str, Any] = {}
     if VARIATION in point:
@@ -98,7 +98,7 @@ def parse_vary(option: str) -> tuple[str, list[Any]]:
         if value in values:
             raise UsageError(f"--vary {option!r}: the value {raw!r} is given twice")
         if key == VARIATION:
-            from study.trial.variation import VARIANTS
+            from study.people.variation import VARIANTS
 
             if value not in VARIANTS:
                 raise UsageError(

@@ -2,8 +2,8 @@
 
 - :mod:`~study.trial.tasks`: the tasks (goals and skills), their success tests and timeouts.
 - :mod:`~study.trial.teleop`: the joystick command, what a participant observes, the
-  participant and device interfaces, and the joystick-to-joint mapping.
-- :mod:`~study.trial.participants`: simulated participants and the device-driven one.
+  participant and device interfaces, the device-driven participant, and the
+  joystick-to-joint mapping (the simulated participant is :mod:`study.people`).
 - :mod:`~study.trial.devices`: input devices for people (gamepad, keyboard, replay).
 - :mod:`~study.trial.loop`: :func:`run_trial`, the control step of DESIGN §2, and
   :class:`TrialResult`.
@@ -19,15 +19,10 @@ from analysis.lazy import lazy_names
 
 if TYPE_CHECKING:
     from study.trial.loop import TrialResult, run_trial
-    from study.trial.participants import (
-        STYLES,
-        DeviceParticipant,
-        SimulatedConfig,
-        SimulatedParticipant,
-    )
     from study.trial.tasks import TASKS, Task, get_task
     from study.trial.teleop import (
         IDLE,
+        DeviceParticipant,
         InputDevice,
         InterfaceConfig,
         JoystickCommand,
@@ -37,16 +32,13 @@ if TYPE_CHECKING:
     )
 
 _LAZY = {
-    "DeviceParticipant": "study.trial.participants",
+    "DeviceParticipant": "study.trial.teleop",
     "IDLE": "study.trial.teleop",
     "InputDevice": "study.trial.teleop",
     "InterfaceConfig": "study.trial.teleop",
     "JoystickCommand": "study.trial.teleop",
     "Observation": "study.trial.teleop",
     "Participant": "study.trial.teleop",
-    "STYLES": "study.trial.participants",
-    "SimulatedConfig": "study.trial.participants",
-    "SimulatedParticipant": "study.trial.participants",
     "TASKS": "study.trial.tasks",
     "Task": "study.trial.tasks",
     "TrialResult": "study.trial.loop",
@@ -61,7 +53,6 @@ __getattr__ = lazy_names(__name__, _LAZY)
 
 __all__ = [
     "IDLE",
-    "STYLES",
     "TASKS",
     "DeviceParticipant",
     "InputDevice",
@@ -69,8 +60,6 @@ __all__ = [
     "JoystickCommand",
     "Observation",
     "Participant",
-    "SimulatedConfig",
-    "SimulatedParticipant",
     "Task",
     "TrialResult",
     "get_task",

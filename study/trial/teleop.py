@@ -1,10 +1,10 @@
 """The participant's side of the control step: joystick commands and what a participant sees.
 
-A participant (simulated or a person at a device) turns an :class:`Observation`
-into a :class:`JoystickCommand`: a Cartesian translation in [-1, 1]^3 and a
-gripper button. :func:`joystick_to_joint` is the teleoperation interface that
-turns that command into the joint velocity ``a_H`` the assistant and the
-recordings see (DESIGN §2: ``a_H = J⁺(q) · v_max · u_H``).
+A participant (simulated, or a person at a device: :class:`DeviceParticipant`)
+turns an :class:`Observation` into a :class:`JoystickCommand`: a Cartesian
+translation in [-1, 1]^3 and a gripper button. :func:`joystick_to_joint` is the
+teleoperation interface that turns that command into the joint velocity ``a_H``
+the assistant and the recordings see (DESIGN §2: ``a_H = J⁺(q) · v_max · u_H``).
 
 Two mappings (:data:`MAPPINGS`, :func:`interface_config`): sari's (the
 default: the hand held pointing down and a pull towards the home posture while
@@ -121,6 +121,20 @@ class InputDevice(Protocol):
     def close(self) -> None:
         """Release the device."""
         ...
+
+
+class DeviceParticipant(Participant):
+    """A person at an input device (joystick, keyboard, or a replayed log)."""
+
+    def __init__(self, device: InputDevice) -> None:
+        self.device = device
+
+    def reset(self, task: Task, rng: np.random.Generator) -> None:
+        """Nothing to prepare: the person knows the task."""
+
+    def command(self, obs: Observation) -> JoystickCommand:
+        """Read the device."""
+        return self.device.read()
 
 
 MAPPINGS = ("sari", "authors")

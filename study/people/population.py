@@ -2,7 +2,8 @@
 
 Per parameter, the people whose calibration identified it give its
 distribution: a normal with their mean and standard deviation (one person:
-that person's value), clipped to the parameter's range (:data:`BOUNDS`). A
+that person's value), clipped to the parameter's range (:data:`BOUNDS`, the
+parameter table's clip ranges). A
 parameter no one's data identified keeps the base config's value. Each task's
 style is drawn with the frequencies the people used it. Every draw comes from
 the generator it is given, in a fixed order, so a seed gives one participant.
@@ -16,19 +17,13 @@ from typing import Any
 
 import numpy as np
 
-from study.calibrate.files import identified
-from study.calibrate.rule import RANGES
-from study.trial.participants import STYLES, SimulatedConfig
+from study.people.config import SimulatedConfig
+from study.people.files import identified
+from study.people.table import STYLES, clip_ranges
 
-BOUNDS: dict[str, tuple[float, float]] = {
-    "sigma": (0.0, 1.0),
-    "speed": (0.05, 1.0),
-    "gain": (0.2, 30.0),
-    "delay": (0.0, 0.5),
-    "deadband": (0.0, 0.5),
-    **RANGES,
-}
-"""Range each drawn parameter is clipped to."""
+BOUNDS: dict[str, tuple[float, float]] = clip_ranges()
+"""Range each drawn parameter is clipped to (a motor parameter's clip range, a rule
+parameter's search range)."""
 
 
 @dataclass(frozen=True)
@@ -67,7 +62,7 @@ class Population:
 
 
 def fit_population(docs: Sequence[dict[str, Any]]) -> Population:
-    """The population of calibration documents (:func:`~study.calibrate.files.read_calibration`)."""
+    """The population of calibration documents (:func:`~study.people.files.read_calibration`)."""
     values: dict[str, list[float]] = {}
     styles: dict[str, dict[str, int]] = {}
     for doc in docs:

@@ -1,10 +1,18 @@
-"""The simulated participant before trial-to-trial variation: oracle of tests/test_variation.py.
+"""The simulated participant: a person at the joystick with a personal style.
 
-Copied from study/trial/participants.py as it was at main 55556d0 (no per-trial
-draws, no practice or fatigue); with every spread and rate at 0 the participant
-of today must give the same commands, bit for bit. Only the participant class is
-used (its ``end_trial`` takes the trial loop's new ``task`` and ignores it);
-its config is today's :class:`~study.trial.participants.SimulatedConfig`.
+A simulated participant steers the end effector along its personal path for
+the task (:data:`STYLES`), adds Gaussian noise to the joystick deflection, and
+sees the world with a reaction delay. It does not push all the time: after
+pushing for a while it lets go to see what the robot does on its own, keeps
+its hand off while the robot moves the way it wants (direction and speed), and
+pushes again when the robot does not. A probe that finds no help makes it wait
+longer before the next one. With co-adaptation on, assisted successes build
+trust, which widens what counts as "the way I want" and shortens the wait.
+Before each trial it draws that trial's speed, reaction delay, path shape and
+start hesitation, and practice and fatigue stretch its time
+(:mod:`study.people.variation`; all off by default). Its parameters are
+:class:`~study.people.config.SimulatedConfig` (defaults, units and bounds in
+:data:`study.people.table.PARAMETERS`).
 """
 
 from __future__ import annotations
@@ -14,15 +22,10 @@ from collections import deque
 
 import numpy as np
 
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
+from study.people.variation import TrialDraw, draw_trial
 from study.trial.tasks import Task
-from study.trial.teleop import (
-    IDLE,
-    InterfaceConfig,
-    JoystickCommand,
-    Observation,
-    Participant,
-)
+from study.trial.teleop import IDLE, InterfaceConfig, JoystickCommand, Observation, Participant
 
 CONTROL_DT = 0.02  # [s]; the participant counts time in control steps
 
@@ -32,7 +35,15 @@ def _length(v: np.ndarray) -> float:
     return math.sqrt(float(v.dot(v)))
 
 
-class OldSimulatedParticipant(Participant):
+def _sideways(v: np.ndarray) -> np.ndarray:
+    """The horizontal unit vector 90 degrees left of ``v``'s horizontal part (0 if vertical)."""
+    norm = math.hypot(float(v[0]), float(v[1]))
+    if norm < 1e-9:
+        return np.zeros(3)
+    return np.array([-float(v[1]) / norm, float(v[0]) / norm, 0.0])
+
+
+class SimulatedParticipant(Participant):
     """A simulated person at the joystick.
 
     Args:
@@ -49,15 +60,28 @@ class OldSimulatedParticipant(Participant):
         self.trust = 0.0
         self._rng = np.random.default_rng(0)
         self._task: Task | None = None
+        self.trials_of: dict[str, int] = {}  # trials done per task (practice)
+        self.trials_done = 0  # trials done in the session (fatigue)
+        self.draw: TrialDraw = draw_trial(self.config, self.config.style, self._rng, 1, 1)
 
     # ------------------------------------------------------------------ trial life cycle
     def reset(self, task: Task, rng: np.random.Generator) -> None:
-        """Start a trial of ``task``; the noise stream comes from ``rng``."""
+        """Start a trial of ``task``: draw its values; the noise stream comes from ``rng``."""
         cfg = self.config
         self._task = task
         self._rng = rng
         self._style = cfg.style_for(task.name)
-        self._history: deque[Observation] = deque(maxlen=round(cfg.delay / CONTROL_DT) + 1)
+        self.draw = draw_trial(
+            cfg, self._style, rng, self.trials_of.get(task.name, 0) + 1, self.trials_done + 1
+        )
+        self._start = self.draw.delay + self.draw.hesitation
+        # The delay seen in whole control steps: rounded as it always was for a fixed delay;
+        # a drawn one rounded down, so that after letting go the first observation judged
+        # is one after the hand was off, as with the default 0.2 s (rounding up would let the
+        # participant take its own last push for the robot's help in about half the trials).
+        lag = self.draw.delay / CONTROL_DT
+        steps = math.floor(lag) if cfg.delay_cv > 0 else round(lag)
+        self._history: deque[Observation] = deque(maxlen=steps + 1)
         self._via: np.ndarray | None = None
         self._phase = 0
         self._pushing = True
@@ -69,20 +93,24 @@ class OldSimulatedParticipant(Participant):
 
     def own_time(self, obs: Observation) -> float:
         """How long this participant would take alone from ``obs`` (the trial's start) [s]."""
-        cfg = self.config
+        cfg, draw = self.config, self.draw
         task = self._task
         length = _length(obs.target - obs.ee)
         if self._style == "arc":
-            length += 2.0 * cfg.arc_rise
+            length += 2.0 * draw.via_height
         if task is not None and task.kind == "skill":
             length += task.amount
-        cruise = cfg.speed * self.interface.max_speed
+        cruise = draw.speed * self.interface.max_speed
         if self._style == "cautious":
             cruise *= cfg.cautious_speed / 1.2  # and its slow final descent
-        return cfg.delay + length / cruise + 1.0
+        return draw.delay + length / cruise + 1.0
 
     def end_trial(self, success: bool, assisted: bool, task: str | None = None) -> None:
-        """Build trust after an assisted success (co-adaptation)."""
+        """Count the trial (practice, fatigue); build trust after an assisted success."""
+        name = task if task is not None else (self._task.name if self._task else None)
+        if name is not None:
+            self.trials_of[name] = self.trials_of.get(name, 0) + 1
+            self.trials_done += 1
         if success and assisted and self.config.trust_rate > 0:
             self.trust += self.config.trust_rate * (self.config.trust_max - self.trust)
 
@@ -98,11 +126,11 @@ class OldSimulatedParticipant(Participant):
     def wanted_velocity(self, obs: Observation) -> np.ndarray:
         """End-effector velocity [m/s] this participant wants, seeing ``obs``."""
         cfg = self.config
-        cruise = cfg.speed * self.interface.max_speed
+        cruise = self.draw.speed * self.interface.max_speed
         if self._style == "cautious":
             cruise *= cfg.cautious_speed
         goal = obs.target
-        if not obs.grasped and self._style != "direct":
+        if not obs.grasped and (self._style != "direct" or self.draw.lateral != 0.0):
             goal = self._styled_goal(obs)
             if self._style == "cautious" and self._phase == 1:
                 cruise *= cfg.cautious_speed  # the final descent is slower still
@@ -113,20 +141,23 @@ class OldSimulatedParticipant(Participant):
         return err * (min(cruise, cfg.gain * dist) / dist)
 
     def _styled_goal(self, obs: Observation) -> np.ndarray:
-        cfg = self.config
+        draw = self.draw
         if self._via is None:
             start, target = obs.ee, obs.target
-            if self._style == "arc":
+            if self._style == "cautious":  # above the target first
+                self._via = target + np.array([0.0, 0.0, draw.via_height])
+            else:  # arc (or a direct path bent sideways): via a point half way
                 mid = 0.5 * (start + target)
-                mid[2] = max(start[2], target[2]) + cfg.arc_rise
+                if self._style == "arc":
+                    mid[2] = max(start[2], target[2]) + draw.via_height
                 self._via = mid
-            else:  # cautious: above the target first
-                self._via = target + np.array([0.0, 0.0, cfg.cautious_height])
+            if draw.lateral != 0.0:
+                self._via = self._via + draw.lateral * _sideways(target - start)
         if self._phase == 0:
             to_via = _length(self._via - obs.ee)
             horizontal_left = _length((obs.target - obs.ee)[:2])
             via_left = _length((obs.target - self._via)[:2])
-            if to_via < 0.03 or (self._style == "arc" and horizontal_left < via_left):
+            if to_via < 0.03 or (self._style != "cautious" and horizontal_left < via_left):
                 self._phase = 1
         return self._via if self._phase == 0 else obs.target
 
@@ -155,7 +186,7 @@ class OldSimulatedParticipant(Participant):
             self._own_time = self.own_time(obs)
         self._history.append(obs)
         seen = self._history[0]
-        if obs.t < cfg.delay:  # still reacting to the start of the trial
+        if obs.t < self._start:  # still reacting to (or hesitating at) the trial's start
             return IDLE
         wanted = self.wanted_velocity(seen)
         self._mode_time += CONTROL_DT
@@ -163,7 +194,7 @@ class OldSimulatedParticipant(Participant):
             if self._mode_time >= self._probe_after:
                 self._pushing, self._mode_time, self._disagree = False, 0.0, 0.0
                 self._probe_helped = False
-        elif self._mode_time > cfg.delay:  # what it sees now happened after letting go
+        elif self._mode_time > self.draw.delay:  # what it sees now happened after letting go
             if self._agrees(seen, wanted):
                 self._disagree = 0.0
                 if not self._probe_helped:

@@ -1,6 +1,7 @@
 """Calibration files: writing, reading and checking them, and the twin a file describes.
 
-A calibration file is the JSON document of :func:`study.calibrate.fit.calibrate`.
+A calibration file is the JSON document ``sari calibrate`` writes
+(``study.calibrate.fit.calibrate``); protocols read it (calibrated participants).
 :func:`read_calibration` refuses a missing or unreadable file, another format,
 and a ``config`` the participant model rejects, naming the file and the key.
 :func:`twin_config` is the simulated twin of the calibrated person: the fitted
@@ -17,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from study.errors import StudyError
-from study.trial.participants import SimulatedConfig
+from study.people.config import SimulatedConfig
 
 FORMAT = "sari-calibration/1"
 """The ``format`` of a calibration document."""

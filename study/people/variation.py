@@ -8,7 +8,7 @@ trial and leave the trial's joystick-noise stream untouched:
 - cruise speed: the participant's ``speed`` times ``exp(speed_cv * z)``;
 - reaction delay: ``delay`` times ``exp(delay_cv * z)`` (seen with a lag of whole
   control steps rounded down, see :meth:`SimulatedParticipant.reset
-  <study.trial.participants.SimulatedParticipant.reset>`);
+  <study.people.simulated.SimulatedParticipant.reset>`);
 - path shape: the via point's height (``arc_rise`` of the arc style, the
   descent height ``cautious_height`` of the cautious one) plus ``via_sd * z``
   (at least 0), and a sideways offset ``lateral_sd * z`` of the via point
@@ -33,18 +33,11 @@ bit.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from study.trial.participants import SimulatedConfig
-
-SPREADS = ("speed_cv", "delay_cv", "via_sd", "lateral_sd", "hesitation")
-"""The trial-to-trial spread parameters of :class:`~study.trial.participants.SimulatedConfig`."""
-
-COURSE = ("practice_gain", "practice_rate", "fatigue_onset", "fatigue_rate")
-"""The practice and fatigue parameters."""
+from study.people.config import SimulatedConfig
+from study.people.table import SPREADS
 
 _OFF: dict[str, float] = {name: 0.0 for name in SPREADS} | {
     "practice_gain": 0.0,
