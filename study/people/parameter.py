@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 
 @dataclass(frozen=True)
@@ -40,9 +41,9 @@ class Interval:
             return value < self.high if self.high_open else value <= self.high
         return True
 
-    def constraints(self) -> dict[str, float]:
+    def constraints(self) -> dict[str, Any]:
         """The interval as pydantic ``Field`` constraints (``ge``, ``gt``, ``le``, ``lt``)."""
-        out: dict[str, float] = {}
+        out: dict[str, Any] = {}
         if math.isfinite(self.low):
             out["gt" if self.low_open else "ge"] = self.low
         if math.isfinite(self.high):
