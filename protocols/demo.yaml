@@ -35,7 +35,7 @@ participants:
     trust_rate: 0.0
     trust_max: 0.6
     # No person repeats a movement exactly: each trial draws its own speed, delay,
-    # path and start (study/trial/variation.py; reasons in docs/participants.md).
+    # path and start (study/people/variation.py; reasons in docs/participants.md).
     speed_cv: 0.1       # SD of log cruise speed: movement time varies 5-15 % within a person
     delay_cv: 0.15      # SD of log reaction delay: a person's simple RT varies ~10-20 %
     via_sd: 0.02        # via-point height SD [m] (assumed: a couple of cm per repetition)
