@@ -8,28 +8,25 @@ participant model produces the commands, so the truth is known.
 
 from __future__ import annotations
 
-import subprocess
-import sys
-import types
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from study.calibrate import (
-    CalibrationFileError,
-    fit_population,
-    read_calibration,
-    twin_config,
-    write_calibration,
-)
 from study.calibrate.machine import count_mismatches, seen_of
 from study.calibrate.motor import fit_motor
 from study.calibrate.recovery import truth_document
 from study.calibrate.rule import fit_rule, hand_on, replay
 from study.calibrate.streams import TrialStream
 from study.people.config import SimulatedConfig
+from study.people.files import (
+    CalibrationFileError,
+    read_calibration,
+    twin_config,
+    write_calibration,
+)
+from study.people.population import fit_population
 from study.people.simulated import SimulatedParticipant
 from study.protocol import ProtocolError, parse_protocol, protocol_sha256
 from study.trial.tasks import get_task
@@ -230,38 +227,20 @@ def test_protocols_without_calibrated_people_dump_and_hash_as_before() -> None:
     assert "calibrated" not in proto.model_dump(mode="json")["participants"]["simulated"]
 
 
-def _main_participants() -> types.ModuleType | None:
-    root = Path(__file__).resolve().parents[1]
-    try:
-        text = subprocess.run(
-            ["git", "-C", str(root), "show", "main:study/people/simulated.py"],
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    module = types.ModuleType("main_participants")
-    sys.modules[module.__name__] = module  # dataclasses look their module up
-    try:
-        exec(compile(text, "main:study/people/simulated.py", "exec"), module.__dict__)  # noqa: S102
-    finally:
-        del sys.modules[module.__name__]
-    return module
+STREAM_GOLDEN = Path(__file__).parent / "data" / "participant_stream_golden.npz"
+"""The default participant's synthetic streams below, written once by main's participant
+(before the parameter table) and compared exactly (pure NumPy, no physics)."""
 
 
 def test_default_participants_command_exactly_as_on_main() -> None:
-    old = _main_participants()
-    if old is None:
-        pytest.skip("no git checkout with a main branch")
-    for cfg in (SimulatedConfig(), SimulatedConfig(style="arc", sigma=0.2, trust_rate=0.3)):
-        new_p = SimulatedParticipant(cfg, IFACE)
-        known = old.SimulatedConfig.__dataclass_fields__  # main's fields (not newer ones, off)
-        old_cfg = old.SimulatedConfig(**{k: v for k, v in vars(cfg).items() if k in known})
-        old_p = old.SimulatedParticipant(old_cfg, IFACE)
+    golden = np.load(STREAM_GOLDEN)
+    for i, cfg in enumerate(
+        (SimulatedConfig(), SimulatedConfig(style="arc", sigma=0.2, trust_rate=0.3))
+    ):
+        person = SimulatedParticipant(cfg, IFACE)
         for helper in (0.0, 0.12):
             start, target = np.array([0.3, 0.0, 0.45]), np.array([0.55, 0.25, 0.2])
-            a = _stream(cfg, "notepad", start, target, 5, helper, model=new_p)
-            b = _stream(cfg, "notepad", start, target, 5, helper, model=old_p)
-            assert np.array_equal(a.u, b.u) and np.array_equal(a.ee, b.ee)
+            a = _stream(cfg, "notepad", start, target, 5, helper, model=person)
+            np.testing.assert_array_equal(a.u, golden[f"{i}/{helper}/u"])
+            np.testing.assert_array_equal(a.ee, golden[f"{i}/{helper}/ee"])
     assert IDLE.translation.sum() == 0

@@ -13,34 +13,12 @@
 - :mod:`~study.calibrate.profile`: profile-likelihood intervals.
 - :mod:`~study.calibrate.coverage`: interval coverage decided by exact binomial statistics.
 - :mod:`~study.calibrate.fit`: one participant's calibration document.
-- :mod:`~study.people.files`: calibration files and the twin they describe.
-- :mod:`~study.people.population`: a population over calibrated people, and draws from it.
 - :mod:`~study.calibrate.recovery`: parameter recovery on simulated people with known settings.
 - :mod:`~study.calibrate.recovery_report`: its tables and figure.
 
-The package itself exports only what a protocol needs (files, twins,
-populations); the fitting is :func:`study.calibrate.fit.calibrate`.
+The calibration files it writes, the twins they describe and the population over
+them are the participant model's (:mod:`study.people.files`,
+:mod:`study.people.population`): protocols read them without the fitter. The
+fitting is :func:`study.calibrate.fit.calibrate`; the ranges it searches are the
+parameter table's (:data:`study.people.table.PARAMETERS`).
 """
-
-from __future__ import annotations
-
-from study.calibrate.estimate import Estimate
-from study.people.files import (
-    FORMAT,
-    CalibrationFileError,
-    read_calibration,
-    twin_config,
-    write_calibration,
-)
-from study.people.population import Population, fit_population
-
-__all__ = [
-    "FORMAT",
-    "CalibrationFileError",
-    "Estimate",
-    "Population",
-    "fit_population",
-    "read_calibration",
-    "twin_config",
-    "write_calibration",
-]

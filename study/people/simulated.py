@@ -1,7 +1,7 @@
 """The simulated participant: a person at the joystick with a personal style.
 
 A simulated participant steers the end effector along its personal path for
-the task (:data:`STYLES`), adds Gaussian noise to the joystick deflection, and
+the task (:data:`~study.people.table.STYLES`), adds Gaussian noise to the joystick deflection, and
 sees the world with a reaction delay. It does not push all the time: after
 pushing for a while it lets go to see what the robot does on its own, keeps
 its hand off while the robot moves the way it wants (direction and speed), and

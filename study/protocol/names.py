@@ -3,7 +3,7 @@
 Every name a protocol may use (task, condition, style, order, data scope,
 input, pseudonym) is checked on load; an unknown one is reported with the
 known choices. Condition names come from :mod:`analysis.schema`, tasks from
-:mod:`study.trial.tasks`, styles from :mod:`study.people.simulated`, the pseudonym rule
+:mod:`study.trial.tasks`, styles from :mod:`study.people.table`, the pseudonym rule
 from :mod:`study.ids`.
 """
 
