@@ -29,7 +29,7 @@ from study.errors import StudyError, UsageError
 from study.people.config import SimulatedConfig
 from study.people.files import CalibrationFileError, identified, read_calibration, twin_config
 from study.people.population import fit_population
-from study.people.table import DEFAULT_STYLE, OMITTED_WHEN_DEFAULT, PARAMETERS
+from study.people.table import DEFAULT_STYLE, JOINT_CHECKS, OMITTED_WHEN_DEFAULT, PARAMETERS
 from study.protocol.base import StrictModel, first_duplicate
 from study.protocol.errors import Problem, ProtocolError
 from study.protocol.names import InputName, Pseudonym, StyleName, TaskName, one_of
@@ -216,9 +216,8 @@ class SimulatedSpec(StrictModel):
     @model_validator(mode="after")
     def _consistent(self) -> SimulatedSpec:
         if self.probe_max < self.probe_after:
-            raise Problem(
-                f"must be >= probe_after ({self.probe_after}), got {self.probe_max}", "probe_max"
-            )
+            rule = JOINT_CHECKS["probe_max"]  # must be >= probe_after
+            raise Problem(f"{rule} ({self.probe_after}), got {self.probe_max}", "probe_max")
         try:
             self._build(self.style)
         except StudyError as exc:
