@@ -15,7 +15,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,11 +27,19 @@ from assist.data import Interaction
 from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, NumpyMLP, save_checkpoint, set_seed_locally
-from assist.recipe import Recipe, fit_policy
+from assist.recipe import fit_policy
+from assist.recipe_config import Recipe, flat, nested
 from assist.steps import stack
 
 FORMAT_VERSION = 2
 """Version of the checkpoint metadata (2: the shared recipe, state-only input)."""
+
+CHECKPOINT_LAYOUT = (
+    *("hidden", "steps", "batch", "lr", "lr_final", "state_noise", "correction_gain"),
+    *("history", "dropout", "beta", "warmup", "seed", "trainer"),
+)
+"""The keys of a checkpoint's ``config`` in their written order: flat, as format 2 was
+first recorded (the recipe's latent terms, always 0 here, left out)."""
 
 
 @dataclass(frozen=True)
@@ -45,45 +53,41 @@ class DaggerConfig:
     Attributes:
         hidden: Width of the hidden layers.
         steps: Gradient steps per training round.
-        batch: Minibatch size [samples].
-        lr: Adam learning rate.
-        lr_final: Share of ``lr`` the cosine schedule reaches at the last step (1: constant).
-        state_noise: Std of the training-state perturbation for corrective labels
-            (normalized units); 0: plain behaviour cloning.
-        correction_gain: Gain [1/s] of the corrective labels.
+        recipe: Minibatch size, learning rate and its schedule, corrective labels
+            (``state_noise`` 0: plain behaviour cloning), trainer
+            (:class:`assist.recipe_config.Recipe`, the learned assistant's without its
+            latent terms, which must stay 0).
         history: Also feed the history summary (the paper's pi_R(s, tau)); False: the
             state only, so that the latent is the one difference to the learned assistant.
         dropout: Dropout probability on the hidden layers in training.
         beta: Share of control after the warm-up.
         warmup: Human input steps before the robot takes control.
         seed: Seed of the training.
-        trainer: How a gradient step is computed (``autograd``, the paper's, or
-            ``lean``: :mod:`assist.lean`, the same step to float rounding, faster).
     """
 
     hidden: int = 64
     steps: int = 2500
-    batch: int = 128
-    lr: float = 3e-3
-    lr_final: float = 0.05
-    state_noise: float = 0.15
-    correction_gain: float = 2.0
+    recipe: Recipe = Recipe()
     history: bool = False
     dropout: float = 0.0
     beta: float = 0.9
     warmup: int = 10
     seed: int = 0
-    trainer: str = "autograd"
 
     def __post_init__(self) -> None:
-        """Validate the ranges."""
+        """Validate the ranges (a mapping for ``recipe`` overrides :class:`Recipe`'s defaults)."""
+        if isinstance(self.recipe, dict):
+            object.__setattr__(self, "recipe", Recipe(**self.recipe))
+        if not isinstance(self.recipe, Recipe):
+            raise AssistError(f"DaggerConfig.recipe must be a Recipe, got {self.recipe!r}")
+        if not self.recipe.latent_free:
+            raise AssistError(
+                "DaggerConfig: the recipe's kl_weight and earlier_prefix act on a latent, "
+                "which DAgger has not; they must be 0"
+            )
         checks = {
             "hidden": self.hidden > 0,
             "steps": self.steps > 0,
-            "batch": self.batch > 1,
-            "lr": self.lr > 0,
-            "lr_final": 0 < self.lr_final <= 1,
-            "state_noise": self.state_noise >= 0,
             "dropout": 0 <= self.dropout < 1,
             "beta": 0 <= self.beta <= 1,
             "warmup": self.warmup >= 0,
@@ -91,6 +95,16 @@ class DaggerConfig:
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
             raise AssistError(f"DaggerConfig: out of range: {', '.join(bad)} ({self})")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form, flat (:data:`CHECKPOINT_LAYOUT`)."""
+        out = flat(self)
+        return {key: out[key] for key in CHECKPOINT_LAYOUT}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> DaggerConfig:
+        """Inverse of :meth:`to_dict` (the flat recipe keys go back into ``recipe``)."""
+        return cls(**nested(cls, data))
 
 
 class DAgger(Assistant):
@@ -164,7 +178,7 @@ class DAgger(Assistant):
         with torch.random.fork_rng(devices=[]):
             gen = set_seed_locally(cfg.seed + len(interactions))
             losses = fit_policy(
-                None, self.policy, norm, data, Recipe.of(cfg), cfg.steps, gen, progress, cfg.history
+                None, self.policy, norm, data, cfg.recipe, cfg.steps, gen, progress, cfg.history
             )
         self.policy.eval()
         self._fast = NumpyMLP(self.policy)
@@ -177,7 +191,7 @@ class DAgger(Assistant):
         return {
             "kind": self.name,
             "format": FORMAT_VERSION,
-            "config": asdict(self.config),
+            "config": self.config.to_dict(),
             "normalizer": self.norm.to_dict() if self.norm else None,
         }
 
@@ -197,7 +211,7 @@ class DAgger(Assistant):
                 raise AssistError(
                     f"{meta_path}: a {meta.get('kind')!r} checkpoint, expected {cls.name!r}"
                 )
-            assistant = cls(DaggerConfig(**meta["config"]))
+            assistant = cls(DaggerConfig.from_dict(meta["config"]))
             assistant.norm = Normalizer.from_dict(meta["normalizer"])
             state = torch.load(Path(path), weights_only=True)
             assistant.policy.load_state_dict(state["policy"])

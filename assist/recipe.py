@@ -8,13 +8,14 @@ with a cosine-annealed learning rate, the same number of steps and batch
 size. The only difference is what the policy sees (:func:`fit_policy`): the
 state and a latent encoded from the history (the learned assistant and
 Dropout, which is the same encoder-decoder), or the state alone (DAgger; the
-state and the raw history summary is a named option, ``history``).
+state and the raw history summary is a named option, ``history``). The
+recipe's settings are :class:`assist.recipe_config.Recipe`, one field of each
+learner's config.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -26,75 +27,10 @@ from assist.history import Normalizer
 from assist.lean import FlatAdam, LeanMLP, lean_ok
 from assist.minibatches import draw_steps, minibatches
 from assist.networks import MLP, Encoder
+from assist.recipe_config import TRAINERS, Recipe, check_trainer
 from assist.steps import Steps
 
-RECIPE_FIELDS = (
-    "steps",
-    "batch",
-    "lr",
-    "lr_final",
-    "state_noise",
-    "correction_gain",
-    "trainer",
-)
-"""Settings every learner's config carries with equal defaults (tested)."""
-
-TRAINERS = ("autograd", "lean")
-"""How a gradient step is computed: torch autograd and ``torch.optim.Adam`` (the
-paper's), or the hand-written step of :mod:`assist.lean` (same loss, gradient and
-update to float rounding, a fraction of the overhead)."""
-
-
-@dataclass(frozen=True)
-class Recipe:
-    """How a policy is trained.
-
-    Attributes:
-        batch: Minibatch size [samples].
-        lr: Adam learning rate at the first step.
-        lr_final: Share of ``lr`` the cosine schedule reaches at the last step (1: constant).
-        state_noise: Std of the training-state perturbation (normalized units) for
-            corrective labels; 0 trains on the recorded states only.
-        correction_gain: Gain [1/s] of the corrective pull back to the recorded state.
-        kl_weight: Weight of the latent's KL divergence to the unit Gaussian (latent only).
-        earlier_prefix: Share of samples whose latent comes from an earlier prefix
-            (latent only).
-        trainer: How a gradient step is computed (:data:`TRAINERS`).
-    """
-
-    batch: int
-    lr: float
-    lr_final: float
-    state_noise: float
-    correction_gain: float
-    kl_weight: float = 0.0
-    earlier_prefix: float = 0.0
-    trainer: str = "autograd"
-
-    @classmethod
-    def of(cls, config: Any) -> Recipe:
-        """The recipe fields of a learner's config (missing latent-only fields are 0)."""
-        return cls(
-            batch=config.batch,
-            lr=config.lr,
-            lr_final=config.lr_final,
-            state_noise=config.state_noise,
-            correction_gain=config.correction_gain,
-            kl_weight=getattr(config, "kl_weight", 0.0),
-            earlier_prefix=getattr(config, "earlier_prefix", 0.0),
-            trainer=check_trainer(config.trainer),
-        )
-
-
-def check_trainer(name: str) -> str:
-    """``name`` if it is a known trainer.
-
-    Raises:
-        AssistError: If it is not one of :data:`TRAINERS`.
-    """
-    if name not in TRAINERS:
-        raise AssistError(f"unknown trainer {name!r} (known: {', '.join(TRAINERS)})")
-    return name
+__all__ = ["TRAINERS", "Recipe", "annealed", "check_trainer", "fit_policy", "schedule"]
 
 
 def annealed(opt: torch.optim.Optimizer, steps: int, final: float) -> Any:

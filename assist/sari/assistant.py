@@ -25,7 +25,7 @@ from assist.data import Interaction
 from assist.errors import AssistError
 from assist.history import FEATURES, History, Normalizer
 from assist.networks import MLP, Encoder, NumpyMLP, save_checkpoint, set_seed_locally
-from assist.recipe import Recipe, fit_policy
+from assist.recipe import fit_policy
 from assist.sari.checkpoint import checkpoint_metadata, read_checkpoint
 from assist.sari.config import SariConfig
 from assist.sari.departures import departure_inputs
@@ -248,7 +248,7 @@ class SariAssistant(Assistant):
             steps = cfg.warm_steps if warm else cfg.steps
             data = stack(norm, pairs)
             losses = fit_policy(
-                self.encoder, self.decoder, norm, data, Recipe.of(cfg), steps, gen, progress
+                self.encoder, self.decoder, norm, data, cfg.recipe, steps, gen, progress
             )
             metrics = self._fit_return(pairs, rng, dt, warm, gen, progress)
         self._freeze()
@@ -314,7 +314,7 @@ class SariAssistant(Assistant):
                 norm,
                 cfg.latent,
                 cfg.rollout_beta,
-                cfg.correction_gain,
+                cfg.recipe.correction_gain,
                 cfg.deform,
                 rng,
                 dt,

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from assist.arbitration import ArbitrationConfig
 from assist.deform import DeformConfig
 from assist.errors import AssistError
+from assist.recipe_config import Recipe, flat, nested
 from assist.sari.departures import MODES
 
 FORMAT_VERSION = 1
@@ -23,15 +24,57 @@ of a run with them off stays byte for byte what it was, and filled in with it by
 :meth:`SariConfig.from_dict` whatever today's default (``start_delay`` of the arbitration
 likewise, 0)."""
 
+SARI_RECIPE = Recipe(kl_weight=1.65e-3, earlier_prefix=0.563)
+"""The learned assistant's recipe: the shared one with its latent terms (``kl_weight``,
+``earlier_prefix``: what ``sari tune sari`` chose, see :class:`SariConfig`)."""
+
+CHECKPOINT_LAYOUT = (
+    "latent",
+    "hidden",
+    "decoder_hidden",
+    "steps",
+    "disc_steps",
+    "batch",
+    "lr",
+    "lr_final",
+    "kl_weight",
+    "earlier_prefix",
+    "negatives_per_interaction",
+    "holdout",
+    "warm_steps",
+    "warm_start",
+    "state_noise",
+    "correction_gain",
+    "positive_noise",
+    "dropout",
+    "disc_residual",
+    "seed",
+    "trainer",
+    "departures",
+    "departure_bound",
+    "departure_mode",
+    "confidence_window",
+    "rollouts",
+    "rollout_beta",
+    "disc_input",
+    "neg_home",
+    "deform",
+    "arbitration",
+)
+"""The keys of a checkpoint's ``config``, in their written order: flat, the recipe's
+fields among the others (:func:`assist.recipe_config.flat`), as checkpoints were
+first recorded, so that a checkpoint stays byte for byte what it was."""
+
 
 @dataclass(frozen=True)
 class SariConfig:
     """Sizes and training settings of the learned assistant.
 
-    ``latent``, ``kl_weight`` and ``earlier_prefix`` are what ``sari tune sari`` chose
-    (8 configurations on tuning seeds 0-2, E1's final distance with 3 demonstrations;
-    log: ``study/experiments/tuned/tune_sari.json``), rounded to three digits. The
-    recipe fields are shared with DAgger (:mod:`assist.recipe`) and not searched.
+    ``latent`` and the recipe's ``kl_weight`` and ``earlier_prefix`` are what ``sari
+    tune sari`` chose (8 configurations on tuning seeds 0-2, E1's final distance with 3
+    demonstrations; log: ``study/experiments/tuned/tune_sari.json``), rounded to three
+    digits (:data:`SARI_RECIPE`). The rest of the recipe is shared with DAgger
+    (:class:`assist.recipe_config.Recipe`) and not searched.
 
     Attributes:
         latent: Dimension of the latent task space.
@@ -39,12 +82,10 @@ class SariConfig:
         decoder_hidden: Width of the decoder's hidden layers.
         steps: Gradient steps of the encoder-decoder per training round.
         disc_steps: Gradient steps of the discriminator per training round.
-        batch: Minibatch size [samples].
-        lr: Adam learning rate.
-        lr_final: The learning rate decays (cosine) to this share of ``lr`` by the
-            last step of each network's training (1: constant).
-        kl_weight: Weight of the latent's KL divergence to the unit Gaussian.
-        earlier_prefix: Share of samples whose latent comes from an earlier prefix.
+        recipe: Minibatch size, learning rate and its cosine decay (for each network),
+            corrective labels, the latent's KL weight and earlier prefixes, trainer
+            (:class:`assist.recipe_config.Recipe`; the discriminator trains with its
+            batch, rate and trainer too).
         negatives_per_interaction: Deformed copies per recorded interaction.
         holdout: Share of interactions held out to measure the discriminator's AUC.
         warm_steps: Gradient steps of a warm-started round (each network), and of the
@@ -53,9 +94,6 @@ class SariConfig:
             model) continues from the previous round's weights and normalizer with
             ``warm_steps`` steps instead of starting afresh (a speed-up; False: every
             round is fit from scratch, as the paper does).
-        state_noise: Std of the perturbation of training states (normalized units) for
-            corrective labels; 0 trains on the recorded states only.
-        correction_gain: Gain [1/s] of the corrective pull back to the recorded state.
         positive_noise: Largest std of the noise [rad/s] on the human commands of the
             extra, noisier copy of each recorded interaction shown to the
             discriminator as seen behaviour.
@@ -65,8 +103,6 @@ class SariConfig:
             and the decoder's prediction (False: that input is zero in training and at
             run time, so the network cannot use it; the ablation's ``sari_noresidual``).
         seed: Seed of every random choice in training.
-        trainer: How a gradient step is computed (``autograd``, the paper's, or
-            ``lean``: :mod:`assist.lean`, the same step to float rounding, faster).
         departures: Departure negatives (:mod:`assist.sari.departures`) per deformed
             negative step (0: none, the paper's negatives only).
         departure_bound: Largest cosine of a departure to the decoder's proposal.
@@ -97,22 +133,15 @@ class SariConfig:
     decoder_hidden: int = 128
     steps: int = 2500
     disc_steps: int = 1000
-    batch: int = 128
-    lr: float = 3e-3
-    lr_final: float = 0.05
-    kl_weight: float = 1.65e-3
-    earlier_prefix: float = 0.563
+    recipe: Recipe = SARI_RECIPE
     negatives_per_interaction: int = 3
     holdout: float = 0.2
     warm_steps: int = 400
     warm_start: bool = False
-    state_noise: float = 0.15
-    correction_gain: float = 2.0
     positive_noise: float = 0.1
     dropout: float = 0.0
     disc_residual: bool = True
     seed: int = 0
-    trainer: str = "autograd"
     departures: float = 0.0
     departure_bound: float = 0.3
     departure_mode: str = "other"
@@ -125,7 +154,14 @@ class SariConfig:
     arbitration: ArbitrationConfig = field(default_factory=ArbitrationConfig)
 
     def __post_init__(self) -> None:
-        """Accept plain mappings for ``deform`` and ``arbitration`` (protocol overrides)."""
+        """Accept plain mappings for ``recipe``, ``deform`` and ``arbitration``; check the ranges.
+
+        A mapping for ``recipe`` overrides fields of :data:`SARI_RECIPE`.
+        """
+        if isinstance(self.recipe, dict):
+            object.__setattr__(self, "recipe", replace(SARI_RECIPE, **self.recipe))
+        if not isinstance(self.recipe, Recipe):
+            raise AssistError(f"SariConfig.recipe must be a Recipe, got {self.recipe!r}")
         if isinstance(self.deform, dict):
             fields: dict[str, Any] = {
                 k: tuple(v) if isinstance(v, list) else v for k, v in self.deform.items()
@@ -163,8 +199,8 @@ class SariConfig:
             )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form (the :data:`OPTIONAL` fields only when they are not at the default)."""
-        out = asdict(self)
+        """JSON-ready form: flat (:data:`CHECKPOINT_LAYOUT`), :data:`OPTIONAL` at default out."""
+        out = flat(self, CHECKPOINT_LAYOUT)
         for key, default in OPTIONAL.items():
             if out[key] == default:
                 del out[key]
@@ -174,8 +210,8 @@ class SariConfig:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> SariConfig:
-        """Inverse of :meth:`to_dict`."""
-        data = dict(data)
+        """Inverse of :meth:`to_dict` (the flat recipe keys go back into ``recipe``)."""
+        data = nested(cls, data)
         fields: dict[str, Any] = {
             k: tuple(v) if isinstance(v, list) else v for k, v in data.pop("deform").items()
         }

@@ -86,15 +86,20 @@ def fit_discriminator(
     """
     if len(xp) == 0 or len(xn) == 0:
         raise AssistError("fit: no human input steps to train the discriminator on")
-    if check_trainer(cfg.trainer) == "lean" and lean_ok(discriminator):
+    if check_trainer(cfg.recipe.trainer) == "lean" and lean_ok(discriminator):
         with torch.no_grad():
             return discriminator_loop(
-                discriminator, xp, xn, cfg.batch, schedule(cfg.lr, steps, cfg.lr_final), gen
+                discriminator,
+                xp,
+                xn,
+                cfg.recipe.batch,
+                schedule(cfg.recipe.lr, steps, cfg.recipe.lr_final),
+                gen,
             )
-    opt = torch.optim.Adam(discriminator.parameters(), lr=cfg.lr)
-    sched = annealed(opt, steps, cfg.lr_final)
+    opt = torch.optim.Adam(discriminator.parameters(), lr=cfg.recipe.lr)
+    sched = annealed(opt, steps, cfg.recipe.lr_final)
     bce = nn.BCEWithLogitsLoss()
-    half = cfg.batch // 2
+    half = cfg.recipe.batch // 2
     targets = torch.cat([torch.ones(half), torch.zeros(half)])
     running = 0.0
     for it in tqdm(range(steps), desc="discriminator", disable=not progress, leave=False):

@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 
 from assist.data import Interaction
-from assist.sari import SariAssistant, SariConfig
+from assist.sari import SariAssistant
+from study.protocol.assistants import learner_config
 
 
 def recorded_histories(folder: str | Path) -> list[list[Interaction]]:
@@ -92,7 +93,7 @@ def fit_setting(
     train: Sequence[Interaction], overrides: Mapping[str, Any], seed: int, start: int, every: int
 ) -> tuple[SariAssistant, float, int]:
     """Fit one setting as the study would; the model, its CPU seconds and its number of fits."""
-    config = SariConfig(**{**overrides, "seed": seed})
+    config = learner_config("sari", overrides, {"seed": seed})
     t0 = time.process_time()
     model = SariAssistant(config)
     if not config.warm_start:
@@ -101,7 +102,7 @@ def fit_setting(
     sizes = list(range(min(start, len(train)), len(train), every)) + [len(train)]
     fits = 0
     for k, n in enumerate(sizes):
-        nxt = SariAssistant(SariConfig(**{**overrides, "seed": seed + k}))
+        nxt = SariAssistant(learner_config("sari", overrides, {"seed": seed + k}))
         if k:
             nxt.continue_from(model)
         nxt.fit(list(train[:n]), warm_start=bool(k))

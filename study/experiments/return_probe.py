@@ -262,7 +262,7 @@ def probe(
     from study.trial.tasks import get_task
 
     rng = np.random.default_rng([seed, 25])
-    config = dataclasses.replace(learner_config("sari", variant), seed=seed, trainer="lean")
+    config = learner_config("sari", variant, {"seed": seed, "trainer": "lean"})
     person = SimulatedConfig(sigma=0.1)
     pushing = dataclasses.replace(person, probe_after=1e6, probe_max=1e6)
     out: dict[str, Any] = {"seed": seed, "variant": variant, "runs": []}
@@ -275,7 +275,8 @@ def probe(
         means = model.training_inputs(demos).mean(axis=0)
         gain = gain_probe(model, demos, np.random.default_rng([seed, 26]))
         out["gain_learned"] = gain
-        out["gain_nominal"] = config.correction_gain if config.state_noise > 0 else 0.0
+        recipe = config.recipe
+        out["gain_nominal"] = recipe.correction_gain if recipe.state_noise > 0 else 0.0
         for task in tasks:
             trial_seed = int(rng.integers(2**31))
             for beta in betas:

@@ -19,16 +19,21 @@ The chosen values (lowest mean score) are written with the whole search log.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import multiprocessing as mp
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from study.experiments.common import TUNING_SEEDS, worker_init
+from study.protocol.assistants import learner_config
+from study.protocol.kinds import Goals, kind_of
+
+Scorer = Callable[[Any, dict[str, Any], int, Any], float]
+"""The objective of one configuration: (scene, params, tuning seed, generator) to a score."""
 
 METHODS = ("bayes", "dagger", "dropout", "sari")
 
@@ -72,70 +77,88 @@ def draw(space: dict[str, tuple[Any, ...]], rng: np.random.Generator) -> dict[st
 
 def defaults(method: str) -> dict[str, Any]:
     """The shipped values of ``method``'s searched hyperparameters."""
-    from assist.bayes import BayesConfig
-    from assist.dagger import DaggerConfig
-    from assist.sari import SariConfig
+    shipped = METHODS_TABLE[method].shipped
+    if shipped is not None:
+        return shipped()
+    from assist.recipe_config import flat
 
-    base: Any = {"bayes": BayesConfig(), "dagger": DaggerConfig(), "sari": SariConfig()}.get(method)
-    if method == "dropout":
-        from assist.dropout import DEFAULT_DROPOUT, DEFAULT_SAMPLES
+    cls = kind_of(method).recipe("sari").config_class()
+    if cls is None:  # pragma: no cover - every tuned kind has a config
+        raise ValueError(f"{method}: no config to tune")
+    values = flat(cls())
+    return {name: values[name] for name in SPACES[method]}
 
-        return {"dropout": DEFAULT_DROPOUT, "samples": DEFAULT_SAMPLES}
-    return {name: getattr(base, name) for name in SPACES[method]}
 
-
-def score(method: str, params: dict[str, Any], seed: int) -> float:
-    """The objective of one configuration on one tuning seed (lower is better)."""
+def _bayes_effort(scene: Any, params: dict[str, Any], seed: int, rng: Any) -> float:
+    """Human effort with Bayes on the known goals (notepad, tape), 2 trials each."""
     from robot.safety import SafetyFilter
-    from robot.scene import Scene
-    from study.experiments.common import configs
+    from study.run.kinematics import PandaKinematics
     from study.trial.loop import run_trial
     from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
 
-    rng = np.random.default_rng([seed, 9])
-    with Scene() as scene:
-        if method == "bayes":
-            from assist.base import NoAssist
-            from assist.bayes import Bayes, BayesConfig
-            from study.run.kinematics import PandaKinematics
+    goals = ["notepad", "tape"]
+    row = kind_of("bayes").recipe("sari")
+    site = Goals(
+        np.array([scene.target(g) for g in goals]),
+        goals,
+        PandaKinematics(scene.panda),
+        scene.panda.dt,
+    )
+    bayes = row.build(learner_config("bayes", params), site)
+    nobody = kind_of("noassist").recipe("sari").build(None)
+    efforts = []
+    for g in goals:
+        seeds = rng.integers(2**31, size=2)
+        runs = {}
+        for name, model in (("noassist", nobody), ("bayes", bayes)):
+            runs[name] = [
+                run_trial(
+                    scene,
+                    get_task(g),
+                    SimulatedParticipant(SimulatedConfig()),
+                    model,
+                    SafetyFilter(),
+                    rng=np.random.default_rng(int(s)),
+                )
+                for s in seeds
+            ]
+        ref = float(np.mean([r.duration_s for r in runs["noassist"]]))
+        efforts += [r.metrics(ref)["effort"] for r in runs["bayes"]]
+    return float(np.mean(efforts))
 
-            goals = ["notepad", "tape"]
-            bayes = Bayes(
-                np.array([scene.target(g) for g in goals]),
-                goals,
-                BayesConfig(**params),
-                PandaKinematics(scene.panda),
-            )
-            efforts = []
-            for g in goals:
-                seeds = rng.integers(2**31, size=2)
-                runs = {}
-                for name, model in (("noassist", NoAssist()), ("bayes", bayes)):
-                    runs[name] = [
-                        run_trial(
-                            scene,
-                            get_task(g),
-                            SimulatedParticipant(SimulatedConfig()),
-                            model,
-                            SafetyFilter(),
-                            rng=np.random.default_rng(int(s)),
-                        )
-                        for s in seeds
-                    ]
-                ref = float(np.mean([r.duration_s for r in runs["noassist"]]))
-                efforts += [r.metrics(ref)["effort"] for r in runs["bayes"]]
-            return float(np.mean(efforts))
-        sari_config, dagger_config = configs(seed, quick=False)
-        if method == "dropout":
-            from study.experiments.returning import dropout_auc
 
-            return 1.0 - dropout_auc(scene, sari_config, params, rng)
+def _dropout_auc(scene: Any, params: dict[str, Any], seed: int, rng: Any) -> float:
+    """One minus the AUC of Dropout's confidence, seen deviated glass trials vs unseen."""
+    from study.experiments.returning import dropout_auc
+
+    return 1.0 - dropout_auc(scene, learner_config("dropout", {"seed": seed}), params, rng)
+
+
+def _dropout_shipped() -> dict[str, Any]:
+    from assist.dropout import DEFAULT_DROPOUT, DEFAULT_SAMPLES
+
+    return {"dropout": DEFAULT_DROPOUT, "samples": DEFAULT_SAMPLES}
+
+
+def _final_error(method: str) -> Scorer:
+    """E1's mean final distance with 3 demonstrations per goal, for ``method``'s config."""
+
+    def scorer(scene: Any, params: dict[str, Any], seed: int, rng: Any) -> float:
         from study.experiments.recognition import final_error
 
-        if method == "sari":
-            return final_error(scene, dataclasses.replace(sari_config, **params), rng)
-        return final_error(scene, dataclasses.replace(dagger_config, **params), rng)
+        return final_error(scene, learner_config(method, {"seed": seed}, params), rng)
+
+    return scorer
+
+
+def score(method: str, params: dict[str, Any], seed: int) -> float:
+    """The objective of one configuration on one tuning seed (lower is better)."""
+    from robot.scene import Scene
+
+    rng = np.random.default_rng([seed, 9])
+    with Scene() as scene:
+        return METHODS_TABLE[method].score(scene, params, seed, rng)
 
 
 def _job(job: tuple[str, dict[str, Any], int]) -> float:
@@ -191,3 +214,26 @@ OBJECTIVES = {
     "dropout": "1 - AUC of the confidence, seen deviated glass trials vs unseen behaviour",
     "sari": "E1 mean final distance to the goal with 3 demonstrations per goal [m]",
 }
+
+
+@dataclass(frozen=True)
+class Method:
+    """How one kind is tuned.
+
+    Attributes:
+        score: The objective of a configuration on one seed (scene, params, seed, rng).
+        shipped: The shipped values of the searched hyperparameters (None: the
+            kind's config defaults, :data:`study.protocol.kinds.ASSISTANT_KINDS`).
+    """
+
+    score: Scorer
+    shipped: Callable[[], dict[str, Any]] | None = None
+
+
+METHODS_TABLE: dict[str, Method] = {
+    "bayes": Method(_bayes_effort),
+    "dagger": Method(_final_error("dagger")),
+    "dropout": Method(_dropout_auc, _dropout_shipped),
+    "sari": Method(_final_error("sari")),
+}
+"""Each tuned kind's objective (:data:`OBJECTIVES`, :data:`SPACES`)."""

@@ -19,16 +19,31 @@ become a learner config; protocol validation and the runner both use it, so a
 variant that loads is a variant that runs. An error names the key path below
 the overrides (``arbitration.agreement_windw: unknown field (known: ...)``).
 The built-in conditions are variants too (:data:`BUILTIN`), with no overrides.
-The assistant classes are imported only when a config is built, so loading a
-protocol without variants does not load torch.
+Each kind's config class, presets and factory come from the registry
+(:data:`study.protocol.kinds.ASSISTANT_KINDS`); the assistant classes are
+imported only when a config is built, so loading a protocol without variants
+does not load torch.
+
+The learners that train a policy (``sari``, ``dropout``, ``dagger``) carry their
+training recipe as a nested config, ``recipe`` (:class:`assist.recipe_config.Recipe`:
+``batch``, ``lr``, ``lr_final``, ``state_noise``, ``correction_gain``,
+``kl_weight``, ``earlier_prefix``, ``trainer``). Its fields may also be given
+flat, at the top of the overrides (``{state_noise: 0.0}``, as protocols and run
+``train`` mappings were first written, and stay recorded): :func:`learner_config`
+moves them under ``recipe`` in each layer before the layers are merged
+(:func:`assist.recipe_config.nested`, the one place), and refuses a field given
+both ways in one layer (``recipe.lr: given both flat (lr) and under recipe``).
+A protocol's text, and so its sha256, keeps the form it was written in.
 
 A variant's ``recipe`` (one of :data:`RECIPES`) picks whose implementation of
 its kind it is: ``sari`` (the default, left out of the resolved protocol) or
 ``authors``, what the paper's authors' public code ran (:mod:`assist.authors`:
 ``AuthorsConfig`` for ``sari``, ``dagger`` and ``dropout``, whose
-:data:`AUTHORS_PRESETS` make them behaviour cloning and MC dropout, and
-``AuthorsBayesConfig`` for ``bayes``). Its ``config`` then overrides single
-choices of that recipe (``{recipe: authors, kind: sari, config: {gain: 1.0}}``).
+:data:`AUTHORS_PRESETS` make them behaviour cloning and MC dropout, the latter
+:class:`assist.authors.AuthorsDropout`, its beta from the spread of its sampled
+actions as in the return experiment's row; ``AuthorsBayesConfig`` for ``bayes``).
+Its ``config`` then overrides single choices of that recipe
+(``{recipe: authors, kind: sari, config: {gain: 1.0}}``).
 """
 
 from __future__ import annotations
@@ -42,26 +57,32 @@ from pydantic import Field, model_validator
 
 from study.protocol.base import StrictModel
 from study.protocol.errors import Problem
+from study.protocol.kinds import ASSISTANT_KINDS, KINDS, MODEL_KINDS, RECIPES, kind_of
 from study.protocol.names import GOAL_TASKS, one_of
 
-KINDS = ("sari", "dagger", "dropout", "bayes", "noassist")
-"""Kinds of assistant a condition can be."""
-
-MODEL_KINDS = ("sari", "dagger", "dropout")
-"""Kinds fit on recorded interactions (they have a data scope)."""
-
-RECIPES = ("sari", "authors")
-"""Whose implementation a variant runs: sari's (the default) or the paper's authors'."""
+__all__ = [
+    "AUTHORS_PRESETS",
+    "BUILTIN",
+    "KINDS",
+    "MODEL_KINDS",
+    "RECIPES",
+    "AssistantVariant",
+    "check_phase_conditions",
+    "check_variant_names",
+    "config_class",
+    "learner_config",
+    "merged",
+]
 
 AUTHORS_PRESETS: Mapping[str, Mapping[str, Any]] = MappingProxyType(
     {
-        "sari": MappingProxyType({}),
-        "dagger": MappingProxyType({"policy": "state"}),
-        "dropout": MappingProxyType({"dropout": 0.1}),
-        "bayes": MappingProxyType({}),
+        name: row.recipes["authors"].preset
+        for name, row in ASSISTANT_KINDS.items()
+        if "authors" in row.recipes
     }
 )
-"""The authors' recipe of each kind, as overrides of their config's defaults."""
+"""The authors' recipe of each kind that has one, as overrides of their config's defaults
+(from :data:`study.protocol.kinds.ASSISTANT_KINDS`)."""
 
 VARIANT_SCOPES = ("task", "all")
 """Data scopes a variant may fix (else the phase's ``data_scope`` applies)."""
@@ -88,7 +109,7 @@ class AssistantVariant(StrictModel):
 
     @model_validator(mode="after")
     def _valid_config(self) -> AssistantVariant:
-        if self.scope is not None and self.kind not in MODEL_KINDS:
+        if self.scope is not None and not ASSISTANT_KINDS[self.kind].learns:
             raise Problem(
                 f"a {self.kind} assistant learns from no recorded data; scope applies to "
                 f"the kinds {', '.join(MODEL_KINDS)}",
@@ -96,11 +117,10 @@ class AssistantVariant(StrictModel):
             )
         if "seed" in self.config:
             raise Problem("set by the runner for every fit (from the run seed)", "config", "seed")
-        if self.recipe != "sari" and self.kind not in AUTHORS_PRESETS:
-            known = ", ".join(AUTHORS_PRESETS)
-            raise Problem(
-                f"a {self.kind} assistant has one recipe (kinds with two: {known})", "recipe"
-            )
+        try:
+            ASSISTANT_KINDS[self.kind].recipe(self.recipe)
+        except Problem as err:
+            raise Problem(err.reason, "recipe") from None
         try:
             learner_config(self.kind, self.config, recipe=self.recipe)
         except Problem as err:
@@ -110,7 +130,7 @@ class AssistantVariant(StrictModel):
     @property
     def learns(self) -> bool:
         """Whether the condition needs a model fit on recorded interactions."""
-        return self.kind in MODEL_KINDS
+        return ASSISTANT_KINDS[self.kind].learns
 
 
 def _builtin(kind: str, scope: str | None = None) -> AssistantVariant:
@@ -135,28 +155,12 @@ BUILTIN: Mapping[str, AssistantVariant] = MappingProxyType(
 
 
 def config_class(kind: str, recipe: str = "sari") -> type | None:
-    """The learner config dataclass of ``kind`` under ``recipe`` (None for ``noassist``)."""
-    if recipe == "authors" and kind in AUTHORS_PRESETS:
-        from assist.authors import AuthorsBayesConfig, AuthorsConfig
+    """The learner config dataclass of ``kind`` under ``recipe`` (None for ``noassist``).
 
-        return AuthorsBayesConfig if kind == "bayes" else AuthorsConfig
-    if recipe not in RECIPES:
-        raise Problem(f"unknown recipe {recipe!r} (known: {', '.join(RECIPES)})")
-    if kind in ("sari", "dropout"):
-        from assist.sari import SariConfig
-
-        return SariConfig
-    if kind == "dagger":
-        from assist.dagger import DaggerConfig
-
-        return DaggerConfig
-    if kind == "bayes":
-        from assist.bayes import BayesConfig
-
-        return BayesConfig
-    if kind == "noassist":
-        return None
-    raise Problem(f"unknown kind {kind!r} (known: {', '.join(KINDS)})")
+    Raises:
+        Problem: If the kind or the recipe is unknown, or the kind has no such recipe.
+    """
+    return kind_of(kind).recipe(recipe).config_class()
 
 
 def merged(*layers: Mapping[str, Any]) -> dict[str, Any]:
@@ -190,14 +194,20 @@ def learner_config(kind: str, *layers: Mapping[str, Any], recipe: str = "sari") 
             known ones listed), a value of the wrong type, or one the config's
             own checks refuse.
     """
-    cls = config_class(kind, recipe)
-    if recipe == "authors" and kind in AUTHORS_PRESETS:
-        layers = (AUTHORS_PRESETS[kind], *layers)
-    values = merged(*layers)
+    implementation = kind_of(kind).recipe(recipe)
+    cls = implementation.config_class()
+    layers = (implementation.preset, *layers)
     if cls is None:
+        values = merged(*layers)
         if values:
-            raise Problem("a noassist condition has no config", next(iter(values)))
+            raise Problem(f"a {kind} condition has no config", next(iter(values)))
         return None
+    from assist.recipe_config import LayoutError, nested
+
+    try:
+        values = merged(*(nested(cls, layer) for layer in layers))
+    except LayoutError as err:
+        raise Problem(str(err), *err.path) from None
     return _build(cls, values, ())
 
 
@@ -209,7 +219,8 @@ def _default(f: dataclasses.Field[Any]) -> Any:
     return None
 
 
-def _build(cls: type, values: Any, path: tuple[str | int, ...]) -> Any:
+def _build(cls: type, values: Any, path: tuple[str | int, ...], base: Any = None) -> Any:
+    """``cls`` with ``values`` checked key by key (on top of the instance ``base``, if given)."""
     if not isinstance(values, Mapping):
         raise Problem(f"expected a mapping, got {values!r}", *path)
     fields = {f.name: f for f in dataclasses.fields(cls)}
@@ -219,14 +230,14 @@ def _build(cls: type, values: Any, path: tuple[str | int, ...]) -> Any:
             raise Problem(f"unknown field (known: {', '.join(fields)})", *path, str(key))
         default = _default(fields[key])
         where = (*path, key)
-        if dataclasses.is_dataclass(default):
-            kwargs[key] = _build(type(default), value, where)
+        if dataclasses.is_dataclass(default):  # a nested config: over its field's default
+            kwargs[key] = _build(type(default), value, where, default)
         else:
             kwargs[key] = _typed(value, default, where)
     from assist.errors import AssistError
 
     try:
-        return cls(**kwargs)
+        return cls(**kwargs) if base is None else dataclasses.replace(base, **kwargs)
     except (AssistError, ValueError, TypeError) as err:
         raise _refused(cls.__name__, str(err), kwargs, path) from None
 
@@ -312,9 +323,9 @@ def check_phase_conditions(
                     j,
                 )
             variant = assistants.get(condition) or BUILTIN[condition]
-            if variant.kind == "bayes" and not phase.known_goals:
+            if ASSISTANT_KINDS[variant.kind].needs_goals and not phase.known_goals:
                 raise Problem(
-                    f"required when {condition!r} (a bayes assistant) is a condition: the "
+                    f"required when {condition!r} (a {variant.kind} assistant) is a condition: the "
                     f"goals it knows (choose from: {', '.join(GOAL_TASKS)})",
                     "phases",
                     i,

@@ -13,24 +13,22 @@ Either way a resumed run refits exactly what an uninterrupted one fit.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any
 
 import numpy as np
 
-from assist.authors import AuthorsAssistant, AuthorsBayes
-from assist.base import Assistant, NoAssist
+from assist.base import Assistant
 from assist.bayes import Bayes
-from assist.dagger import DAgger
 from assist.data import Interaction
-from assist.dropout import DropoutDAgger
 from assist.errors import AssistError
 from assist.sari import SariAssistant
 from robot.scene import Scene
 from study.errors import UsageError
 from study.protocol import Phase
 from study.protocol.assistants import AssistantVariant, learner_config
+from study.protocol.kinds import Goals, kind_of
 from study.run.kinematics import PandaKinematics
 
 SARI_CONDITIONS = ("sari", "sari_task", "sari_all")
@@ -99,22 +97,33 @@ def new_learner(variant: AssistantVariant, seed: int, train: Mapping[str, Any]) 
         variant: The condition's assistant (:meth:`study.protocol.Protocol.variant`),
             of a model kind (``sari``, ``dagger`` or ``dropout``).
         seed: The fit's seed.
-        train: Run-wide overrides ``{"sari": {...SariConfig fields}, "dagger":
-            {...DaggerConfig fields}}`` (nested configs as mappings; the authors'
-            recipe reads ``{"authors": {...AuthorsConfig fields}}`` instead); the
-            variant's own ``config`` is applied over them.
+        train: Run-wide overrides by learner, the layer each recipe names in the
+            registry (:data:`study.protocol.kinds.ASSISTANT_KINDS`): ``{"sari":
+            {...SariConfig fields}, "dagger": {...DaggerConfig fields}, "authors":
+            {...AuthorsConfig fields}}`` (nested configs as mappings, the recipe's
+            fields flat or under ``recipe``); the variant's own ``config`` is
+            applied over them.
     """
-    if variant.recipe == "authors":
-        layer = train.get("authors", {})
-        config = learner_config(variant.kind, layer, variant.config, recipe="authors")
-        return AuthorsAssistant(replace(config, seed=seed))
-    layer = train.get("dagger" if variant.kind == "dagger" else "sari", {})
-    config = replace(learner_config(variant.kind, layer, variant.config), seed=seed)
-    if variant.kind == "sari":
-        return SariAssistant(config)
-    if variant.kind == "dropout":  # the learned assistant's own encoder-decoder
-        return DropoutDAgger(config)
-    return DAgger(config)
+    return built(variant, train, {"seed": seed})
+
+
+def built(
+    variant: AssistantVariant,
+    train: Mapping[str, Any],
+    last: Mapping[str, Any] | None = None,
+    goals: Goals | None = None,
+) -> Assistant:
+    """The assistant of ``variant`` as the registry builds it.
+
+    Its config is the recipe's preset, the run's ``train`` layer the registry names
+    for it, the variant's ``config`` and ``last``, in that order
+    (:func:`study.protocol.assistants.learner_config`).
+    """
+    implementation = kind_of(variant.kind).recipe(variant.recipe)
+    layer = train.get(implementation.train, {}) if implementation.train else {}
+    config = learner_config(variant.kind, layer, variant.config, last or {}, recipe=variant.recipe)
+    assistant: Assistant = implementation.build(config, goals)
+    return assistant
 
 
 @dataclass
@@ -199,15 +208,11 @@ def assistant_for(
         if not model.fitted:
             model.fit(condition, train)
         return model.assistant
-    if condition.kind == "bayes":
-        if bayes is None:
-            goals = np.array([scene.target(g) for g in phase.known_goals])
-            kinematics = PandaKinematics(scene.panda)
-            names = list(phase.known_goals)
-            if condition.recipe == "authors":
-                config = learner_config("bayes", condition.config, recipe="authors")
-                return AuthorsBayes(goals, names, config, kinematics, scene.panda.dt)
-            config = learner_config("bayes", train.get("bayes", {}), condition.config)
-            bayes = Bayes(goals, names, config, kinematics)
-        return bayes
-    return NoAssist()
+    goals = None
+    if kind_of(condition.kind).needs_goals:
+        if bayes is not None:
+            return bayes
+        points = np.array([scene.target(g) for g in phase.known_goals])
+        kinematics = PandaKinematics(scene.panda)
+        goals = Goals(points, list(phase.known_goals), kinematics, scene.panda.dt)
+    return built(condition, train, goals=goals)
