@@ -170,7 +170,7 @@ def test_learner_config_applies_nested_layers_later_winning() -> None:
     assert config.steps == 5
     assert config.arbitration == ArbitrationConfig(gain=2.0, warmup=3, agreement_window=0)
     assert config.deform.magnitude == (0.1, 0.2)
-    assert isinstance(config.lr, float)
+    assert isinstance(config.recipe.lr, float)
     assert learner_config("noassist") is None
 
 

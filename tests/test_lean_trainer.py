@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -108,7 +107,7 @@ def _weights(model: SariAssistant) -> torch.Tensor:
 
 
 def _fit(data: list, trainer: str, steps: int = 40) -> tuple[SariAssistant, object]:
-    cfg = SariConfig(steps=steps, disc_steps=30, warm_steps=10, trainer=trainer, seed=2)
+    cfg = SariConfig(steps=steps, disc_steps=30, warm_steps=10, recipe={"trainer": trainer}, seed=2)
     model = SariAssistant(cfg)
     return model, model.fit(data)
 
@@ -131,15 +130,17 @@ def test_the_same_seed_gives_the_same_lean_weights(data: list) -> None:
 def test_dagger_takes_the_lean_step_too(data: list) -> None:
     fits = []
     for trainer in ("autograd", "lean"):
-        model = DAgger(DaggerConfig(steps=5, trainer=trainer, seed=1))
+        model = DAgger(DaggerConfig(steps=5, recipe={"trainer": trainer}, seed=1))
         model.fit(data)
         fits.append(torch.cat([p.detach().ravel() for p in model.policy.parameters()]))
     assert torch.allclose(fits[0], fits[1], rtol=1e-3, atol=1e-4)
 
 
-def test_an_unknown_trainer_is_refused(data: list) -> None:
+def test_an_unknown_trainer_is_refused() -> None:
     with pytest.raises(AssistError, match="unknown trainer 'fast'.*autograd, lean"):
-        SariAssistant(replace(SariConfig(steps=5), trainer="fast")).fit(data)
+        SariConfig(steps=5, recipe={"trainer": "fast"})
+    with pytest.raises(AssistError, match="unknown trainer 'fast'"):
+        DaggerConfig(recipe={"trainer": "fast"})
 
 
 def test_the_lean_step_leaves_the_global_rng_alone(data: list) -> None:

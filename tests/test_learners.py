@@ -255,14 +255,14 @@ def test_dropout_is_the_learned_encoder_decoder_and_trusts_itself_on_its_own_dat
 
 
 def test_dagger_and_the_learned_assistant_share_one_recipe() -> None:
-    from assist.recipe import RECIPE_FIELDS, Recipe
+    from dataclasses import replace
 
     sari, dagger = SariConfig(), DaggerConfig()
-    for name in RECIPE_FIELDS:
-        assert getattr(sari, name) == getattr(dagger, name), name
-    assert Recipe.of(dagger) == Recipe.of(sari).__class__(
-        **{**Recipe.of(sari).__dict__, "kl_weight": 0.0, "earlier_prefix": 0.0}
-    )
+    # the same recipe but for the latent's terms, and the same steps per round
+    assert dagger.recipe == replace(sari.recipe, kl_weight=0.0, earlier_prefix=0.0)
+    assert dagger.steps == sari.steps
+    with pytest.raises(AssistError, match="act on a latent"):
+        DaggerConfig(recipe=sari.recipe)
     # DAgger sees the state only (its width is its own, tuned hyperparameter)
     assert DAgger(dagger).policy.sizes == (7, dagger.hidden, dagger.hidden, 7)
     assert DAgger(DaggerConfig(history=True)).policy.sizes[0] > 7

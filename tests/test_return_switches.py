@@ -136,7 +136,7 @@ def _default_rollout() -> tuple[np.ndarray, np.ndarray, SariAssistant]:
     torch.set_num_threads(1)
     try:
         data = dataset(per_goal=2, seed=5)
-        model = SariAssistant(SariConfig(steps=60, disc_steps=40, warm_steps=10, trainer="lean"))
+        model = SariAssistant(SariConfig(steps=60, disc_steps=40, warm_steps=10, recipe={"trainer": "lean"}))
         model.fit(data)
         actions, betas = [], []
         for inter in data[:2]:

@@ -96,7 +96,7 @@ def test_a_fast_fit_predicts_held_out_reaches_nearly_as_well_as_the_paper_fit(da
 
 def test_the_paper_profile_keeps_autograd_and_fast_takes_the_lean_step(data: list) -> None:
     paper, fast = with_profile({"profile": "paper"}), with_profile({"profile": "fast"})
-    assert SariConfig().trainer == "autograd" and "trainer" not in paper.get("sari", {})
+    assert SariConfig().recipe.trainer == "autograd" and "trainer" not in paper.get("sari", {})
     # the shared recipe: DAgger and Dropout (the sari layer) get the same trainer
     assert fast["sari"]["trainer"] == fast["dagger"]["trainer"] == "lean"
     model = _model_over_rounds(data, [6], fit_each=True, train=WARM)
