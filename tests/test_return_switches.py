@@ -26,7 +26,7 @@ from assist.sari.samples import discriminator_samples
 from study.protocol import load_protocol, protocol_sha256
 
 ROOT = Path(__file__).resolve().parents[1]
-TINY = {"steps": 60, "disc_steps": 40, "warm_steps": 10, "trainer": "lean"}
+TINY = {"steps": 60, "disc_steps": 40, "warm_steps": 10, "recipe": {"trainer": "lean"}}
 
 
 def test_beta_is_zero_before_the_start_delay_with_or_without_input() -> None:
@@ -136,7 +136,7 @@ def _default_rollout() -> tuple[np.ndarray, np.ndarray, SariAssistant]:
     torch.set_num_threads(1)
     try:
         data = dataset(per_goal=2, seed=5)
-        model = SariAssistant(SariConfig(steps=60, disc_steps=40, warm_steps=10, recipe={"trainer": "lean"}))
+        model = SariAssistant(SariConfig(**TINY))
         model.fit(data)
         actions, betas = [], []
         for inter in data[:2]:

@@ -11,7 +11,7 @@ from threadpoolctl import threadpool_limits
 from assist.sari import SariAssistant, SariConfig
 from study.bench.fit_quality import held_out_quality
 from study.errors import UsageError
-from study.protocol.assistants import BUILTIN
+from study.protocol.assistants import BUILTIN, learner_config
 from study.run.learners import TRAINING_PROFILES, Model, with_profile
 
 TINY = {"sari": {"steps": 60, "disc_steps": 30, "warm_steps": 20}}
@@ -86,7 +86,7 @@ def test_a_fast_fit_predicts_held_out_reaches_nearly_as_well_as_the_paper_fit(da
     errors = {}
     for name, steps in (("paper", {}), ("fast", dict(TRAINING_PROFILES["fast"]["sari"]))):
         steps.pop("warm_start", None)
-        model = SariAssistant(SariConfig(**{**steps, "seed": 3}))
+        model = SariAssistant(learner_config("sari", steps, {"seed": 3}))
         with threadpool_limits(limits=1):  # as a session runs: one BLAS thread
             model.fit(train)
             errors[name] = held_out_quality(model, hold, seed=0)
