@@ -6,10 +6,12 @@ Inside: ``schema`` (the models :class:`Protocol`, :class:`Phase`,
 (the vocabularies and validated names), ``base`` and ``errors`` (the strict
 model base, :class:`ProtocolError`), ``loader`` (:func:`load_protocol`,
 :func:`parse_protocol`), ``identity`` (:func:`protocol_sha256`),
-``overrides`` (:func:`with_overrides`), ``schedule`` (:func:`condition_order`,
-:func:`trial_schedule`, :func:`balanced_latin_square`) and ``describe`` (the
-summary ``sari validate`` prints). What a phase means for the runner is told
-in :mod:`study.protocol.schema`.
+``overrides`` (:func:`with_overrides`), ``kinds`` (the registry of assistant
+kinds: config, preset and factory of each), ``assistants`` (variants and the
+override builder :func:`~study.protocol.assistants.learner_config`),
+``schedule`` (:func:`condition_order`, :func:`trial_schedule`,
+:func:`balanced_latin_square`) and ``describe`` (the summary ``sari validate``
+prints). What a phase means for the runner is told in :mod:`study.protocol.schema`.
 """
 
 from __future__ import annotations
