@@ -106,10 +106,10 @@ def _bayes_effort(scene: Any, params: dict[str, Any], seed: int, rng: Any) -> fl
         scene.panda.dt,
     )
     bayes = row.build(learner_config("bayes", params), site)
-    nobody = kind_of("noassist").recipe("sari").build(None)
     efforts = []
     for g in goals:
         seeds = rng.integers(2**31, size=2)
+        nobody = kind_of("noassist").recipe("sari").build(None)
         runs = {}
         for name, model in (("noassist", nobody), ("bayes", bayes)):
             runs[name] = [

@@ -104,7 +104,7 @@ def new_learner(variant: AssistantVariant, seed: int, train: Mapping[str, Any]) 
             fields flat or under ``recipe``); the variant's own ``config`` is
             applied over them.
     """
-    return built(variant, train, {"seed": seed})
+    return built(variant, train, {"seed": int(seed)})
 
 
 def built(
