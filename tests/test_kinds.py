@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from support.assist_data import dataset
+from support.assist_data import dataset, replayed
 
 from assist.authors import AuthorsAssistant, AuthorsDropout
 from assist.base import Assistant
@@ -182,17 +182,6 @@ def test_the_protocols_authors_dropout_is_the_experiments_authors_dropout() -> N
     assert betas[0] == betas[1] and max(betas[0]) > 0.0
 
 
-def _roll(model: Assistant, n: int = 40) -> tuple[np.ndarray, np.ndarray]:
-    inter = dataset(per_goal=2, seed=0)[0]
-    model.reset()
-    acts, betas = [], []
-    for q, a in list(zip(inter.q, inter.a_h, strict=True))[:n]:
-        act, beta = model.act(np.asarray(q), np.asarray(a))
-        acts.append(act)
-        betas.append(beta)
-    return np.array(acts), np.array(betas)
-
-
 def test_checkpoints_written_before_the_recipe_was_nested_still_load(tmp_path: Path) -> None:
     stored = np.load(MAIN / "main_checkpoints_rollouts.npz")
     sari = SariAssistant.load(MAIN / "main_sari.pt")
@@ -202,7 +191,7 @@ def test_checkpoints_written_before_the_recipe_was_nested_still_load(tmp_path: P
     dagger = DAgger.load(MAIN / "main_dagger.pt")
     assert dagger.config.recipe == Recipe(lr=2e-3, correction_gain=1.5)
     for name, model in (("sari", sari), ("dagger", dagger)):
-        acts, betas = _roll(model)
+        acts, betas = replayed(model, dataset(per_goal=2, seed=0)[0])
         np.testing.assert_array_equal(acts, stored[f"{name}_a"])
         np.testing.assert_array_equal(betas, stored[f"{name}_b"])
         # written again, the metadata is the old file's, byte for byte

@@ -143,66 +143,47 @@ class Kind:
         return self.recipes[name]
 
 
-def _frozen(**overrides: Any) -> Mapping[str, Any]:
-    return MappingProxyType(overrides)
-
-
 _AUTHORS = "assist.authors:AuthorsConfig"
+
+
+def _model_kind(
+    name: str, config: str, assistant: str, train: str, authors: str, **preset: Any
+) -> Kind:
+    """A kind fit on recorded interactions: sari's recipe, and the authors' with ``preset``."""
+    recipes = {
+        "sari": Implementation(config, learner(assistant), train),
+        "authors": Implementation(_AUTHORS, learner(authors), "authors", MappingProxyType(preset)),
+    }
+    return Kind(name, learns=True, needs_goals=False, recipes=MappingProxyType(recipes))
+
 
 ASSISTANT_KINDS: Mapping[str, Kind] = MappingProxyType(
     {
-        "sari": Kind(
+        "sari": _model_kind(
             "sari",
-            learns=True,
-            needs_goals=False,
-            recipes=MappingProxyType(
-                {
-                    "sari": Implementation(
-                        "assist.sari:SariConfig", learner("assist.sari:SariAssistant"), "sari"
-                    ),
-                    "authors": Implementation(
-                        _AUTHORS, learner("assist.authors:AuthorsAssistant"), "authors"
-                    ),
-                }
-            ),
+            "assist.sari:SariConfig",
+            "assist.sari:SariAssistant",
+            "sari",
+            "assist.authors:AuthorsAssistant",
         ),
-        "dagger": Kind(
+        # the authors' behaviour cloning: their learned assistant without the encoder
+        "dagger": _model_kind(
             "dagger",
-            learns=True,
-            needs_goals=False,
-            recipes=MappingProxyType(
-                {
-                    "sari": Implementation(
-                        "assist.dagger:DaggerConfig", learner("assist.dagger:DAgger"), "dagger"
-                    ),
-                    "authors": Implementation(
-                        _AUTHORS,
-                        learner("assist.authors:AuthorsAssistant"),
-                        "authors",
-                        _frozen(policy="state"),
-                    ),
-                }
-            ),
+            "assist.dagger:DaggerConfig",
+            "assist.dagger:DAgger",
+            "dagger",
+            "assist.authors:AuthorsAssistant",
+            policy="state",
         ),
-        "dropout": Kind(
+        # the encoder-decoder with dropout judging itself by the spread of its samples:
+        # sari's (trained on the sari layer of a run), or the authors' (their 0.1)
+        "dropout": _model_kind(
             "dropout",
-            learns=True,
-            needs_goals=False,
-            recipes=MappingProxyType(
-                {
-                    # the learned assistant's own encoder-decoder, judging itself
-                    "sari": Implementation(
-                        "assist.sari:SariConfig", learner("assist.dropout:DropoutDAgger"), "sari"
-                    ),
-                    # the authors' encoder-decoder with dropout, beta from its sampled spread
-                    "authors": Implementation(
-                        _AUTHORS,
-                        learner("assist.authors:AuthorsDropout"),
-                        "authors",
-                        _frozen(dropout=0.1),
-                    ),
-                }
-            ),
+            "assist.sari:SariConfig",
+            "assist.dropout:DropoutDAgger",
+            "sari",
+            "assist.authors:AuthorsDropout",
+            dropout=0.1,
         ),
         "bayes": Kind(
             "bayes",

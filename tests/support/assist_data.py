@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from assist.data import Interaction
@@ -39,3 +41,14 @@ def dataset(per_goal: int, seed: int = 0) -> list[Interaction]:
     """``per_goal`` reaches to each goal."""
     rng = np.random.default_rng(seed)
     return [reach(g, rng) for g in GOALS for _ in range(per_goal)]
+
+
+def replayed(model: Any, inter: Interaction, n: int = 40) -> tuple[np.ndarray, np.ndarray]:
+    """The actions and betas ``model`` gives on the first ``n`` recorded steps of ``inter``."""
+    model.reset()
+    acts, betas = [], []
+    for q, a in list(zip(inter.q, inter.a_h, strict=True))[:n]:
+        act, beta = model.act(np.asarray(q), np.asarray(a))
+        acts.append(act)
+        betas.append(beta)
+    return np.array(acts), np.array(betas)

@@ -11,21 +11,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from support.assist_data import dataset
+from support.assist_data import dataset, replayed
 
 from assist.dagger import DAgger, DaggerConfig
 from assist.sari import SariAssistant, SariConfig
-
-
-def roll(model, inter, n=40):  # type: ignore[no-untyped-def]
-    """The actions and betas of ``model`` on the first ``n`` steps of ``inter``."""
-    model.reset()
-    acts, betas = [], []
-    for q, a in list(zip(inter.q, inter.a_h, strict=True))[:n]:
-        act, beta = model.act(np.asarray(q), np.asarray(a))
-        acts.append(act)
-        betas.append(beta)
-    return np.array(acts), np.array(betas)
 
 
 def main(out: Path) -> None:
@@ -40,8 +29,8 @@ def main(out: Path) -> None:
     dagger = DAgger(DaggerConfig(steps=30, hidden=16, lr=2e-3, correction_gain=1.5, seed=5))
     dagger.fit(data)
     dagger.save(out / "main_dagger.pt")
-    sa, sb = roll(sari, data[0])
-    da, db = roll(dagger, data[0])
+    sa, sb = replayed(sari, data[0])
+    da, db = replayed(dagger, data[0])
     np.savez(out / "main_checkpoints_rollouts.npz", sari_a=sa, sari_b=sb, dagger_a=da, dagger_b=db)
 
 
