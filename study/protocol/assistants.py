@@ -227,7 +227,10 @@ def _build(cls: type, values: Any, path: tuple[str | int, ...], base: Any = None
     kwargs: dict[str, Any] = {}
     for key, value in values.items():
         if key not in fields:
-            raise Problem(f"unknown field (known: {', '.join(fields)})", *path, str(key))
+            from assist.recipe_config import RECIPE_KEYS, has_recipe
+
+            also = f"; flat too: {', '.join(RECIPE_KEYS)}" if has_recipe(cls) else ""
+            raise Problem(f"unknown field (known: {', '.join(fields)}{also})", *path, str(key))
         default = _default(fields[key])
         where = (*path, key)
         if dataclasses.is_dataclass(default):  # a nested config: over its field's default
