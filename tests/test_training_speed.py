@@ -11,7 +11,7 @@ from threadpoolctl import threadpool_limits
 from assist.sari import SariAssistant, SariConfig
 from study.bench.fit_quality import held_out_quality
 from study.errors import UsageError
-from study.protocol.assistants import BUILTIN
+from study.protocol.assistants import BUILTIN, learner_config
 from study.run.learners import TRAINING_PROFILES, Model, with_profile
 
 TINY = {"sari": {"steps": 60, "disc_steps": 30, "warm_steps": 20}}
@@ -86,7 +86,7 @@ def test_a_fast_fit_predicts_held_out_reaches_nearly_as_well_as_the_paper_fit(da
     errors = {}
     for name, steps in (("paper", {}), ("fast", dict(TRAINING_PROFILES["fast"]["sari"]))):
         steps.pop("warm_start", None)
-        model = SariAssistant(SariConfig(**{**steps, "seed": 3}))
+        model = SariAssistant(learner_config("sari", steps, {"seed": 3}))
         with threadpool_limits(limits=1):  # as a session runs: one BLAS thread
             model.fit(train)
             errors[name] = held_out_quality(model, hold, seed=0)
@@ -96,7 +96,7 @@ def test_a_fast_fit_predicts_held_out_reaches_nearly_as_well_as_the_paper_fit(da
 
 def test_the_paper_profile_keeps_autograd_and_fast_takes_the_lean_step(data: list) -> None:
     paper, fast = with_profile({"profile": "paper"}), with_profile({"profile": "fast"})
-    assert SariConfig().trainer == "autograd" and "trainer" not in paper.get("sari", {})
+    assert SariConfig().recipe.trainer == "autograd" and "trainer" not in paper.get("sari", {})
     # the shared recipe: DAgger and Dropout (the sari layer) get the same trainer
     assert fast["sari"]["trainer"] == fast["dagger"]["trainer"] == "lean"
     model = _model_over_rounds(data, [6], fit_each=True, train=WARM)
