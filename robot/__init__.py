@@ -7,7 +7,8 @@ command the arm accepts), ``checks`` (strict validation of array arguments),
 least squares, SVD form), ``dls`` (the same map from one Cholesky factor per state),
 ``grasp`` (attachment constraints), ``reads`` (the arm's simulator reads at one state, each made
 once), ``panda`` (the arm in its own PyBullet client), ``layout`` (object
-placements and their checks), ``scene`` (the table scene),
+placements and their checks), ``parts`` (each task kind's part: a goal point, the drawer,
+the glass), ``scene`` (the table scene),
 ``safety/`` (the filter: config, QP rows, persistent OSQP, DAQP and the recovery QP, the braking
 fallback, the filter itself), ``render``
 (offscreen pictures), ``gui`` (public PyBullet helpers for the GUI and the trial loop: keyboard,

@@ -16,7 +16,6 @@ reaching the other).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
@@ -41,6 +40,7 @@ from robot.layout import (
     segment_distance,
 )
 from robot.panda import FINGER_JOINTS, HOME_Q, N_JOINTS, Panda
+from robot.parts import Drawer, Glass, Goal, Part
 from robot.view import apply_seat_view
 
 __all__ = [
@@ -63,8 +63,7 @@ __all__ = [
 class _Bodies:
     ids: dict[str, int] = field(default_factory=dict)
     table: int = -1
-    drawer_joint: int = 0
-    handle_link: int = 1
+    parts: dict[str, Part] = field(default_factory=dict)
 
 
 class Scene:
@@ -91,13 +90,12 @@ class Scene:
         self._home_down: np.ndarray | None = None
         try:
             self._bodies = self._load()
-            self._targets = self._compute_targets()
+            self._targets = {name: part.target() for name, part in self._bodies.parts.items()}
             self._check_targets()
         except Exception:
             self.panda.close()
             raise
         self._home_ee = self.panda.point("ee")
-        self._glass_rest_z = self._glass_bottom()
         self._state = pb.saveState(physicsClientId=self.client)
         if gui:
             apply_seat_view(self.client, self.config.view)
@@ -156,32 +154,31 @@ class Scene:
             )
         except pb.error as exc:
             raise AssetError(f"could not load {path}: {exc}") from exc
-        cab = bodies.ids["cabinet"]
-        # Let the prismatic joint move freely apart from its URDF damping.
-        pb.setJointMotorControl2(
-            cab, bodies.drawer_joint, pb.VELOCITY_CONTROL, force=0.0, physicsClientId=cid
-        )
+        bodies.parts = self._parts(bodies.ids)
+        for part in bodies.parts.values():
+            part.reset()
         # Grasped parts would otherwise be pushed away by the closing fingers: the
         # grasp is an attachment, so the hand does not collide with them.
         for link in (8, *FINGER_JOINTS, 11):
-            pb.setCollisionFilterPair(
-                self.panda.body, bodies.ids["glass"], link, -1, 0, physicsClientId=cid
-            )
-            for part in (bodies.drawer_joint, bodies.handle_link):
-                pb.setCollisionFilterPair(self.panda.body, cab, link, part, 0, physicsClientId=cid)
+            for part in bodies.parts.values():
+                for body, held in part.held_links:
+                    pb.setCollisionFilterPair(
+                        self.panda.body, body, link, held, 0, physicsClientId=cid
+                    )
         return bodies
 
-    def _compute_targets(self) -> dict[str, np.ndarray]:
-        targets: dict[str, np.ndarray] = {}
+    def _parts(self, ids: Mapping[str, int]) -> dict[str, Part]:
+        """Every task's part by task name: the goals, the glass, the drawer (in this order)."""
+        parts: dict[str, Part] = {}
         for name in GOALS:
             pl = self.config.placement(name)
-            targets[name] = np.array(
-                [pl.x, pl.y, SHAPES[name].height + self.config.approach_height]
-            )
-        pl = self.config.glass
-        targets["glass"] = np.array([pl.x, pl.y, SHAPES["glass"].height * GLASS_GRASP_FRACTION])
-        targets["drawer"] = self.handle_position()
-        return targets
+            point = np.array([pl.x, pl.y, SHAPES[name].height + self.config.approach_height])
+            parts[name] = Goal(name, point)
+        pl, height = self.config.glass, SHAPES["glass"].height
+        grasp = np.array([pl.x, pl.y, height * GLASS_GRASP_FRACTION])
+        parts["glass"] = Glass("glass", self.panda, ids["glass"], grasp, height)
+        parts["drawer"] = Drawer("drawer", self.panda, ids["cabinet"], self.config.cabinet.yaw)
+        return parts
 
     def _solve_ik(self, target: np.ndarray) -> tuple[np.ndarray, float]:
         """Joint positions putting the hand at ``target`` with the gripper down, and the error [m].
@@ -217,6 +214,7 @@ class Scene:
         panda = self.panda
         home_ee = panda.point("ee")
         self._home_down = panda.ee_pose()[1]
+        self._goal_q: dict[str, np.ndarray] = {}
         for name, target in self._targets.items():
             q, err = self._solve_ik(target)
             if err > 0.01 or not panda.limits.contains(q, margin=0.02):
@@ -224,6 +222,7 @@ class Scene:
                     f"scene: the target of {name} at {np.round(target, 3).tolist()} is not "
                     f"reachable with the gripper down within Franka's limits (IK error {err:.3f} m)"
                 )
+            self._goal_q[name] = q
         panda.reset(HOME_Q)
         sep = self.config.path_separation
         for a, ta in self._targets.items():
@@ -238,6 +237,25 @@ class Scene:
     def bodies(self) -> Mapping[str, int]:
         """PyBullet body ids by object name (and ``table``)."""
         return {**self._bodies.ids, "table": self._bodies.table}
+
+    def goal_configuration(self, name: str) -> np.ndarray:
+        """Joint positions [rad] that put the hand on ``target(name)``, gripper down.
+
+        Solved once at load (it is also the reachability check): the goals in joint
+        space that the authors' simulated human leads towards.
+        """
+        try:
+            return self._goal_q[name].copy()
+        except KeyError:
+            raise RobotError(f"no target {name!r} (known: {', '.join(self._goal_q)})") from None
+
+    def part(self, name: str) -> Part:
+        """The part task ``name`` concerns (see :mod:`robot.parts`)."""
+        try:
+            return self._bodies.parts[name]
+        except KeyError:
+            known = ", ".join(self._bodies.parts)
+            raise RobotError(f"no task part {name!r} (known: {known})") from None
 
     def target(self, name: str) -> np.ndarray:
         """End-effector target point [m] of a task object at the initial layout.
@@ -264,46 +282,14 @@ class Scene:
         )
         return np.array(pos), np.array(orn)
 
-    def handle_position(self) -> np.ndarray:
-        """Current position of the drawer handle's centre [m]."""
-        state = pb.getLinkState(
-            self._bodies.ids["cabinet"],
-            self._bodies.handle_link,
-            computeForwardKinematics=True,
-            physicsClientId=self.client,
-        )
-        return np.array(state[0])
-
-    def drawer_axis(self) -> np.ndarray:
-        """Unit vector along which the drawer opens (world frame)."""
-        yaw = self.config.cabinet.yaw
-        return np.array([math.cos(yaw), math.sin(yaw), 0.0])
-
-    def drawer_opening(self) -> float:
-        """How far the drawer is pulled out [m] (0 closed)."""
-        return float(
-            pb.getJointState(
-                self._bodies.ids["cabinet"], self._bodies.drawer_joint, physicsClientId=self.client
-            )[0]
-        )
-
-    def _glass_bottom(self) -> float:
-        pos, _ = self.pose("glass")
-        return float(pos[2] - SHAPES["glass"].height / 2)
-
-    def glass_height(self) -> float:
-        """Height of the glass's bottom above where it stood [m] (0 on the table)."""
-        return self._glass_bottom() - self._glass_rest_z
-
     # ------------------------------------------------------------------ grasping
     def grasp(self, name: str) -> None:
-        """Close the gripper and attach the glass or the drawer handle to the hand."""
-        if name == "glass":
-            self.panda.attach(self._bodies.ids["glass"])
-        elif name == "drawer":
-            self.panda.attach(self._bodies.ids["cabinet"], self._bodies.drawer_joint)
-        else:
-            raise RobotError(f"cannot grasp {name!r} (graspable: drawer, glass)")
+        """Close the gripper and attach task ``name``'s part (the glass, the drawer handle).
+
+        Raises:
+            RobotError: For a part that cannot be grasped (a goal) or an unknown name.
+        """
+        self.part(name).hold(self.panda)
         self.panda.set_gripper(0.0)
 
     def release(self) -> None:
@@ -318,13 +304,8 @@ class Scene:
         pb.restoreState(self._state, physicsClientId=self.client)
         self.panda.hold()
         self.panda.set_gripper(0.08)
-        pb.setJointMotorControl2(
-            self._bodies.ids["cabinet"],
-            self._bodies.drawer_joint,
-            pb.VELOCITY_CONTROL,
-            force=0.0,
-            physicsClientId=self.client,
-        )
+        for part in self._bodies.parts.values():
+            part.reset()
         self.panda.refresh()
 
     def close(self) -> None:

@@ -101,6 +101,8 @@ def test_an_arm_without_visual_meshes_has_the_same_physics_bit_for_bit() -> None
         np.testing.assert_array_equal(blind.panda.q, seen.panda.q)
         np.testing.assert_array_equal(blind.panda.dq, seen.panda.dq)
         np.testing.assert_array_equal(blind.panda.jacobian("wrist"), seen.panda.jacobian("wrist"))
-        np.testing.assert_array_equal(blind.handle_position(), seen.handle_position())
+        np.testing.assert_array_equal(
+            blind.part("drawer").reach_point(), seen.part("drawer").reach_point()
+        )
     with pytest.raises(RobotError, match="headless"):
         Panda(gui=True, visuals=False)

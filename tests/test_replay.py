@@ -28,7 +28,7 @@ def test_a_replay_poses_the_recorded_joint_positions_and_writes_the_caption(run_
     assert len(frames) == len(trial.steps) == SCHEMA_TRIALS[1][4]
     replayer.pose(len(trial.steps) - 1)
     np.testing.assert_allclose(scene.panda.q, trial.column("q")[-1], atol=1e-9)
-    assert scene.drawer_opening() > 0.1  # progress 1 at the end: the drawer is pulled open
+    assert scene.part("drawer").achieved() > 0.1  # progress 1 at the end: the drawer is pulled open
     blank = render(scene.client, SMALL)
     banner = frames[-1][:BANNER_HEIGHT].astype(int)
     assert np.abs(banner - blank[:BANNER_HEIGHT]).sum() > 0

@@ -12,7 +12,7 @@ def _snapshot(scene: Scene) -> dict[str, object]:
     snap: dict[str, object] = {
         "q": scene.panda.q,
         "dq": scene.panda.dq,
-        "drawer": scene.drawer_opening(),
+        "drawer": scene.part("drawer").achieved(),
     }
     for name in OBJECTS:
         pos, orn = scene.pose(name)
@@ -43,30 +43,36 @@ def test_every_task_target_is_reached_by_a_cartesian_controller(fresh_scene: Sce
 def test_drawer_opens_when_its_handle_is_pulled(fresh_scene: Scene) -> None:
     scene = fresh_scene
     handle = scene.target("drawer")
-    assert _drive_to(scene, handle + np.array([0.0, 0.0, 0.05]) + 0.08 * scene.drawer_axis())
+    assert _drive_to(
+        scene, handle + np.array([0.0, 0.0, 0.05]) + 0.08 * scene.part("drawer").direction()
+    )
     assert _drive_to(scene, handle)
     scene.grasp("drawer")
     assert scene.panda.attached
-    assert _drive_to(scene, handle + 0.15 * scene.drawer_axis(), tol=0.01)
-    assert scene.drawer_opening() == pytest.approx(0.15, abs=0.015)
+    assert _drive_to(scene, handle + 0.15 * scene.part("drawer").direction(), tol=0.01)
+    assert scene.part("drawer").achieved() == pytest.approx(0.15, abs=0.015)
     # the handle follows the hand along the drawer axis
-    np.testing.assert_allclose(scene.handle_position(), scene.panda.point("ee"), atol=0.02)
+    np.testing.assert_allclose(
+        scene.part("drawer").reach_point(), scene.panda.point("ee"), atol=0.02
+    )
 
 
 def test_a_closed_drawer_stays_closed_when_the_hand_only_touches_it(fresh_scene: Scene) -> None:
     scene = fresh_scene
     assert _drive_to(scene, scene.target("drawer"))
-    assert _drive_to(scene, scene.target("drawer") + 0.12 * scene.drawer_axis(), tol=0.01)
-    assert scene.drawer_opening() < 0.005  # not grasped: nothing pulls it
+    assert _drive_to(
+        scene, scene.target("drawer") + 0.12 * scene.part("drawer").direction(), tol=0.01
+    )
+    assert scene.part("drawer").achieved() < 0.005  # not grasped: nothing pulls it
 
 
 def test_glass_lifts_with_the_hand_once_grasped(fresh_scene: Scene) -> None:
     scene = fresh_scene
-    assert scene.glass_height() == pytest.approx(0.0, abs=1e-3)
+    assert scene.part("glass").achieved() == pytest.approx(0.0, abs=1e-3)
     assert _drive_to(scene, scene.target("glass"))
     scene.grasp("glass")
     assert _drive_to(scene, scene.target("glass") + np.array([0.0, 0.0, 0.10]))
-    assert scene.glass_height() == pytest.approx(0.10, abs=0.01)
+    assert scene.part("glass").achieved() == pytest.approx(0.10, abs=0.01)
     scene.release()
     assert not scene.panda.attached
 
@@ -81,7 +87,7 @@ def test_reset_restores_the_initial_state_exactly(fresh_scene: Scene) -> None:
     scene.release()
     _drive_to(scene, scene.target("drawer"))
     scene.grasp("drawer")
-    _drive_to(scene, scene.target("drawer") + 0.1 * scene.drawer_axis())
+    _drive_to(scene, scene.target("drawer") + 0.1 * scene.part("drawer").direction())
     moved = _snapshot(scene)
     assert not np.allclose(moved["q"], initial["q"])  # type: ignore[arg-type]
     assert moved["drawer"] > 0.05  # type: ignore[operator]

@@ -1,10 +1,12 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
 from robot.command import SafeCommand
 from robot.scene import Scene
 from study.errors import StudyError
-from study.trial.tasks import TASKS, get_task
+from study.trial.tasks import KINDS, TASKS, DrawerRun, GlassRun, TaskRun, get_task
 
 
 def test_unknown_task_lists_the_known_ones() -> None:
@@ -50,16 +52,22 @@ def test_drawer_grasps_automatically_at_the_handle_and_succeeds_when_pulled(
     task = get_task("drawer")
     run = task.begin(fresh_scene)
     handle = run.reach_target()
-    _drive(fresh_scene, handle + 0.08 * fresh_scene.drawer_axis() + np.array([0, 0, 0.04]), run)
+    _drive(
+        fresh_scene,
+        handle + 0.08 * fresh_scene.part("drawer").direction() + np.array([0, 0, 0.04]),
+        run,
+    )
     assert not run.grasped
     _drive(fresh_scene, handle, run)
     assert run.grasped and fresh_scene.panda.attached
     assert run.progress() == pytest.approx(0.5, abs=0.02)
     # once grasped, the target is beyond the required opening along the drawer axis
     pull = run.target() - run.final_target()
-    np.testing.assert_allclose(pull / np.linalg.norm(pull), fresh_scene.drawer_axis(), atol=1e-9)
+    np.testing.assert_allclose(
+        pull / np.linalg.norm(pull), fresh_scene.part("drawer").direction(), atol=1e-9
+    )
     _drive(fresh_scene, run.final_target() + 0.5 * pull, run)
-    assert fresh_scene.drawer_opening() >= task.amount
+    assert fresh_scene.part("drawer").achieved() >= task.amount
     assert run.succeeded() and run.progress() == pytest.approx(1.0)
 
 
@@ -74,7 +82,7 @@ def test_glass_succeeds_only_once_lifted_by_the_required_amount(fresh_scene: Sce
     assert 0.5 < run.progress() < 1.0
     # the hand pressed the glass onto the table while closing in, so lift with some room
     _drive(fresh_scene, start + np.array([0, 0, task.amount + 0.02]), run)
-    assert fresh_scene.glass_height() >= task.amount
+    assert fresh_scene.part("glass").achieved() >= task.amount
     assert run.succeeded()
 
 
@@ -82,3 +90,22 @@ def test_every_task_has_a_positive_timeout_and_tolerance() -> None:
     for task in TASKS.values():
         assert task.timeout > 0 and task.tolerance > 0
         assert (task.kind == "skill") == (task.amount > 0)
+
+
+def test_each_task_runs_as_the_kind_of_its_scene_part(scene: Scene) -> None:
+    kinds = {name: type(task.begin(scene)) for name, task in TASKS.items()}
+    assert kinds == {
+        **{g: TaskRun for g in ("notepad", "tape", "soup_can", "cup")},
+        "drawer": DrawerRun,
+        "glass": GlassRun,
+    }
+    assert set(KINDS) == {"reach", "drawer", "glass"}
+
+
+def test_a_task_whose_kind_disagrees_with_its_part_is_refused(scene: Scene) -> None:
+    skill_on_a_goal = dataclasses.replace(get_task("drawer"), name="cup")
+    with pytest.raises(StudyError, match="task cup is a skill, but its part is a reach part"):
+        skill_on_a_goal.begin(scene)
+    goal_on_the_glass = dataclasses.replace(get_task("cup"), name="glass")
+    with pytest.raises(StudyError, match="task glass is a goal, but its part is a glass part"):
+        goal_on_the_glass.begin(scene)

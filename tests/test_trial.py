@@ -162,7 +162,7 @@ def test_simulated_skills_open_the_drawer_and_lift_the_glass(scene: Scene) -> No
         SafetyFilter(),
         rng=np.random.default_rng(0),
     )
-    assert drawer.success and scene.drawer_opening() >= 0.15
+    assert drawer.success and scene.part("drawer").achieved() >= 0.15
     assert drawer.steps["grasped"][-1] and not drawer.steps["grasped"][0]
     glass = run_trial(
         scene,
@@ -172,4 +172,4 @@ def test_simulated_skills_open_the_drawer_and_lift_the_glass(scene: Scene) -> No
         SafetyFilter(),
         rng=np.random.default_rng(0),
     )
-    assert glass.success and scene.glass_height() >= 0.10
+    assert glass.success and scene.part("glass").achieved() >= 0.10

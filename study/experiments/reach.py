@@ -71,7 +71,7 @@ class ReachLog:
             "table_margin_m": flt.config.table_margin,
             "max_joint_speed_frac": round(float(np.max(np.abs(safe) / flt.limits.v_max)), 3),
             "filter_p50_us": round(float(np.median(self.solve_us)), 1),
-            "drawer_opening_m": round(scene.drawer_opening(), 4),
+            "drawer_opening_m": round(scene.part("drawer").achieved(), 4),
         }
 
 
@@ -143,9 +143,9 @@ def demo_waypoints(scene: Scene) -> list[Waypoint]:
     lifted = above.copy()
     lifted[2] = 0.30
     handle = scene.target("drawer")
-    before_handle = handle + 0.10 * scene.drawer_axis()
+    before_handle = handle + 0.10 * scene.part("drawer").direction()
     before_handle[2] += 0.05
-    pulled = handle + 0.15 * scene.drawer_axis()
+    pulled = handle + 0.15 * scene.part("drawer").direction()
     return [
         Waypoint(tuple(above), "notepad"),
         Waypoint(tuple(into_table), "into the table", timeout=2.0),

@@ -2,10 +2,10 @@
 
 No physics runs: each shown step teleports the arm to the recorded ``q``
 (gripper closed while ``grasped``), and the part a skill moves follows the
-recording. The drawer opens by the share of the pull its recorded
-``progress`` says (progress is half reach, half pull: see
-:mod:`study.trial.tasks`); the glass, once grasped, keeps the offset from the
-hand it had at the grasp, as the grasp constraint does. Each picture carries
+recording, as its task kind's :meth:`~study.trial.tasks.TaskRun.show` says:
+the drawer opens by the share of the pull its recorded ``progress`` says, the
+glass, once grasped, keeps the offset from the hand it had at the grasp, as
+the grasp constraint does. Each picture carries
 the trial's task sentence, condition, participant and id, and the step's
 time and β (drawn with PIL on the TinyRenderer picture).
 """
@@ -20,12 +20,11 @@ from PIL import Image, ImageDraw
 
 from analysis.export.tasks import task_sentence
 from robot.gui import DebugText, Pacer
-from robot.posing import set_drawer_opening, set_object_position
 from robot.render import Camera, render, save_gif
 from robot.scene import Scene
 from study.errors import UsageError
 from study.replay.recorded import RecordedTrial
-from study.trial.tasks import get_task
+from study.trial.tasks import Held, get_task, kind_of
 
 GRIPPER_CLOSED, GRIPPER_OPEN = 0.0, 0.08
 """Gripper openings shown with and without a grasp [m]."""
@@ -66,11 +65,13 @@ class Replayer:
         self.scene = scene
         self.trial = trial
         self.task = get_task(str(trial.row["task"]))
+        self.part = scene.part(self.task.name)
+        self.kind = kind_of(self.task, self.part)
         self.q = trial.column("q")
         self.ee = trial.column("ee")
         self.progress = trial.column("progress")
         self.grasped = trial.column("grasped").astype(bool)
-        self._glass_offset: np.ndarray | None = None
+        self._held: Held | None = None
         scene.reset()
 
     def __len__(self) -> int:
@@ -81,13 +82,10 @@ class Replayer:
         """Put the arm and the task's part where they were after step ``k``."""
         grasped = bool(self.grasped[k])
         self.scene.panda.reset(self.q[k], gripper=GRIPPER_CLOSED if grasped else GRIPPER_OPEN)
-        if self.task.name == "drawer" and grasped:
-            share = float(np.clip((self.progress[k] - 0.5) / 0.5, 0.0, 1.0))
-            set_drawer_opening(self.scene, share * self.task.amount)
-        if self.task.name == "glass" and grasped:
-            if self._glass_offset is None:
-                self._glass_offset = self.scene.pose("glass")[0] - self.ee[k]
-            set_object_position(self.scene, "glass", self.ee[k] + self._glass_offset)
+        if grasped:
+            if self._held is None:
+                self._held = Held(self.ee[k], self.part.reach_point())
+            self.kind.show(self.task, self.part, float(self.progress[k]), self.ee[k], self._held)
 
     def frames(self, fps: float, camera: Camera | None = None) -> Iterator[np.ndarray]:
         """Annotated pictures, one per ``1/fps`` of trial time, and the last step's.
