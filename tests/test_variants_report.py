@@ -16,7 +16,15 @@ from analysis.errors import AnalysisError
 from analysis.figures import variants_figure
 from analysis.hypotheses import evaluate
 from analysis.load import load
-from analysis.plan import AnalysisPlan, default_plan, plan_sha256, plan_to_mapping
+from analysis.plan import (
+    AnalysisPlan,
+    PlanError,
+    ReturnBar,
+    default_plan,
+    plan_from_mapping,
+    plan_sha256,
+    plan_to_mapping,
+)
 from analysis.report import write_report
 from analysis.report.variants import (
     families,
@@ -125,6 +133,36 @@ def test_the_record_holds_each_familys_verdicts_and_round_1_bar(variant_run: Pat
     assert [e["round"] for e in na] == [1, 2, 3] and na[0]["low"] < na[0]["mean"]
     known = [e for e in record["effort"] if e["phase"] == "known"]
     assert {e["round"] for e in known} == {None}
+
+
+def test_the_bar_comes_from_the_registered_plan(variant_run: Path) -> None:
+    run = load(variant_run)
+    plan = _variant_plan()
+    results = list(evaluate(run.trials, None, plan=plan))
+    default = variants_record(run, plan, results)
+    assert default is not None and default["bar"] == {"ratio": 1.1, "success": 0.95}
+    nogate = next(f for f in default["families"] if f["family"] == "nogate")["round1"]
+    # a bar the no-gate variant meets: above its ratio, below its success rate
+    lenient = ReturnBar(ratio=nogate["ratio"] + 0.01, success=nogate["success"] - 0.01)
+    record = variants_record(run, replace(plan, return_bar=lenient), results)
+    assert record is not None and record["bar"] == {
+        "ratio": lenient.ratio,
+        "success": lenient.success,
+    }
+    assert next(f for f in record["families"] if f["family"] == "nogate")["round1"]["bar_met"]
+
+
+def test_a_default_bar_is_left_out_of_the_plan_mapping_and_its_hash() -> None:
+    plan = _variant_plan()
+    assert "return_bar" not in plan_to_mapping(plan)
+    moved = replace(plan, return_bar=ReturnBar(ratio=1.2))
+    mapping = plan_to_mapping(moved)
+    assert mapping["return_bar"] == {"ratio": 1.2, "success": 0.95}
+    assert plan_from_mapping(mapping) == moved
+    assert plan_from_mapping({**mapping, "return_bar": {}}) == plan
+    assert plan_sha256(moved) != plan_sha256(plan)
+    with pytest.raises(PlanError, match=r"return_bar\.success: must lie in \[0, 1\]"):
+        plan_from_mapping({**mapping, "return_bar": {"success": 1.5}})
 
 
 def test_a_run_without_variants_has_no_section(tmp_path: Path) -> None:

@@ -5,7 +5,7 @@ protocol's ``analysis:`` section with it. The plan is evaluated by
 :mod:`analysis.hypotheses`.
 
 - :mod:`~analysis.plan.model`: :class:`AnalysisPlan`, :class:`HypothesisPlan`,
-  :class:`Margin`, :class:`PlanError` and the vocabularies.
+  :class:`Margin`, :class:`ReturnBar`, :class:`PlanError` and the vocabularies.
 - :mod:`~analysis.plan.mapping`: from and to the protocol's mapping, :func:`plan_sha256`.
 - :mod:`~analysis.plan.defaults`: :func:`default_plan`.
 - :mod:`~analysis.plan.rules`: :func:`decision_rule`, the rule in words.
@@ -28,6 +28,7 @@ from analysis.plan.model import (
     HypothesisPlan,
     Margin,
     PlanError,
+    ReturnBar,
 )
 from analysis.plan.rules import decision_rule
 
@@ -42,6 +43,7 @@ __all__ = [
     "HypothesisPlan",
     "Margin",
     "PlanError",
+    "ReturnBar",
     "decision_rule",
     "default_plan",
     "load_plan_file",

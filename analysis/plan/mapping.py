@@ -20,6 +20,10 @@ The mapping (as YAML writes it)::
       H2: {rule: learning, ..., trend: slopes, rounds: {size: 3, count: 3}}
       Likert: {rule: likert, ..., neutral: 4}
 
+Optional at the top: ``return_bar: {ratio: 1.1, success: 0.95}`` (the variants
+section's round-1 bar, :class:`~analysis.plan.model.ReturnBar`; written out only when
+it differs from its default).
+
 Optional per hypothesis: ``success: {margin: 0.1, reason: "..."}`` (the co-primary
 success criterion, :mod:`analysis.hypotheses.success`) and, for a noninferiority rule,
 ``also: {kind: ratio, value: 1.5, reason: "..."}`` (a second margin it must pass too).
@@ -37,9 +41,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin, PlanError
+from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin, PlanError, ReturnBar
 
-_TOP = ("hypotheses",)
+_TOP = ("hypotheses", "return_bar")
 _ENTRY = (
     "rule",
     "phase",
@@ -191,8 +195,15 @@ def plan_from_mapping(data: Any, source: str = "protocol") -> AnalysisPlan:
     if not entries:
         raise PlanError("expected at least one hypothesis, got none", "hypotheses")
     return AnalysisPlan(
-        tuple(_entry(_string(name, "hypotheses"), e) for name, e in entries.items()), source
+        tuple(_entry(_string(name, "hypotheses"), e) for name, e in entries.items()),
+        source,
+        _return_bar(top.get("return_bar", {})),
     )
+
+
+def _return_bar(data: Any) -> ReturnBar:
+    m = _mapping(data, ("ratio", "success"), "return_bar")
+    return ReturnBar(**{key: _number(value, "return_bar", key) for key, value in m.items()})
 
 
 def _hypothesis_mapping(h: HypothesisPlan) -> dict[str, Any]:
@@ -227,8 +238,15 @@ def _hypothesis_mapping(h: HypothesisPlan) -> dict[str, Any]:
 
 
 def plan_to_mapping(plan: AnalysisPlan) -> dict[str, Any]:
-    """The plan with every key written out (what a protocol's ``analysis:`` may hold)."""
-    return {"hypotheses": {h.name: _hypothesis_mapping(h) for h in plan.hypotheses}}
+    """The plan with every key written out (what a protocol's ``analysis:`` may hold).
+
+    The return bar is written only when it differs from its default, so plans made
+    before it was part of the plan keep their sha256.
+    """
+    out: dict[str, Any] = {"hypotheses": {h.name: _hypothesis_mapping(h) for h in plan.hypotheses}}
+    if plan.return_bar != ReturnBar():
+        out["return_bar"] = {"ratio": plan.return_bar.ratio, "success": plan.return_bar.success}
+    return out
 
 
 def plan_sha256(plan: AnalysisPlan) -> str:

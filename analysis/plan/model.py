@@ -257,16 +257,41 @@ def check_margin(margin: Margin, path: tuple[str | int, ...]) -> None:
 
 
 @dataclass(frozen=True)
+class ReturnBar:
+    """The return bar the variants section holds each learning condition's first round to.
+
+    Descriptive, not a decision rule: the report states per assistant variant whether
+    its round-1 effort ratio to No Assist and its round-1 success rate meet it.
+
+    Attributes:
+        ratio: Round-1 effort at most this many times No Assist's (> 0).
+        success: Round-1 success rate on the new tasks at least this, in [0, 1].
+    """
+
+    ratio: float = 1.1
+    success: float = 0.95
+
+    def __post_init__(self) -> None:
+        """Raise :class:`PlanError` (path below ``return_bar``) for a value out of range."""
+        if not (math.isfinite(self.ratio) and self.ratio > 0.0):
+            raise PlanError(f"must be above 0, got {self.ratio}", "return_bar", "ratio")
+        if not (math.isfinite(self.success) and 0.0 <= self.success <= 1.0):
+            raise PlanError(f"must lie in [0, 1], got {self.success}", "return_bar", "success")
+
+
+@dataclass(frozen=True)
 class AnalysisPlan:
     """A registered analysis plan: one :class:`HypothesisPlan` per hypothesis, in order.
 
     Attributes:
         hypotheses: The hypotheses, in the order the report lists them.
         source: Where it came from (``"protocol"``, ``"default"``, a file path).
+        return_bar: The variants section's round-1 bar.
     """
 
     hypotheses: tuple[HypothesisPlan, ...]
     source: str = field(default="protocol", compare=False)
+    return_bar: ReturnBar = ReturnBar()
 
     def hypothesis(self, name: str) -> HypothesisPlan:
         """The plan of hypothesis ``name``.

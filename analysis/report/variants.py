@@ -11,8 +11,9 @@ one variant's (the part after the first ``_`` names the family). Per family:
   with a 95 % percentile bootstrap interval over participants (seeded with the
   run seed), and round-1 success over the trials with a 95 % Wilson interval
   (trials of one participant are not independent: read it as descriptive);
-  the bar is met when the ratio's estimate is at most :data:`BAR_RATIO` and the
-  success rate at least :data:`BAR_SUCCESS`.
+  the bar is met when the ratio's estimate is at most the plan's
+  ``return_bar.ratio`` and the success rate at least its ``return_bar.success``
+  (:class:`~analysis.plan.model.ReturnBar`).
 
 A second table gives every condition's mean effort per phase (the learning
 phase per round, No Assist's too) with its 95 % Student-t interval over participant means, and
@@ -35,13 +36,7 @@ from analysis.errors import AnalysisError
 from analysis.figures import figure_png, label, mean_ci, round_means, variants_figure
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
-from analysis.plan import AnalysisPlan, HypothesisPlan
-
-BAR_RATIO = 1.1
-"""The return bar: round-1 effort at most this many times No Assist's."""
-
-BAR_SUCCESS = 0.95
-"""The return bar: round-1 success rate on the new tasks at least this."""
+from analysis.plan import AnalysisPlan, HypothesisPlan, ReturnBar
 
 _COLUMNS = ("participant", "phase", "condition", "repetition", "effort", "success")
 """Trial columns the section reads."""
@@ -113,7 +108,7 @@ def ratio_ci(
     return ratio, float(low), float(high), n
 
 
-def _round1(run: Run, h: HypothesisPlan) -> dict[str, Any]:
+def _round1(run: Run, h: HypothesisPlan, bar: ReturnBar) -> dict[str, Any]:
     trials = run.trials
     phase, na_phase = h.phase, h.noassist_phase or h.phase
     firsts = round_means(trials, phase, h.new, h.round_size)
@@ -136,7 +131,7 @@ def _round1(run: Run, h: HypothesisPlan) -> dict[str, Any]:
         "success_low": s_low,
         "success_high": s_high,
         "success_trials": total,
-        "bar_met": bool(ratio <= BAR_RATIO and rate >= BAR_SUCCESS),
+        "bar_met": bool(ratio <= bar.ratio and rate >= bar.success),
     }
 
 
@@ -167,14 +162,14 @@ def variants_record(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisRe
                 "condition": subject.new,
                 "label": names.get(subject.new, subject.new),
                 "verdicts": {base: verdict.get(h.name, "–") for base, h in members.items()},
-                "round1": _round1(run, learning) if learning is not None else None,
+                "round1": _round1(run, learning, plan.return_bar) if learning is not None else None,
             }
         )
     learning_phases = {
         h.phase: h for m in families(plan).values() for h in m.values() if h.rule == "learning"
     }
     return {
-        "bar": {"ratio": BAR_RATIO, "success": BAR_SUCCESS},
+        "bar": {"ratio": plan.return_bar.ratio, "success": plan.return_bar.success},
         "families": rows,
         "effort": _effort_rows(run, names, learning_phases),
     }
@@ -311,7 +306,8 @@ def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResu
         f"<p>The protocol's <code>assistants:</code> section:</p><ul>{spec}</ul>"
         f"<p>Verdicts of each assistant's hypotheses (H1-H3 with it in the role of Ours) "
         f"and the return bar on the first round of the new tasks: effort at most "
-        f"{BAR_RATIO:g} times noassist's and success at least {BAR_SUCCESS:.0%} (point "
+        f"{plan.return_bar.ratio:g} times noassist's and success at least "
+        f"{plan.return_bar.success:.0%} (point "
         "estimates; ratio interval: percentile bootstrap over participants; success "
         "interval: Wilson, over trials).</p>"
         f"{_families_table(record)}"
