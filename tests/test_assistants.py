@@ -260,7 +260,8 @@ def test_the_ablation_protocol_runs_every_variant_in_known_learn_and_revisit() -
         h3 = protocol.plan.hypothesis(f"H3_{short}")
         assert (h3.new, h3.reference) == (f"sari_{short}_all", f"sari_{short}_task")
         assert (
-            protocol.plan.hypothesis(f"H2_{short}").margin == protocol.plan.hypothesis("H2").margin
+            protocol.plan.hypothesis(f"H2_{short}").decision.margin
+            == protocol.plan.hypothesis("H2").decision.margin
         )
     text = describe(protocol)
     assert "assistant sari_nogate: sari: " in text and "arbitration.agreement_window=0" in text

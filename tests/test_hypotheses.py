@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 import pandas as pd
@@ -13,7 +13,7 @@ from support.study_tables import good_truth, make_survey, make_trials
 
 from analysis.hypotheses import VERDICTS, HypothesisError, HypothesisResult, evaluate
 from analysis.hypotheses.decision import holm_adjusted, margin_contrast
-from analysis.plan import AnalysisPlan, Margin, default_plan
+from analysis.plan import AnalysisPlan, HypothesisPlan, Margin, default_plan
 from analysis.stats import ContrastDetails, ConvergenceError, mixed_model_trend
 
 
@@ -33,10 +33,15 @@ def with_cells(cells: dict[tuple[str, str], float]):
 
 
 def plan_with(name: str, **changes: object) -> AnalysisPlan:
+    """The default plan with fields of hypothesis ``name`` or of its decision rule changed."""
     plan = default_plan()
-    return AnalysisPlan(
-        tuple(replace(h, **changes) if h.name == name else h for h in plan.hypotheses)
-    )
+
+    def changed(h: HypothesisPlan) -> HypothesisPlan:
+        own = {f.name for f in fields(h)}
+        rule = replace(h.decision, **{k: v for k, v in changes.items() if k not in own})
+        return replace(h, decision=rule, **{k: v for k, v in changes.items() if k in own})
+
+    return AnalysisPlan(tuple(changed(h) if h.name == name else h for h in plan.hypotheses))
 
 
 def test_the_good_truth_supports_every_hypothesis_and_supported_matches_the_verdict() -> None:

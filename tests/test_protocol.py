@@ -531,12 +531,13 @@ def test_the_shipped_protocols_register_a_plan_and_paper_writes_out_the_default(
         h = paper.hypothesis(name)
         twin = replace(default_plan().hypothesis(name.split("_")[0]), name=name, dv=h.dv)
         assert h.dv in ("authors_effort", "authors_command_effort")
-        reasons = {
-            "margin": twin.margin,
-            "min_reduction_reason": twin.min_reduction_reason,
-            "min_complete_reason": twin.min_complete_reason,
-        }
-        assert replace(h, **reasons) == twin  # only the reasons' texts differ ("as H1")
+        reasons = replace(
+            h.decision,
+            margin=twin.decision.margin,
+            magnitude=twin.magnitude,
+        )
+        assert replace(h, decision=reasons, min_complete_reason=twin.min_complete_reason) == twin
+        # only the reasons' texts differ ("as H1")
     assert plan_sha256(load_protocol(PAPER_REAL).plan) == plan_sha256(default_plan())
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from analysis.plan import LearningRule
 from study.protocol import ProtocolError, load_protocol, parse_protocol, protocol_sha256
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,14 +85,17 @@ def test_the_demo_is_the_paper_protocol_with_fewer_trials() -> None:
             update={"trials_per_task": 0, "retrain_every": 0}
         )
     for d, p in zip(demo.plan.hypotheses, paper.plan.hypotheses, strict=True):
-        changed = {"min_complete", "min_complete_reason", "round_size", "n_rounds"}
+        changed = {"min_complete", "min_complete_reason"}
         same = {f.name: getattr(p, f.name) for f in dataclasses.fields(p) if f.name in changed}
+        if isinstance(d.decision, LearningRule):  # and the rounds
+            same["decision"] = dataclasses.replace(d.decision, rounds=p.decision.rounds)
         assert dataclasses.replace(d, **same) == p, d.name
     # H2's rounds are the learn phase's refits: one model per round
     h2 = next(h for h in demo.plan.hypotheses if h.rule == "learning")
     learn = demo.phase(h2.phase)
-    assert h2.round_size == learn.retrain_every
-    assert h2.round_size * h2.n_rounds == learn.trials_per_task
+    rounds = h2.decided_by(LearningRule).rounds
+    assert rounds.size == learn.retrain_every
+    assert rounds.size * rounds.count == learn.trials_per_task
 
 
 def test_sari_demo_runs_the_demo_protocol(tmp_path: Path, monkeypatch, capsys) -> None:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from scipy import stats as sps
 
-from analysis.plan import HypothesisPlan, Margin
+from analysis.plan import HypothesisPlan, LearningRule, Margin, NoninferiorityRule
 from analysis.stats import ContrastDetails, TestResult, contrast_test, format_p, holm
 
 
@@ -69,7 +69,9 @@ def sensitivity_line(
     h: HypothesisPlan, margin: Margin, new: np.ndarray, ref: np.ndarray, na: np.ndarray
 ) -> str:
     """The pre-specified test at every margin of the plan (uncorrected), registered one marked."""
-    values = sorted({margin.value, *h.sensitivity})
+    rule = h.decision
+    others = rule.sensitivity if isinstance(rule, NoninferiorityRule | LearningRule) else ()
+    values = sorted({margin.value, *others})
     parts = []
     for v in values:
         p = _p(h, margin_contrast(margin.with_value(v), new, ref, na))
@@ -148,12 +150,13 @@ def magnitude_check(
 ) -> dict[str, Any]:
     """The magnitude criterion: the estimated reduction of ``cond`` against No Assist."""
     reduction = 1.0 - float(np.mean(cond)) / float(np.mean(na))
+    magnitude = h.magnitude
     return {
         "criterion": f"{label}: reduction of the mean {h.dv} against No Assist",
         "value": reduction,
-        "required": h.min_reduction,
-        "met": bool(reduction >= h.min_reduction),
-        "reason": h.min_reduction_reason,
+        "required": magnitude.min_reduction,
+        "met": bool(reduction >= magnitude.min_reduction),
+        "reason": magnitude.reason,
     }
 
 

@@ -17,7 +17,7 @@ import pandas as pd
 from analysis.hypotheses.decision import margin_contrast
 from analysis.hypotheses.learning import rounds_of
 from analysis.hypotheses.tables import check_trials, complete_table, means, rows_of
-from analysis.plan import HypothesisPlan
+from analysis.plan import HypothesisPlan, LearningRule, LikertRule, NoninferiorityRule
 from analysis.stats import likert_differences, participant_slopes
 
 
@@ -61,64 +61,77 @@ def rule_features(
     Raises:
         NotEvaluable: If fewer than 3 participants are complete or data are missing.
     """
-    if h.rule == "likert":
-        if survey is None or survey.empty:
-            from analysis.hypotheses.spec import NotEvaluable
-
-            raise NotEvaluable("no survey in this run")
-        values = pd.to_numeric(survey["value"], errors="coerce")
-        scores = survey.assign(value=values).groupby(["participant", "scale"])["value"].mean()
-        wide = scores.unstack().dropna()
-        if len(wide) < 3:
-            from analysis.hypotheses.spec import NotEvaluable
-
-            raise NotEvaluable(f"{len(wide)} participants answered every scale")
-        synthetic = "synthetic" in survey and bool(
-            survey["synthetic"].astype("boolean").fillna(False).any()
-        )
-        return RuleFeatures(
-            likert_differences(wide.to_numpy(dtype=float), h.neutral),
-            _alternative(h, claim_below=False),
-            None,
-            tuple(f"{s} above neutral" for s in wide.columns),
-            "synthetic answers: the power of the pipeline, not evidence" if synthetic else "",
-            claimed_below=False,
-        )
-    assert h.margin is not None
+    rule = h.decision
+    if isinstance(rule, LikertRule):
+        return _likert(survey, h, rule)
     data = check_trials(trials, h.dv)
+    if isinstance(rule, NoninferiorityRule):
+        return _noninferiority(data, h, rule)
+    return _learning(data, h, rule)
+
+
+def _likert(survey: pd.DataFrame | None, h: HypothesisPlan, rule: LikertRule) -> RuleFeatures:
+    """Every scale's per-participant distance above the neutral answer."""
+    from analysis.hypotheses.spec import NotEvaluable
+
+    if survey is None or survey.empty:
+        raise NotEvaluable("no survey in this run")
+    values = pd.to_numeric(survey["value"], errors="coerce")
+    scores = survey.assign(value=values).groupby(["participant", "scale"])["value"].mean()
+    wide = scores.unstack().dropna()
+    if len(wide) < 3:
+        raise NotEvaluable(f"{len(wide)} participants answered every scale")
+    synthetic = "synthetic" in survey and bool(
+        survey["synthetic"].astype("boolean").fillna(False).any()
+    )
+    return RuleFeatures(
+        likert_differences(wide.to_numpy(dtype=float), rule.neutral),
+        _alternative(h, claim_below=False),
+        None,
+        tuple(f"{s} above neutral" for s in wide.columns),
+        "synthetic answers: the power of the pipeline, not evidence" if synthetic else "",
+        claimed_below=False,
+    )
+
+
+def _noninferiority(
+    data: pd.DataFrame, h: HypothesisPlan, rule: NoninferiorityRule
+) -> RuleFeatures:
+    """The margin contrast(s) to the reference, and both conditions against No Assist."""
+    everyone = sorted(map(str, pd.unique(data["participant"])))
+    cells = {
+        "new": means(data, h.phase, h.new, h.dv),
+        "ref": means(data, h.phase, h.reference, h.dv),
+        "na": means(data, h.noassist_phase or h.phase, h.noassist, h.dv),
+    }
+    t = complete_table(cells, everyone, 3, {k: k for k in cells})
+    new, ref, na = (t[c].to_numpy() for c in ("new", "ref", "na"))
+    columns = [margin_contrast(rule.margin, new, ref, na)]
+    names = [f"{h.new} non-inferior to {h.reference}"]
+    if rule.also is not None:
+        columns.append(margin_contrast(rule.also, new, ref, na))
+        names.append(f"{h.new} non-inferior to {h.reference} ({rule.also.kind})")
+    least = rule.magnitude.min_reduction
+    columns += [new - (1.0 - least) * na, ref - na]
+    names += [f"{h.new} < {1 - least:g} {h.noassist}", f"{h.reference} < {h.noassist}"]
+    return RuleFeatures(
+        np.column_stack(columns), _alternative(h, True), None, tuple(names), _NO_SUCCESS
+    )
+
+
+def _learning(data: pd.DataFrame, h: HypothesisPlan, rule: LearningRule) -> RuleFeatures:
+    """Round 1 of every task against No Assist, the slopes, the last round against No Assist."""
     na_phase = h.noassist_phase or h.phase
     everyone = sorted(map(str, pd.unique(data["participant"])))
-    na_cell = means(data, na_phase, h.noassist, h.dv)
-    if h.rule == "noninferiority":
-        cells = {
-            "new": means(data, h.phase, h.new, h.dv),
-            "ref": means(data, h.phase, h.reference, h.dv),
-            "na": na_cell,
-        }
-        t = complete_table(cells, everyone, 3, {k: k for k in cells})
-        new, ref, na = (t[c].to_numpy() for c in ("new", "ref", "na"))
-        columns = [margin_contrast(h.margin, new, ref, na)]
-        names = [f"{h.new} non-inferior to {h.reference}"]
-        if h.also_margin is not None:
-            columns.append(margin_contrast(h.also_margin, new, ref, na))
-            names.append(f"{h.new} non-inferior to {h.reference} ({h.also_margin.kind})")
-        columns += [new - (1.0 - h.min_reduction) * na, ref - na]
-        names += [
-            f"{h.new} < {1 - h.min_reduction:g} {h.noassist}",
-            f"{h.reference} < {h.noassist}",
-        ]
-        return RuleFeatures(
-            np.column_stack(columns), _alternative(h, True), None, tuple(names), _NO_SUCCESS
-        )
     rows = rows_of(data, h.phase, h.new, h.dv).dropna(subset=[h.dv])
     rows = rows.assign(round=rounds_of(rows, h))
-    rows = rows[rows["round"] <= h.n_rounds]
-    last = h.n_rounds
+    last = rule.rounds.count
+    rows = rows[rows["round"] <= last]
     cells = {
         f"r{r}": rows[rows["round"] == r].groupby("participant")[h.dv].mean()
         for r in range(1, last + 1)
     }
-    cells["na"] = na_cell
+    cells["na"] = means(data, na_phase, h.noassist, h.dv)
     na_rows = rows_of(data, na_phase, h.noassist, h.dv)
     tasks = sorted(map(str, pd.unique(rows["task"])))
     for task in tasks:
@@ -129,18 +142,19 @@ def rule_features(
     t = complete_table(cells, everyone, 3, {k: k for k in cells})
     final, na = (t[c].to_numpy() for c in (f"r{last}", "na"))
     columns = [
-        margin_contrast(h.margin, t[f"r1:{k}"].to_numpy(), t[f"na:{k}"].to_numpy(), na)
+        margin_contrast(rule.margin, t[f"r1:{k}"].to_numpy(), t[f"na:{k}"].to_numpy(), na)
         for k in tasks
     ]
-    columns += [t["slope"].to_numpy(), final - (1.0 - h.min_reduction) * na]
+    least = rule.magnitude.min_reduction
+    columns += [t["slope"].to_numpy(), final - (1.0 - least) * na]
     note = (
         "the random-slope model is replaced by per-participant slopes in the simulation; "
-        if h.trend == "random_slope"
+        if rule.trend == "random_slope"
         else ""
     ) + _NO_SUCCESS
     tail = (
         *(f"round 1 of {k} non-inferior to {h.noassist}" for k in tasks),
         "slope < 0",
-        f"round {last} < {1 - h.min_reduction:g} {h.noassist}",
+        f"round {last} < {1 - least:g} {h.noassist}",
     )
     return RuleFeatures(np.column_stack(columns), _alternative(h, True), None, tail, note)

@@ -33,7 +33,7 @@ from analysis.hypotheses.tables import (
     rows_of,
 )
 from analysis.hypotheses.wording import checks_text, mean_text, verdicts
-from analysis.plan import HypothesisPlan, decision_rule
+from analysis.plan import HypothesisPlan, LearningRule, decision_rule
 from analysis.stats import (
     Alternative,
     ConvergenceError,
@@ -86,7 +86,9 @@ def rounds_of(rows: pd.DataFrame, h: HypothesisPlan) -> pd.Series:
         NotEvaluable: If the recorded rounds do not hold ``round_size`` repetitions each
             (the plan's rounds and the protocol's retraining cadence disagree).
     """
-    by_count = rows["repetition"].astype(int) // h.round_size + 1
+    rounds = h.decided_by(LearningRule).rounds
+    size, count = rounds.size, rounds.count
+    by_count = rows["repetition"].astype(int) // size + 1
     if "model_round" not in rows:
         return by_count
     recorded = pd.to_numeric(rows["model_round"], errors="coerce")
@@ -95,12 +97,12 @@ def rounds_of(rows: pd.DataFrame, h: HypothesisPlan) -> pd.Series:
     keys = [rows["participant"].astype(str), rows["task"].astype(str)]
     rank = recorded.groupby(keys).rank(method="dense").astype(int)
     sizes = rows.groupby([*keys, rank.rename("round")])["repetition"].count()
-    full = sizes[sizes.index.get_level_values(-1) <= h.n_rounds]
-    if (full != h.round_size).any():
-        bad = full[full != h.round_size]
+    full = sizes[sizes.index.get_level_values(-1) <= count]
+    if (full != size).any():
+        bad = full[full != size]
         who = ", ".join(f"{key}: {n}" for key, n in bad.head(4).items())
         raise NotEvaluable(
-            f"the recorded model rounds do not hold {h.round_size} repetitions each as the "
+            f"the recorded model rounds do not hold {size} repetitions each as the "
             f"plan's rounds say ({who}): the plan's rounds.size and the protocol's "
             "retrain_every disagree"
         )
@@ -112,19 +114,19 @@ def learning(
 ) -> HypothesisResult:
     """H2 of the plan on one run."""
     claim = decision_rule(h)
-    last = h.n_rounds
+    rule = h.decided_by(LearningRule)
+    last = rule.rounds.count
     na_phase = h.noassist_phase or h.phase
     planned = None if design is None else design.participants
 
     def run() -> HypothesisResult:
-        assert h.margin is not None
         rows = rows_of(trials, h.phase, h.new, h.dv).dropna(subset=[h.dv])
         rows = rows.assign(round=rounds_of(rows, h))
-        rows = rows[rows["round"] <= h.n_rounds]
+        rows = rows[rows["round"] <= rule.rounds.count]
         na_rows = rows_of(trials, na_phase, h.noassist, h.dv).dropna(subset=[h.dv])
         known = None if design is None else design.tasks.get(h.phase)
         tasks = sorted(known) if known else sorted(map(str, pd.unique(rows["task"])))
-        per_round = None if known is None else h.round_size * len(tasks)
+        per_round = None if known is None else rule.rounds.size * len(tasks)
         k_task = None if design is None else design.planned(na_phase, tasks[0])
         cells = {
             f"r{r}": planned_means(rows[rows["round"] == r], h.dv, per_round)
@@ -137,7 +139,7 @@ def learning(
         for task in tasks:  # round 1 and No Assist of every task, for the per-task harm
             first_rows = rows[(rows["round"] == 1) & (rows["task"] == task)]
             cells[f"r1:{task}"] = planned_means(
-                first_rows, h.dv, None if design is None else h.round_size
+                first_rows, h.dv, None if design is None else rule.rounds.size
             )
             cells[f"na:{task}"] = planned_means(na_rows[na_rows["task"] == task], h.dv, k_task)
             where[f"r1:{task}"] = f"{h.new} round 1 of {task}"
@@ -147,9 +149,9 @@ def learning(
         rows = rows[rows["participant"].astype(str).isin(table.index)]
         final, na = (table[c].to_numpy() for c in (f"r{last}", "na"))
         try:
-            trend = _trend(h, rows, h.trend)
+            trend = _trend(h, rows, rule.trend)
         except ConvergenceError as err:
-            raise NotEvaluable(f"the {h.trend} trend model did not converge ({err})") from err
+            raise NotEvaluable(f"the {rule.trend} trend model did not converge ({err})") from err
         label = f"{h.new} round {last}"
         harm = []
         for task in tasks:  # an intersection: round 1 of each new task must pass on its own
@@ -157,7 +159,7 @@ def learning(
             harm.append(
                 ni_test(
                     h,
-                    h.margin,
+                    rule.margin,
                     first,
                     na_task,
                     na_task,
@@ -168,10 +170,12 @@ def learning(
         tests = [
             *harm,
             trend,
-            below_test(h, final, na, (label, h.noassist), (h.phase, na_phase), h.min_reduction),
+            below_test(
+                h, final, na, (label, h.noassist), (h.phase, na_phase), rule.magnitude.min_reduction
+            ),
         ]
         checks = []
-        if h.success_margin is not None:
+        if rule.success is not None:
             kept = trials[trials["participant"].isin(table.index)]
             first_rows = rows[rows["round"] == 1]
             na_kept = rows_of(kept, na_phase, h.noassist, h.dv)
@@ -180,7 +184,7 @@ def learning(
         tests, holds, other = decide(h, tests, checks)
         verdict, sensitivity_text = verdict_words(h, holds, other)
         sensitivity, notes = [], []
-        other_trend = "random_slope" if h.trend == "slopes" else "slopes"
+        other_trend = "random_slope" if rule.trend == "slopes" else "slopes"
         try:
             sensitivity.append(_trend(h, rows, other_trend))
         except StatsError as err:

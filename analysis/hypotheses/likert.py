@@ -9,7 +9,7 @@ import pandas as pd
 from analysis.hypotheses.decision import decide, verdict_words
 from analysis.hypotheses.spec import HypothesisError, HypothesisResult, guard
 from analysis.hypotheses.wording import coefficient, verdicts
-from analysis.plan import HypothesisPlan, decision_rule
+from analysis.plan import HypothesisPlan, LikertRule, decision_rule
 from analysis.schema import SURVEY_COLUMNS
 from analysis.stats import StatsError, contrast_test, cronbach_alpha, likert_differences
 
@@ -47,13 +47,14 @@ def likert(survey: pd.DataFrame | None, h: HypothesisPlan, everyone: list[str]) 
         if len(complete) < h.min_complete:
             raise_not_evaluable(len(complete), n_all, h.min_complete)
         tests, parts = [], []
+        neutral = h.decided_by(LikertRule).neutral
         for scale in wide.columns:
             scores = complete[scale].to_numpy()
             tests.append(
                 contrast_test(
-                    likert_differences(scores, h.neutral),
-                    comparison=f"Likert {scale} vs neutral {h.neutral:g}",
-                    contrast=f"{scale} - {h.neutral:g}",
+                    likert_differences(scores, neutral),
+                    comparison=f"Likert {scale} vs neutral {neutral:g}",
+                    contrast=f"{scale} - {neutral:g}",
                     claim=f"{scale} above neutral",
                     test=h.test,
                     alpha=h.alpha,

@@ -23,7 +23,7 @@ from analysis.hypotheses.spec import HypothesisResult, guard
 from analysis.hypotheses.success import success_check
 from analysis.hypotheses.tables import complete_table, means, of_planned, rows_of
 from analysis.hypotheses.wording import checks_text, mean_text, verdicts
-from analysis.plan import HypothesisPlan, decision_rule
+from analysis.plan import HypothesisPlan, NoninferiorityRule, decision_rule
 
 
 def noninferior(
@@ -35,7 +35,7 @@ def noninferior(
     planned = None if design is None else design.participants
 
     def run() -> HypothesisResult:
-        assert h.margin is not None
+        rule = h.decided_by(NoninferiorityRule)
         k_phase = None if design is None else design.planned(h.phase)
         k_na = None if design is None else design.planned(na_phase)
         cells = {
@@ -54,20 +54,22 @@ def noninferior(
         kept = trials[trials["participant"].isin(table.index)]
         tests = [
             ni_test(
-                h, h.margin, new, ref, na, (h.new, h.reference, h.noassist), (h.phase, h.phase)
+                h, rule.margin, new, ref, na, (h.new, h.reference, h.noassist), (h.phase, h.phase)
             ),
         ]
-        if h.also_margin is not None:  # the second margin, e.g. a ratio to the reference
+        if rule.also is not None:  # the second margin, e.g. a ratio to the reference
             names = (h.new, h.reference, h.noassist)
-            also = f" ({h.also_margin.kind} {h.also_margin.value:g})"
-            second = ni_test(h, h.also_margin, new, ref, na, names, (h.phase, h.phase), also)
+            also = f" ({rule.also.kind} {rule.also.value:g})"
+            second = ni_test(h, rule.also, new, ref, na, names, (h.phase, h.phase), also)
             tests.append(replace(second, conditions=None))  # one mark per pair on the figures
         tests += [
-            below_test(h, new, na, (h.new, h.noassist), (h.phase, na_phase), h.min_reduction),
+            below_test(
+                h, new, na, (h.new, h.noassist), (h.phase, na_phase), rule.magnitude.min_reduction
+            ),
             below_test(h, ref, na, (h.reference, h.noassist), (h.phase, na_phase)),
         ]
         checks = []
-        if h.success_margin is not None:
+        if rule.success is not None:
             rows_new = rows_of(kept, h.phase, h.new, h.dv)
             rows_ref = rows_of(kept, h.phase, h.reference, h.dv)
             checks.append(success_check(h, rows_new, rows_ref, (h.new, h.reference)))

@@ -22,7 +22,7 @@ from typing import Any
 
 import pandas as pd
 
-from analysis.plan import HypothesisPlan
+from analysis.plan import HypothesisPlan, PlanError
 from analysis.stats.binomial import wilson_interval
 
 
@@ -49,23 +49,25 @@ def success_check(
 
     A cell without a recorded success fails the check (nothing fails open).
     """
-    assert h.success_margin is not None
+    success = h.success
+    if success is None:
+        raise PlanError(f"{h.name} registers no success criterion")
     level = 1.0 - 2.0 * h.alpha
     k1, n1 = success_counts(new)
     k2, n2 = success_counts(ref)
     criterion = (
         f"success: {labels[0]} ({k1}/{n1}) no worse than {labels[1]} ({k2}/{n2}) by "
-        f"{h.success_margin:.0%}, lower {level:.0%} bound of the difference"
+        f"{success.margin:.0%}, lower {level:.0%} bound of the difference"
     )
     if n1 == 0 or n2 == 0:
         value, met = math.nan, False
     else:
         value = newcombe_lower(k1, n1, k2, n2, level)
-        met = value > -h.success_margin
+        met = value > -success.margin
     return {
         "criterion": criterion,
         "value": value,
-        "required": -h.success_margin,
+        "required": -success.margin,
         "met": bool(met),
-        "reason": h.success_reason,
+        "reason": success.reason,
     }

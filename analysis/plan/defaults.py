@@ -6,7 +6,9 @@ A run recorded before plans were part of the protocol has none in its
 
 from __future__ import annotations
 
-from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin
+from analysis.plan.decisions import LearningRule, LikertRule, NoninferiorityRule
+from analysis.plan.hypothesis import AnalysisPlan, HypothesisPlan
+from analysis.plan.model import Magnitude, Margin, Rounds, SuccessCriterion
 
 _SUCCESS = (
     "effort alone rewards an assistant that fails (a failed trial's effort stops at the "
@@ -22,90 +24,92 @@ _COMPLETE = (
 
 H1 = HypothesisPlan(
     name="H1",
-    rule="noninferiority",
+    decision=NoninferiorityRule(
+        margin=Margin(
+            "share",
+            0.2,
+            "the paper claims Ours performs similarly to Bayes: Ours must keep at least 80 % "
+            "of the effort Bayes saves over No Assist; a share of the reference's benefit "
+            "scales with how much help there is to lose, a fixed number of effort units does not",
+        ),
+        sensitivity=(0.1, 0.3, 0.5),
+        magnitude=Magnitude(
+            reason="the claim is parity with Bayes; below No Assist is its premise"
+        ),
+        success=SuccessCriterion(0.15, _SUCCESS),
+        also=Margin(
+            "ratio",
+            1.5,
+            "a share of Bayes's benefit is lenient when Bayes helps a lot: at Bayes 0.093 and "
+            "No Assist 0.84 it lets Ours need 0.245, 2.6 times Bayes's effort; Ours must also "
+            "stay below 1.5 times Bayes's effort, which that case fails (0.245 > 0.14)",
+        ),
+    ),
     phase="known",
     noassist_phase="known_demos",
     new="sari",
     reference="bayes",
-    margin=Margin(
-        "share",
-        0.2,
-        "the paper claims Ours performs similarly to Bayes: Ours must keep at least 80 % of "
-        "the effort Bayes saves over No Assist; a share of the reference's benefit scales "
-        "with how much help there is to lose, a fixed number of effort units does not",
-    ),
-    sensitivity=(0.1, 0.3, 0.5),
-    min_reduction_reason="the claim is parity with Bayes; below No Assist is its premise",
     min_complete=8,
     min_complete_reason=_COMPLETE,
-    success_margin=0.15,
-    success_reason=_SUCCESS,
-    also_margin=Margin(
-        "ratio",
-        1.5,
-        "a share of Bayes's benefit is lenient when Bayes helps a lot: at Bayes 0.093 and "
-        "No Assist 0.84 it lets Ours need 0.245, 2.6 times Bayes's effort; Ours must also "
-        "stay below 1.5 times Bayes's effort, which that case fails (0.245 > 0.14)",
-    ),
 )
 
 H2 = HypothesisPlan(
     name="H2",
-    rule="learning",
+    decision=LearningRule(
+        margin=Margin(
+            "ratio",
+            1.2,
+            "on the first encounter with a new task the robot should return control: round 1 "
+            "may cost at most 20 % more effort than No Assist",
+        ),
+        sensitivity=(1.1, 1.3, 1.5),
+        magnitude=Magnitude(
+            0.2,
+            "the paper claims meaningful assistance after retraining: round 3 must need at "
+            "least 20 % less effort than No Assist, tested (round 3 - 0.8 No Assist < 0), "
+            "not read off a point estimate",
+        ),
+        success=SuccessCriterion(0.15, _SUCCESS),
+        trend="slopes",
+        rounds=Rounds(size=3, count=3),
+    ),
     phase="learn",
     noassist_phase="learn",
     new="sari",
-    margin=Margin(
-        "ratio",
-        1.2,
-        "on the first encounter with a new task the robot should return control: round 1 "
-        "may cost at most 20 % more effort than No Assist",
-    ),
-    sensitivity=(1.1, 1.3, 1.5),
-    min_reduction=0.2,
-    min_reduction_reason=(
-        "the paper claims meaningful assistance after retraining: round 3 must need at "
-        "least 20 % less effort than No Assist, tested (round 3 - 0.8 No Assist < 0), "
-        "not read off a point estimate"
-    ),
     min_complete=8,
     min_complete_reason=_COMPLETE,
-    success_margin=0.15,
-    success_reason=_SUCCESS,
-    trend="slopes",
-    round_size=3,
-    n_rounds=3,
 )
 
 H3 = HypothesisPlan(
     name="H3",
-    rule="noninferiority",
+    decision=NoninferiorityRule(
+        margin=Margin(
+            "ratio",
+            1.2,
+            "both assistants leave little effort to the participant, so a share of the benefit "
+            "over No Assist would allow large relative increases: Ours (all) may need at most "
+            "20 % more effort than Ours (task)",
+        ),
+        sensitivity=(1.1, 1.5, 2.0),
+        magnitude=Magnitude(
+            reason="the claim is parity of the two models; below No Assist is its premise"
+        ),
+        success=SuccessCriterion(0.15, _SUCCESS),
+    ),
     phase="revisit",
     noassist_phase="revisit",
     new="sari_all",
     reference="sari_task",
-    margin=Margin(
-        "ratio",
-        1.2,
-        "both assistants leave little effort to the participant, so a share of the benefit "
-        "over No Assist would allow large relative increases: Ours (all) may need at most "
-        "20 % more effort than Ours (task)",
-    ),
-    sensitivity=(1.1, 1.5, 2.0),
-    min_reduction_reason="the claim is parity of the two models; below No Assist is its premise",
     min_complete=8,
     min_complete_reason=_COMPLETE,
-    success_margin=0.15,
-    success_reason=_SUCCESS,
 )
 
 LIKERT = HypothesisPlan(
     name="Likert",
-    rule="likert",
+    decision=LikertRule(neutral=4.0),
     test="wilcoxon",
     min_complete=8,
     min_complete_reason=_COMPLETE,
-    neutral=4.0,
 )
 
 

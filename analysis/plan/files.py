@@ -6,8 +6,9 @@ from pathlib import Path
 
 import yaml
 
+from analysis.plan.hypothesis import AnalysisPlan
 from analysis.plan.mapping import plan_from_mapping
-from analysis.plan.model import AnalysisPlan, PlanError
+from analysis.plan.model import PlanError
 
 
 def load_plan_file(path: str | Path) -> AnalysisPlan:

@@ -19,160 +19,89 @@ The mapping (as YAML writes it)::
         min_complete: {n: 8, reason: "..."}
       H2: {rule: learning, ..., trend: slopes, rounds: {size: 3, count: 3}}
       Likert: {rule: likert, ..., neutral: 4}
+    return_bar: {ratio: 1.1, success: 0.95}
 
-Optional at the top: ``return_bar: {ratio: 1.1, success: 0.95}`` (the variants
-section's round-1 bar, :class:`~analysis.plan.model.ReturnBar`; written out only when
-it differs from its default).
+A hypothesis' keys are its :class:`~analysis.plan.hypothesis.HypothesisPlan`
+fields and, beside them, its ``rule:``'s fields
+(:mod:`analysis.plan.decisions`); both are read by the generic builder
+(:mod:`analysis.plan.build`). Optional per rule: ``success: {margin: 0.1,
+reason: "..."}`` (the co-primary success criterion) and, for a noninferiority
+rule, ``also: {kind: ratio, value: 1.5, reason: "..."}`` (a second margin).
 
-Optional per hypothesis: ``success: {margin: 0.1, reason: "..."}`` (the co-primary
-success criterion, :mod:`analysis.hypotheses.success`) and, for a noninferiority rule,
-``also: {kind: ratio, value: 1.5, reason: "..."}`` (a second margin it must pass too).
-
-Keys left out take the defaults of :class:`~analysis.plan.model.HypothesisPlan`;
-:func:`plan_to_mapping` writes every key, and :func:`plan_sha256` hashes that
-full form, so a plan with its defaults written out and one without hash the same.
+Keys left out take the defaults. :func:`plan_to_mapping` writes every key and
+:func:`plan_sha256` hashes that full form, so a plan with its defaults written
+out and one without hash the same. The full form has always held ``sensitivity``,
+``magnitude``, ``trend``, ``rounds`` and ``neutral`` for every rule, so they are
+still written at their old defaults where a rule has no such field (and read
+back only at those values), and ``return_bar`` only when it differs from its
+default: plans written before keep their sha256.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from typing import Any
 
-from analysis.plan.model import AnalysisPlan, HypothesisPlan, Margin, PlanError, ReturnBar
+from analysis.plan.build import build, keys_of, mapping_of, unbuild
+from analysis.plan.decisions import DECISIONS, RULES, Decision
+from analysis.plan.hypothesis import AnalysisPlan, HypothesisPlan
+from analysis.plan.model import Magnitude, PlanError, ReturnBar, Rounds
 
 _TOP = ("hypotheses", "return_bar")
-_ENTRY = (
-    "rule",
-    "phase",
-    "noassist_phase",
-    "conditions",
-    "dv",
-    "test",
-    "sidedness",
-    "alpha",
-    "correction",
-    "margin",
-    "sensitivity",
-    "magnitude",
-    "min_complete",
-    "trend",
-    "rounds",
-    "neutral",
-    "success",
-    "also",
+
+_LEGACY: Mapping[str, Any] = {
+    "sensitivity": [],
+    "magnitude": unbuild(Magnitude()),
+    "trend": "slopes",
+    "rounds": unbuild(Rounds()),
+    "neutral": 4.0,
+}
+"""Keys the full form writes for every rule, at these values where the rule lacks them."""
+
+_OWN = ("rule", *keys_of(HypothesisPlan))
+"""A hypothesis' own keys (the others are its rule's)."""
+
+_ORDER = (
+    *("rule", "phase", "noassist_phase", "conditions", "dv", "test", "sidedness", "alpha"),
+    *("correction", "margin", "sensitivity", "magnitude", "min_complete", "trend", "rounds"),
+    *("neutral", "also", "success"),
 )
-_STRINGS = ("rule", "phase", "noassist_phase", "dv", "test", "sidedness", "correction", "trend")
-
-
-def _mapping(value: Any, known: tuple[str, ...], *path: str | int) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        raise PlanError(f"expected a mapping, got a {type(value).__name__}", *path)
-    for key in value:
-        if key not in known:
-            raise PlanError(f"unknown key {key!r} (known: {', '.join(known)})", *path)
-    return value
-
-
-def _string(value: Any, *path: str | int) -> str:
-    if not isinstance(value, str):
-        raise PlanError(f"expected a string, got {value!r}", *path)
-    return value
-
-
-def _number(value: Any, *path: str | int) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise PlanError(f"expected a number, got {value!r}", *path)
-    if not math.isfinite(float(value)):
-        raise PlanError(f"expected a finite number, got {value!r}", *path)
-    return float(value)
-
-
-def _integer(value: Any, *path: str | int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise PlanError(f"expected an integer, got {value!r}", *path)
-    return int(value)
-
-
-def _reason(value: Any, *path: str | int) -> str:
-    text = _string(value, *path)
-    if not text.strip():
-        raise PlanError("the reason must not be empty", *path)
-    return text
-
-
-def _margin(data: Any, *path: str | int) -> Margin:
-    m = _mapping(data, ("kind", "value", "reason"), *path)
-    for key in ("kind", "value", "reason"):
-        if key not in m:
-            raise PlanError(f"missing required key {key!r}", *path)
-    return Margin(
-        _string(m["kind"], *path, "kind"),
-        _number(m["value"], *path, "value"),
-        _reason(m["reason"], *path, "reason"),
-    )
+"""The order the written form has always listed a hypothesis' keys in (any other key follows)."""
 
 
 def _entry(name: str, data: Any) -> HypothesisPlan:
     where = ("hypotheses", name)
-    entry = _mapping(data, _ENTRY, *where)
+    every = ("rule", *keys_of(HypothesisPlan), *(k for d in DECISIONS.values() for k in keys_of(d)))
+    entry = mapping_of(data, tuple(dict.fromkeys(every)), *where)
     if "rule" not in entry:
         raise PlanError("missing required key 'rule'", *where)
-    kwargs: dict[str, Any] = {"name": name}
-    for key in _STRINGS:
-        if key in entry:
-            kwargs[key] = _string(entry[key], *where, key)
-    if "conditions" in entry:
-        conditions = _mapping(
-            entry["conditions"], ("new", "reference", "noassist"), *where, "conditions"
-        )
-        for key, value in conditions.items():
-            kwargs[key] = _string(value, *where, "conditions", key)
-    if "alpha" in entry:
-        kwargs["alpha"] = _number(entry["alpha"], *where, "alpha")
-    for key, field_name in (("margin", "margin"), ("also", "also_margin")):
-        if key in entry:
-            kwargs[field_name] = _margin(entry[key], *where, key)
-    if "sensitivity" in entry:
-        values = entry["sensitivity"]
-        if not isinstance(values, list):
-            raise PlanError("expected a list of margin values", *where, "sensitivity")
-        kwargs["sensitivity"] = tuple(
-            _number(v, *where, "sensitivity", i) for i, v in enumerate(values)
-        )
-    if "magnitude" in entry:
-        m = _mapping(entry["magnitude"], ("min_reduction", "reason"), *where, "magnitude")
-        kwargs["min_reduction"] = _number(m.get("min_reduction", 0.0), *where, "magnitude")
-        kwargs["min_reduction_reason"] = _string(m.get("reason", ""), *where, "magnitude", "reason")
-    if "min_complete" in entry:
-        m = _mapping(entry["min_complete"], ("n", "reason"), *where, "min_complete")
-        if "n" not in m:
-            raise PlanError("missing required key 'n'", *where, "min_complete")
-        kwargs["min_complete"] = _integer(m["n"], *where, "min_complete", "n")
-        kwargs["min_complete_reason"] = _string(m.get("reason", ""), *where, "min_complete")
-    if "rounds" in entry:
-        m = _mapping(entry["rounds"], ("size", "count"), *where, "rounds")
-        if "size" in m:
-            kwargs["round_size"] = _integer(m["size"], *where, "rounds", "size")
-        if "count" in m:
-            kwargs["n_rounds"] = _integer(m["count"], *where, "rounds", "count")
-    if "neutral" in entry:
-        kwargs["neutral"] = _number(entry["neutral"], *where, "neutral")
-    if "success" in entry:
-        m = _mapping(entry["success"], ("margin", "reason"), *where, "success")
-        for key in ("margin", "reason"):
-            if key not in m:
-                raise PlanError(f"missing required key {key!r}", *where, "success")
-        kwargs["success_margin"] = _number(m["margin"], *where, "success", "margin")
-        kwargs["success_reason"] = _reason(m["reason"], *where, "success", "reason")
-    plan = HypothesisPlan(**kwargs)
-    try:
-        plan.check()
-    except PlanError as err:
-        raise PlanError(err.reason, *where, *err.path) from None
-    return plan
+    rule = entry["rule"]
+    if rule not in DECISIONS:
+        known = ", ".join(RULES)
+        raise PlanError(f"unknown rule {rule!r} (known: {known})", *where, "rule")
+    kind = DECISIONS[rule]
+    own = keys_of(kind)
+    for key, value in entry.items():
+        if key in own or key in _OWN:
+            continue
+        if key not in _LEGACY or not _plain_equal(key, value):
+            owners = ", ".join(r for r, d in DECISIONS.items() if key in keys_of(d))
+            raise PlanError(f"a {rule} hypothesis takes no {key} (a {owners} rule's)", *where, key)
+    decision = build(kind, {k: v for k, v in entry.items() if k in own}, where)
+    fields = {k: v for k, v in entry.items() if k in _OWN and k != "rule"}
+    return build(HypothesisPlan, fields, where, name=name, decision=decision)
+
+
+def _plain_equal(key: str, value: Any) -> bool:
+    """Whether ``value`` of a key the rule lacks is the value the full form writes for it."""
+    default = _LEGACY[key]
+    if isinstance(default, dict) and isinstance(value, Mapping):
+        return {**default, **value} == default
+    if isinstance(default, list) and isinstance(value, list | tuple):
+        return list(value) == default
+    return bool(value == default)
 
 
 def plan_from_mapping(data: Any, source: str = "protocol") -> AnalysisPlan:
@@ -185,67 +114,37 @@ def plan_from_mapping(data: Any, source: str = "protocol") -> AnalysisPlan:
     Raises:
         PlanError: Naming the key path below ``analysis`` and the reason.
     """
-    top = _mapping(data, _TOP)
+    top = mapping_of(data, _TOP)
     entries = top.get("hypotheses")
     if entries is None:
         raise PlanError("missing required key 'hypotheses'")
-    entries = _mapping(
-        entries, tuple(entries) if isinstance(entries, Mapping) else (), "hypotheses"
-    )
+    if not isinstance(entries, Mapping):
+        raise PlanError(f"expected a mapping, got a {type(entries).__name__}", "hypotheses")
     if not entries:
         raise PlanError("expected at least one hypothesis, got none", "hypotheses")
-    return AnalysisPlan(
-        tuple(_entry(_string(name, "hypotheses"), e) for name, e in entries.items()),
-        source,
-        _return_bar(top.get("return_bar", {})),
-    )
-
-
-def _return_bar(data: Any) -> ReturnBar:
-    m = _mapping(data, ("ratio", "success"), "return_bar")
-    return ReturnBar(**{key: _number(value, "return_bar", key) for key, value in m.items()})
+    hypotheses = []
+    for name, entry in entries.items():
+        if not isinstance(name, str):
+            raise PlanError(f"expected a string, got {name!r}", "hypotheses")
+        hypotheses.append(_entry(name, entry))
+    bar = build(ReturnBar, top.get("return_bar", {}), ("return_bar",))
+    return AnalysisPlan(tuple(hypotheses), source, bar)
 
 
 def _hypothesis_mapping(h: HypothesisPlan) -> dict[str, Any]:
-    out: dict[str, Any] = {
-        "rule": h.rule,
-        "phase": h.phase,
-        "noassist_phase": h.noassist_phase,
-        "conditions": {"new": h.new, "reference": h.reference, "noassist": h.noassist},
-        "dv": h.dv,
-        "test": h.test,
-        "sidedness": h.sidedness,
-        "alpha": h.alpha,
-        "correction": h.correction,
-        "margin": None
-        if h.margin is None
-        else {"kind": h.margin.kind, "value": h.margin.value, "reason": h.margin.reason},
-        "sensitivity": list(h.sensitivity),
-        "magnitude": {"min_reduction": h.min_reduction, "reason": h.min_reduction_reason},
-        "min_complete": {"n": h.min_complete, "reason": h.min_complete_reason},
-        "trend": h.trend,
-        "rounds": {"size": h.round_size, "count": h.n_rounds},
-        "neutral": h.neutral,
-    }
-    if out["margin"] is None:
-        del out["margin"]
-    if h.also_margin is not None:  # written only when set: older plans hash as before
-        m = h.also_margin
-        out["also"] = {"kind": m.kind, "value": m.value, "reason": m.reason}
-    if h.success_margin is not None:
-        out["success"] = {"margin": h.success_margin, "reason": h.success_reason}
-    return out
+    decision: Decision = h.decision
+    written = {"rule": h.rule, **unbuild(h), **unbuild(decision)}
+    for key, value in _LEGACY.items():
+        written.setdefault(key, value)
+    ordered = {key: written.pop(key) for key in _ORDER if key in written}
+    return {**ordered, **written}
 
 
 def plan_to_mapping(plan: AnalysisPlan) -> dict[str, Any]:
-    """The plan with every key written out (what a protocol's ``analysis:`` may hold).
-
-    The return bar is written only when it differs from its default, so plans made
-    before it was part of the plan keep their sha256.
-    """
+    """The plan with every key written out (what a protocol's ``analysis:`` may hold)."""
     out: dict[str, Any] = {"hypotheses": {h.name: _hypothesis_mapping(h) for h in plan.hypotheses}}
     if plan.return_bar != ReturnBar():
-        out["return_bar"] = {"ratio": plan.return_bar.ratio, "success": plan.return_bar.success}
+        out["return_bar"] = unbuild(plan.return_bar)
     return out
 
 

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from analysis.plan.model import HypothesisPlan
+from analysis.plan.decisions import LearningRule, LikertRule, NoninferiorityRule
+from analysis.plan.hypothesis import HypothesisPlan
 
 _TESTS = {"t": "one-sample t-test", "wilcoxon": "Wilcoxon signed-rank test"}
 
@@ -13,21 +14,23 @@ def _level(h: HypothesisPlan) -> str:
 
 
 def _magnitude(h: HypothesisPlan, what: str) -> str:
-    if h.min_reduction <= 0:
+    least = h.magnitude.min_reduction
+    if least <= 0:
         return ""
     return (
-        f", and {what} needs at least {h.min_reduction:.0%} less than No Assist (tested: "
-        f"{what} - {1 - h.min_reduction:g} {h.noassist} < 0)"
+        f", and {what} needs at least {least:.0%} less than No Assist (tested: "
+        f"{what} - {1 - least:g} {h.noassist} < 0)"
     )
 
 
 def _counting(h: HypothesisPlan, versus: str) -> str:
     """How failed trials count, completeness and direction, in words."""
+    criterion = getattr(h.decision, "success", None)
     success = (
         f" Success is co-primary: {h.new}'s success rate may lie at most "
-        f"{h.success_margin:.0%} below {versus}'s (lower {1 - 2 * h.alpha:.0%} bound of the "
+        f"{criterion.margin:.0%} below {versus}'s (lower {1 - 2 * h.alpha:.0%} bound of the "
         "difference, Newcombe's score interval over the kept trials)."
-        if h.success_margin is not None
+        if criterion is not None
         else " No success criterion is registered: failed trials count only by their effort."
     )
     return (
@@ -61,34 +64,35 @@ def decision_rule(h: HypothesisPlan) -> str:
         f"Pre-specified test: {test} ({_level(h)}); the {other} is a sensitivity "
         f"analysis. Evaluable with at least {h.min_complete} complete participants."
     )
-    if h.rule == "noninferiority":
-        assert h.margin is not None
+    rule = h.decision
+    if isinstance(rule, NoninferiorityRule):
         na = h.noassist_phase or h.phase
         return (
             f"On {h.phase}, {h.new} needs no more {h.dv} than {h.reference} "
-            f"(non-inferiority: {h.new} {h.margin.describe()}"
-            f"{'' if h.also_margin is None else ', and ' + h.also_margin.describe()}) "
+            f"(non-inferiority: {h.new} {rule.margin.describe()}"
+            f"{'' if rule.also is None else ', and ' + rule.also.describe()}) "
             "and both need less than "
             f"{h.noassist} ({na}){_magnitude(h, h.new)}. {done}"
             f"{_counting(h, h.reference)}{noassist_order(h)}"
         )
-    if h.rule == "learning":
-        assert h.margin is not None
+    if isinstance(rule, LearningRule):
         trend = (
             "the mean of per-participant least-squares slopes over repetitions is below 0"
-            if h.trend == "slopes"
+            if rule.trend == "slopes"
             else "the fixed slope of a random-slope mixed model (converged) is below 0"
         )
-        margin = h.margin.describe().replace("the reference", h.noassist)
+        margin = rule.margin.describe().replace("the reference", h.noassist)
+        last = rule.rounds.count
         return (
             f"On {h.phase}, {h.new} does no harm on the first encounter (round 1 of every "
             f"task on its own non-inferior to {h.noassist}: {margin}), "
-            f"improves ({trend}) and its round {h.n_rounds} needs less {h.dv} than "
-            f"{h.noassist}{_magnitude(h, f'round {h.n_rounds}')} (rounds of {h.round_size} "
+            f"improves ({trend}) and its round {last} needs less {h.dv} than "
+            f"{h.noassist}{_magnitude(h, f'round {last}')} (rounds of {rule.rounds.size} "
             f"repetitions per task, from the recorded model round). {done}"
             f"{_counting(h, h.noassist)}"
         )
+    likert = h.decided_by(LikertRule)
     return (
         f"Every survey scale (participant mean of its items) lies above the neutral "
-        f"{h.neutral:g}, the estimate above it. {done} Synthetic answers are not evidence."
+        f"{likert.neutral:g}, the estimate above it. {done} Synthetic answers are not evidence."
     )

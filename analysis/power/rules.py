@@ -113,10 +113,10 @@ def _holds(f: RuleFeatures, h: HypothesisPlan, idx: np.ndarray) -> np.ndarray:
     ok = np.all(p < h.alpha, axis=1)
     mean = f.contrasts[idx].mean(axis=1)  # the rule is directional, as the verdict's
     ok &= np.all(mean < 0 if f.claimed_below else mean > 0, axis=1)
-    if f.magnitude is not None and h.min_reduction > 0:
+    if f.magnitude is not None and h.magnitude.min_reduction > 0:
         m = f.magnitude[idx].mean(axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ok &= (1.0 - m[:, 0] / m[:, 1]) >= h.min_reduction
+            ok &= (1.0 - m[:, 0] / m[:, 1]) >= h.magnitude.min_reduction
     return ok
 
 
@@ -148,7 +148,11 @@ def _row(f: RuleFeatures, h: HypothesisPlan, power: float, n_sim: int, seed: int
         f"Monte Carlo, {n_sim} resamples of the {n_obs} complete participants with "
         f"replacement (seed {seed}); the whole rule: {len(f.names)} {h.test} test(s) "
         f"({'; '.join(f.names)}), {h.correction} correction, all must pass"
-        + (f", magnitude >= {h.min_reduction:.0%}" if h.min_reduction > 0 else "")
+        + (
+            f", magnitude >= {h.magnitude.min_reduction:.0%}"
+            if h.magnitude.min_reduction > 0
+            else ""
+        )
         + ("; " + f.note if f.note else "")
         + "; OBSERVED power: the observed effect taken as true, optimistic with few "
         "participants and not the true power (its interval over participants is "

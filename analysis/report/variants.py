@@ -36,7 +36,7 @@ from analysis.errors import AnalysisError
 from analysis.figures import figure_png, label, mean_ci, round_means, variants_figure
 from analysis.hypotheses import HypothesisResult
 from analysis.load import Run
-from analysis.plan import AnalysisPlan, HypothesisPlan, ReturnBar
+from analysis.plan import AnalysisPlan, HypothesisPlan, LearningRule, ReturnBar, Rounds
 
 _COLUMNS = ("participant", "phase", "condition", "repetition", "effort", "success")
 """Trial columns the section reads."""
@@ -111,13 +111,14 @@ def ratio_ci(
 def _round1(run: Run, h: HypothesisPlan, bar: ReturnBar) -> dict[str, Any]:
     trials = run.trials
     phase, na_phase = h.phase, h.noassist_phase or h.phase
-    firsts = round_means(trials, phase, h.new, h.round_size)
+    size = h.decided_by(LearningRule).rounds.size
+    firsts = round_means(trials, phase, h.new, size)
     first = firsts[firsts["round"] == 1].set_index("participant")["effort"]
     na = trials[(trials["phase"] == na_phase) & (trials["condition"].astype(str) == h.noassist)]
     na_means = na.groupby(na["participant"].astype(str))["effort"].mean()
     ratio, low, high, n = ratio_ci(first, na_means, run.seed or 0)
     rows = trials[(trials["phase"] == phase) & (trials["condition"].astype(str) == h.new)]
-    rows = rows[rows["repetition"].astype(int) < h.round_size]
+    rows = rows[rows["repetition"].astype(int) < size]
     ok = pd.to_numeric(rows["success"], errors="coerce").dropna()
     wins, total = int(ok.sum()), len(ok)
     s_low, s_high = wilson(wins, total)
@@ -186,7 +187,7 @@ def _effort_rows(
         listed = [c for c in names if c in seen]  # the protocol's order
         for condition in listed + [c for c in seen if c not in listed]:
             h = learning.get(phase)
-            size = h.round_size if h is not None else 0
+            size = h.decided_by(LearningRule).rounds.size if h is not None else 0
             means = round_means(trials, phase, condition, size or 10**9)
             rounds = sorted(means["round"].unique()) if size else [1]
             for r in rounds:
@@ -284,12 +285,13 @@ def variants_html(run: Run, plan: AnalysisPlan, results: Sequence[HypothesisResu
     learning = next(
         (h for m in families(plan).values() for h in m.values() if h.rule == "learning"), None
     )
+    rounds = learning.decided_by(LearningRule).rounds if learning else Rounds()
     try:
         fig = variants_figure(
             run,
             phase=learning.phase if learning else "learn",
-            round_size=learning.round_size if learning else 3,
-            n_rounds=learning.n_rounds if learning else 3,
+            round_size=rounds.size,
+            n_rounds=rounds.count,
             labels=labels_of(run.protocol),
         )
         data = figure_png(fig, 110)
