@@ -1,4 +1,4 @@
-"""The handlers of the ``sari`` commands, grouped by what they touch; :mod:`study.cli` parses.
+"""The ``sari`` commands, grouped by what they touch: each one's arguments beside its handler.
 
 - :mod:`~study.commands.sim`: ``render``, ``reach``, ``trial`` (the scene and one trial).
 - :mod:`~study.commands.study`: ``validate``, ``run``, ``resume``, ``session``, ``demo``,
@@ -9,5 +9,7 @@
 - :mod:`~study.commands.studies`: ``power`` (``--simulate``; a run's goes to ``study``),
   ``sweep`` (studies of studies).
 
-Each handler takes the parsed arguments and returns the exit status.
+Each module lists its commands as :class:`~study.commands.command.Command` values (name,
+help line, the function adding its arguments, the handler); :mod:`study.cli` registers
+them. Each handler takes the parsed arguments and returns the exit status.
 """

@@ -6,7 +6,39 @@ import argparse
 import json
 from pathlib import Path
 
+from study.commands.command import Command
+from study.commands.flags import workers_option
 from study.errors import UsageError
+
+
+def bench_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari bench``."""
+    p.add_argument("what", choices=["safety", "sim", "step", "train", "study", "fit"])
+    p.add_argument(
+        "--participants",
+        type=int,
+        default=4,
+        help="study: simulated participants of protocols/paper.yaml (default 4)",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument(
+        "-n",
+        type=int,
+        default=None,
+        help="samples (safety), steps (sim), trials (step), interactions (train)",
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument(
+        "--fuzz",
+        action="store_true",
+        help="safety only: adversarial calls per family instead of the latency bench",
+    )
+    p.add_argument(
+        "--profiles",
+        default="paper,fast",
+        help="study, fit: training profiles to compare, the reference first (default paper,fast)",
+    )
+    p.add_argument("--run", default=None, help="fit: the run folder whose recordings are fit")
 
 
 def bench(args: argparse.Namespace) -> int:
@@ -82,6 +114,22 @@ def _bench_fit(args: argparse.Namespace) -> dict[str, object]:
     )
 
 
+def experiment_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari experiment``."""
+    p.add_argument("name", choices=["recognition", "return", "new-tasks"])
+    p.add_argument(
+        "--seeds", type=int, default=10, help="independent evaluation seeds (default 10)"
+    )
+    workers_option(p)
+    p.add_argument(
+        "--out", default="runs/experiments", help="folder for the JSON table and PNG figure"
+    )
+    p.add_argument(
+        "--quick", action="store_true", help="fewer demonstrations and training steps (smoke runs)"
+    )
+    p.add_argument("--json", action="store_true", help="print the table as one JSON object")
+
+
 def experiment(args: argparse.Namespace) -> int:
     """Run one of the paper's simulations; write its table and figure."""
     from analysis.figures import experiment_figure, save
@@ -102,3 +150,21 @@ def experiment(args: argparse.Namespace) -> int:
         print(f"{'table':>14}: {out / f'{stem}.json'}")
         print(f"{'figure':>14}: {figure}")
     return 0
+
+
+EXPERIMENT = Command(
+    "experiment",
+    "the paper's simulations: recognition, return, new-tasks",
+    experiment_arguments,
+    experiment,
+)
+"""``sari experiment``."""
+
+
+BENCH = Command(
+    "bench",
+    "benchmarks (JSON with --json)",
+    bench_arguments,
+    bench,
+)
+"""``sari bench``."""

@@ -15,6 +15,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from study.commands.command import Command
 from study.errors import UsageError
 
 
@@ -39,6 +40,24 @@ def twins_protocol(run_protocol: dict[str, Any], files: list[str]) -> dict[str, 
     if isinstance(survey, dict) and survey.get("synthetic"):
         out["survey"] = survey
     return out
+
+
+def calibrate_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari calibrate``."""
+    p.add_argument("run", nargs="?", default=None, help="the run folder")
+    p.add_argument("--participant", default=None, help="one pseudonym (default: every one)")
+    p.add_argument("--out", required=True, help="calibration file (--participant), else a folder")
+    p.add_argument("--seed", type=int, default=0, help="seed of the fits and checks (default 0)")
+    p.add_argument(
+        "--recovery",
+        type=int,
+        default=None,
+        metavar="N",
+        help="parameter recovery: N simulated participants with known settings",
+    )
+    p.add_argument(
+        "--trials-per-task", type=int, default=3, help="--recovery: trials per task and phase"
+    )
 
 
 def calibrate(args: argparse.Namespace) -> int:
@@ -85,3 +104,12 @@ def calibrate(args: argparse.Namespace) -> int:
     )
     print(f"calibrations: {folder}; the twins' protocol: {proto}")
     return 0
+
+
+CALIBRATE = Command(
+    "calibrate",
+    "fit simulated participants to a run's recorded ones (or --recovery N)",
+    calibrate_arguments,
+    calibrate,
+)
+"""``sari calibrate``."""

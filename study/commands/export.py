@@ -4,7 +4,18 @@ from __future__ import annotations
 
 import argparse
 
+from study.commands.command import Command
+from study.commands.flags import renamed
 from study.errors import UsageError
+
+
+def export_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari export``."""
+    p.add_argument("run", help="the run folder")
+    p.add_argument("--format", default="lerobot", help="dataset format (lerobot)")
+    p.add_argument("--out", required=True, help="dataset folder to create")
+    p.add_argument("--force", action="store_true", help="replace an existing dataset folder")
+    p.add_argument("--video", action="store_true", help="also a rendered video per episode")
 
 
 def export(args: argparse.Namespace) -> int:
@@ -51,6 +62,28 @@ def export(args: argparse.Namespace) -> int:
     return 0
 
 
+def replay_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari replay``."""
+    p.add_argument("run", help="the run folder")
+    p.add_argument(
+        "--trial",
+        required=True,
+        help="trial id, e.g. learn-004; in a run of several participants, theirs too: "
+        "S02/learn-004 (or --participant S02)",
+    )
+    p.add_argument("--participant", default=None, help="pseudonym (when several have the id)")
+    p.add_argument("--gif", default=None, help="write an annotated GIF here (headless)")
+    p.add_argument("--gui", action="store_true", help="play it in the PyBullet window")
+    p.add_argument("--fps", type=float, default=10.0, help="GIF pictures per second of trial")
+    p.add_argument("--rate", type=float, default=1.0, help="--gui: times real time")
+    p.add_argument(
+        "--speed",
+        nargs="?",
+        action=renamed("--speed", "--rate", "the pace of the replay, times real time"),
+        help=argparse.SUPPRESS,
+    )
+
+
 def replay(args: argparse.Namespace) -> int:
     """Show a recorded trial: an annotated GIF (headless) or the PyBullet window."""
     from study.replay import load_trial, replay_gif, replay_gui
@@ -72,3 +105,21 @@ def replay(args: argparse.Namespace) -> int:
     path, frames = replay_gif(trial, args.gif, fps=args.fps)
     print(f"wrote {path}: {who}, {frames} pictures of {len(trial.steps)} steps")
     return 0
+
+
+EXPORT = Command(
+    "export",
+    "a run folder as a dataset (LeRobot v3.0 layout)",
+    export_arguments,
+    export,
+)
+"""``sari export``."""
+
+
+REPLAY = Command(
+    "replay",
+    "show a recorded trial again (GIF or window)",
+    replay_arguments,
+    replay,
+)
+"""``sari replay``."""

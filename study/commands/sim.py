@@ -7,7 +7,17 @@ import json
 import time
 from pathlib import Path
 
+from study.commands.command import Command
+from study.commands.flags import renamed
 from study.errors import UsageError
+
+
+def render_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari render``."""
+    p.add_argument("--out", default="scene.png", help="PNG path (default: scene.png)")
+    p.add_argument("--top", action="store_true", help="top-down view")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
 
 
 def render(args: argparse.Namespace) -> int:
@@ -24,6 +34,11 @@ def render(args: argparse.Namespace) -> int:
         path = save_png(render(scene.client, camera), args.out)
     print(f"wrote {path}")
     return 0
+
+
+def reach_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari reach``."""
+    p.add_argument("--out", default="runs/reach", help="output folder (default: runs/reach)")
 
 
 def reach(args: argparse.Namespace) -> int:
@@ -70,6 +85,54 @@ def reach(args: argparse.Namespace) -> int:
     print(f"picture: {path}")
     print(f"summary: {out / 'demo.json'}")
     return 0
+
+
+def trial_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari trial``."""
+    p.add_argument("--task", required=True, help="notepad, tape, soup_can, cup, drawer or glass")
+    p.add_argument("--style", default="direct", help="simulated style: direct, arc or cautious")
+    p.add_argument("--sigma", type=float, default=0.1, help="joystick noise [full deflection]")
+    p.add_argument(
+        "--deadband", type=float, default=0.05, help="joystick deadband [full deflection]"
+    )
+    p.add_argument("--delay", type=float, default=0.2, help="reaction delay [s]")
+    p.add_argument(
+        "--max-speed",
+        type=float,
+        default=0.15,
+        help="hand speed at full deflection [m/s] (protocol: interface.max_speed; the "
+        "participant's cruise deflection is participants.simulated.speed)",
+    )
+    p.add_argument(
+        "--speed",
+        nargs="?",
+        action=renamed(
+            "--speed",
+            "--max-speed",
+            "the hand's speed at full deflection [m/s] (protocol interface.max_speed), "
+            "not participants.simulated.speed, which is a deflection in (0, 1]",
+        ),
+        help=argparse.SUPPRESS,
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--input", choices=["simulated", "keyboard", "joystick"], default="simulated")
+    p.add_argument(
+        "--gui", action="store_true", help="open the PyBullet window, paced to real time"
+    )
+    p.add_argument(
+        "--countdown",
+        type=float,
+        default=3.0,
+        help="with --gui and a person: countdown in the window before the trial [s]",
+    )
+    p.add_argument(
+        "--hold", type=float, default=2.0, help="with --gui: keep the end message on screen [s]"
+    )
+    p.add_argument(
+        "--gif", default=None, help="write an animated GIF of the trial (rendered headless)"
+    )
+    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second (> 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
 def trial(args: argparse.Namespace) -> int:
@@ -182,3 +245,31 @@ def trial(args: argparse.Namespace) -> int:
         if args.gif:
             print(f"{'gif':>18}: {args.gif}")
     return 0
+
+
+REACH = Command(
+    "reach",
+    "scripted reach through the safety filter, down to the table's margin and held "
+    "there; writes a picture with the margin drawn",
+    reach_arguments,
+    reach,
+)
+"""``sari reach``."""
+
+
+RENDER = Command(
+    "render",
+    "render the scene headless to a PNG",
+    render_arguments,
+    render,
+)
+"""``sari render``."""
+
+
+TRIAL = Command(
+    "trial",
+    "one trial of one task; prints its metrics",
+    trial_arguments,
+    trial,
+)
+"""``sari trial``."""

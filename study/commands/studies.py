@@ -12,6 +12,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from study.commands.command import Command
+from study.commands.flags import workers_option
 from study.errors import UsageError
 
 if TYPE_CHECKING:
@@ -49,6 +51,52 @@ def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
     return 0
 
 
+def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
+    """Options of the studies of studies (``power --simulate``, ``sweep``)."""
+    if simulate:
+        p.add_argument(
+            "--simulate", metavar="PROTOCOL", default=None, help="simulate studies of PROTOCOL"
+        )
+        p.add_argument(
+            "--n", default="4,6,8,10,12", help="participant numbers (default 4,6,8,10,12)"
+        )
+    else:
+        p.add_argument("--n", type=int, required=True, help="participants of every study")
+    p.add_argument(
+        "--studies",
+        type=int,
+        default=96,
+        help="studies per cell (default 96: a Wilson 95%% interval of P(supported) at most "
+        "about +-0.1 wide on each side)",
+    )
+    p.add_argument(
+        "--training",
+        choices=["fast", "paper"],
+        default=None,
+        help="learned-assistant training profile of every study (default fast)",
+    )
+    p.add_argument("--seed", type=int, default=None, help="base seed (default: the protocol's)")
+    workers_option(p, "studies at once")
+    p.add_argument(
+        "--out", default=None, help="results folder (default runs/power-STUDY, runs/sweep-STUDY)"
+    )
+    p.add_argument(
+        "--drop-recordings",
+        action="store_true",
+        help="delete each study's run folder once it is analysed",
+    )
+    p.add_argument("--backend", choices=["process", "ray"], default="process")
+    p.add_argument("--address", default=None, help="Ray cluster to join (default: local)")
+
+
+def power_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari power``."""
+    p.add_argument("folder", nargs="?", default=None, help="the run folder (without --simulate)")
+    p.add_argument("--json", action="store_true", help="print JSON records")
+    p.add_argument("--plan", default=None, help="another analysis plan's YAML file (a deviation)")
+    _studies_options(p, simulate=True)
+
+
 def power(args: argparse.Namespace) -> int:
     """P(verdict = supported) per hypothesis and n from simulated studies (or a run's power)."""
     if args.simulate is None:
@@ -70,6 +118,21 @@ def power(args: argparse.Namespace) -> int:
     )
     out = Path(args.out) if args.out else Path("runs") / f"power-{protocol.study}"
     return _execute(args, plan, out)
+
+
+def sweep_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari sweep``."""
+    p.add_argument("protocol", help="protocol file, e.g. protocols/paper.yaml")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="KEY=V1,V2",
+        help="a protocol override path (a bare name: participants.simulated.NAME) and its "
+        "values; repeat for a grid; variation=fixed,varied,doubled,practice,fatigue sweeps "
+        "named participant variants",
+    )
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    _studies_options(p, simulate=False)
 
 
 def sweep(args: argparse.Namespace) -> int:
@@ -94,3 +157,22 @@ def sweep(args: argparse.Namespace) -> int:
     )
     out = Path(args.out) if args.out else Path("runs") / f"sweep-{protocol.study}"
     return _execute(args, plan, out)
+
+
+POWER = Command(
+    "power",
+    "participants each hypothesis' decision rule needs for 80%% power, from a run "
+    "(RUN) or from simulated studies (--simulate PROTOCOL)",
+    power_arguments,
+    power,
+)
+"""``sari power``."""
+
+
+SWEEP = Command(
+    "sweep",
+    "P(verdict = supported) over a grid of protocol overrides (simulated)",
+    sweep_arguments,
+    sweep,
+)
+"""``sari sweep``."""

@@ -6,7 +6,19 @@ import argparse
 import sys
 from pathlib import Path
 
+from study.commands.command import Command
+from study.commands.flags import workers_option
 from study.errors import UsageError
+
+
+def validate_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari validate``."""
+    p.add_argument("file", nargs="?", default=None, help="protocol file, e.g. protocols/paper.yaml")
+    p.add_argument(
+        "--bounds",
+        action="store_true",
+        help="print the table of plausible values with their units (Markdown) instead",
+    )
 
 
 def validate(args: argparse.Namespace) -> int:
@@ -67,6 +79,42 @@ def _count(folder: Path) -> int:
     return len(RunReader.open(folder).done()) if (folder / "meta.json").is_file() else 0
 
 
+def _batch_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--backend",
+        choices=["process", "ray"],
+        default="process",
+        help="process: spawned processes here (default); ray: Ray tasks",
+    )
+    p.add_argument(
+        "--address",
+        default=None,
+        help="Ray cluster to join (default: RAY_ADDRESS, else a local instance)",
+    )
+    p.add_argument(
+        "--phases", default=None, help="comma-separated phases to run (default: all, in order)"
+    )
+
+
+def run_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari run``."""
+    p.add_argument("protocol", help="protocol file, e.g. protocols/smoke.yaml")
+    p.add_argument("--participants", type=int, default=None, help="participants to run")
+    workers_option(p)
+    p.add_argument("--out", default=None, help="run folder (default runs/<study>)")
+    p.add_argument(
+        "--force", action="store_true", help="replace a run the folder already holds (deletes it)"
+    )
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
+    p.add_argument(
+        "--training",
+        choices=["fast", "paper"],
+        default=None,
+        help="learned-assistant training profile (default fast: warm-started refits)",
+    )
+    _batch_options(p)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run a protocol with simulated participants (everything checked before the folder is made)."""
     from study.protocol import load_protocol, with_overrides
@@ -99,6 +147,13 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def resume_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari resume``."""
+    p.add_argument("folder", help="the run folder")
+    workers_option(p)
+    _batch_options(p)
+
+
 def resume(args: argparse.Namespace) -> int:
     """Continue a stopped run; prints the trials found recorded and the trials run now."""
     from study.run.runner import resume
@@ -117,6 +172,20 @@ def resume(args: argparse.Namespace) -> int:
     return 0
 
 
+def session_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari session``."""
+    p.add_argument("protocol", help="protocol file with participants.real")
+    p.add_argument("--participant", required=True, help="pseudonym, e.g. P07 (never a name)")
+    p.add_argument(
+        "--input", choices=["keyboard", "joystick"], default=None, help="default: the protocol's"
+    )
+    p.add_argument("--out", default=None, help="run folder, may be shared (default runs/<study>)")
+    p.add_argument("--resume", action="store_true", help="continue this participant's session")
+    p.add_argument(
+        "--countdown", type=float, default=3.0, help="wait after start before a trial [s]"
+    )
+
+
 def session(args: argparse.Namespace) -> int:
     """A real participant's session."""
     from study.session import run_session
@@ -130,6 +199,13 @@ def session(args: argparse.Namespace) -> int:
         countdown=args.countdown,
     )
     return 0 if result.complete else 1
+
+
+def demo_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari demo``."""
+    p.add_argument("--out", default="runs/demo", help="run folder (default: runs/demo)")
+    workers_option(p)
+    p.add_argument("--seed", type=int, default=None, help="run seed (default: the protocol's)")
 
 
 def demo(args: argparse.Namespace) -> int:
@@ -172,6 +248,23 @@ def _write_report(folder: Path, plan: str | None = None, twins: str | None = Non
     return write_report(folder, plan=plan, twins=twins)
 
 
+def report_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari report``."""
+    p.add_argument("folder", help="the run folder")
+    p.add_argument(
+        "--plan",
+        default=None,
+        help="re-analyse with the analysis plan of this YAML file (a protocol or its "
+        "analysis: section); the report marks it as a deviation from the registered plan",
+    )
+    p.add_argument(
+        "--twins",
+        default=None,
+        help="a run of the participants' calibrated twins (sari calibrate, then sari run): "
+        "adds their effort next to the participants'",
+    )
+
+
 def report(args: argparse.Namespace) -> int:
     """Statistics, verdicts and figures of a run."""
     from study.store.integrity import checked
@@ -209,3 +302,57 @@ def power(args: argparse.Namespace) -> int:
             f"{interval}; {row['basis']}"
         )
     return 0
+
+
+DEMO = Command(
+    "demo",
+    "a short simulated study end to end (protocols/demo.yaml), then its report",
+    demo_arguments,
+    demo,
+)
+"""``sari demo``."""
+
+
+VALIDATE = Command(
+    "validate",
+    "check a study protocol (YAML) with every check `sari run` makes, and summarize it",
+    validate_arguments,
+    validate,
+)
+"""``sari validate``."""
+
+
+RUN = Command(
+    "run",
+    "run a protocol's simulated participants into a run folder",
+    run_arguments,
+    run,
+)
+"""``sari run``."""
+
+
+REPORT = Command(
+    "report",
+    "statistics and figures of a run: RUN/report/index.html",
+    report_arguments,
+    report,
+)
+"""``sari report``."""
+
+
+RESUME = Command(
+    "resume",
+    "continue a stopped run",
+    resume_arguments,
+    resume,
+)
+"""``sari resume``."""
+
+
+SESSION = Command(
+    "session",
+    "a real participant's session; the experimenter drives it from here",
+    session_arguments,
+    session,
+)
+"""``sari session``."""

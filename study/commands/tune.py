@@ -6,6 +6,19 @@ import argparse
 import json
 from pathlib import Path
 
+from study.commands.command import Command
+from study.commands.flags import workers_option
+
+
+def tune_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari tune``."""
+    p.add_argument("method", choices=["bayes", "dagger", "dropout", "sari"])
+    p.add_argument("--trials", type=int, default=8, help="configurations tried (default 8)")
+    p.add_argument("--seeds", type=int, default=3, help="tuning seeds used (default 3)")
+    workers_option(p)
+    p.add_argument("--out", default="runs/tune", help="folder for tune_METHOD.json")
+    p.add_argument("--json", action="store_true", help="print the result as one JSON object")
+
 
 def tune(args: argparse.Namespace) -> int:
     """Run the search; write ``DIR/tune_METHOD.json`` (the log and the chosen values)."""
@@ -30,3 +43,12 @@ def tune(args: argparse.Namespace) -> int:
         print(f"chosen (trial {result['chosen_trial']}): {result['chosen']}")
         print(f"log: {path}")
     return 0
+
+
+TUNE = Command(
+    "tune",
+    "search a method's hyperparameters on the tuning seeds",
+    tune_arguments,
+    tune,
+)
+"""``sari tune``."""
