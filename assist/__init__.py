@@ -21,7 +21,7 @@ from assist.base import Assistant, FitReport, NoAssist
 from assist.bayes import Bayes, BayesConfig
 from assist.dagger import DAgger, DaggerConfig
 from assist.data import Interaction
-from assist.deform import DeformConfig, DeformError, deformed, negatives, redirected
+from assist.deform import DeformConfig, DeformError, deformed, redirected
 from assist.dropout import DropoutDAgger
 from assist.errors import AssistError
 from assist.history import History, Normalizer
@@ -51,6 +51,5 @@ __all__ = [
     "SariAssistant",
     "SariConfig",
     "deformed",
-    "negatives",
     "redirected",
 ]

@@ -336,13 +336,13 @@ def deformed_onset(
     return q_new, a_new, onset
 
 
-def negatives(
+def negatives_with_onset(
     interactions: Sequence[tuple[np.ndarray, np.ndarray]],
     n: int,
     rng: np.random.Generator,
     config: DeformConfig = DeformConfig(),
     dt: float = 0.02,
-) -> list[tuple[np.ndarray, np.ndarray]]:
+) -> list[tuple[np.ndarray, np.ndarray, int]]:
     """Make ``n`` negatives, each from an interaction drawn uniformly at random.
 
     Args:
@@ -353,22 +353,11 @@ def negatives(
         dt: Control period [s].
 
     Returns:
-        ``n`` new ``(q, a_h)`` pairs.
+        ``n`` new ``(q, a_h, onset)`` triples (the onset: :func:`deformed_onset`).
 
     Raises:
         DeformError: If ``n < 0``, or ``n > 0`` with no interactions, or as :func:`deformed`.
     """
-    return [(q, a) for q, a, _ in negatives_with_onset(interactions, n, rng, config, dt)]
-
-
-def negatives_with_onset(
-    interactions: Sequence[tuple[np.ndarray, np.ndarray]],
-    n: int,
-    rng: np.random.Generator,
-    config: DeformConfig = DeformConfig(),
-    dt: float = 0.02,
-) -> list[tuple[np.ndarray, np.ndarray, int]]:
-    """As :func:`negatives`, with each example's onset (:func:`deformed_onset`)."""
     if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 0:
         raise DeformError(f"negatives: n must be an integer >= 0, got {n!r}")
     if n > 0 and len(interactions) == 0:

@@ -14,7 +14,7 @@ from assist.deform import (
     deformed,
     deformed_onset,
     min_accel_shape,
-    negatives,
+    negatives_with_onset,
     redirected,
     time_warp,
 )
@@ -477,14 +477,16 @@ def test_config_rejects_bad_ranges(field: str, value: object, match: str) -> Non
 def test_negatives_draws_n_examples_from_the_given_interactions() -> None:
     data = [_interaction(60, seed=11), _interaction(140, seed=12)]
     config = DeformConfig(p_warp=0.0, p_redirect=0.0, p_shift=0.0)
-    out = negatives(data, 30, np.random.default_rng(13), config)
+    out = negatives_with_onset(data, 30, np.random.default_rng(13), config)
     assert len(out) == 30
-    assert {len(q) for q, _ in out} == {60, 140}
-    again = negatives(data, 30, np.random.default_rng(13), config)
-    for (q1, a1), (q2, a2) in zip(out, again, strict=True):
+    assert {len(q) for q, _, _ in out} == {60, 140}
+    assert all(0 <= onset < len(q) for q, _, onset in out)
+    again = negatives_with_onset(data, 30, np.random.default_rng(13), config)
+    for (q1, a1, k1), (q2, a2, k2) in zip(out, again, strict=True):
         np.testing.assert_array_equal(q1, q2)
         np.testing.assert_array_equal(a1, a2)
-    assert negatives(data, 0, np.random.default_rng(0)) == []
+        assert k1 == k2
+    assert negatives_with_onset(data, 0, np.random.default_rng(0)) == []
 
 
 @pytest.mark.parametrize(
@@ -493,7 +495,7 @@ def test_negatives_draws_n_examples_from_the_given_interactions() -> None:
 )
 def test_negatives_rejects_bad_requests(data: list, n: int, match: str) -> None:
     with pytest.raises(DeformError, match=match):
-        negatives(data, n, np.random.default_rng(0))
+        negatives_with_onset(data, n, np.random.default_rng(0))
 
 
 def test_redirected_keeps_the_prefix_and_speed_and_follows_the_new_direction() -> None:
