@@ -1,7 +1,7 @@
 """The ``sari`` command line: the parser, and errors of the harness as one line.
 
 Each command's arguments are defined beside its handler in :mod:`study.commands`
-(:class:`~study.commands.command.Command`); this module registers them. Start-up
+(:class:`~study.commands.command_spec.Command`); this module registers them. Start-up
 imports only :mod:`argparse`, the study's errors and those light modules;
 everything a handler needs loads when it runs, so ``sari --help`` and ``sari
 validate`` stay fast.
@@ -16,7 +16,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.commands.flags import check_numbers
 from study.errors import StudyError
 

@@ -14,8 +14,8 @@ from typing import Any
 import pandas as pd
 import pytest
 from support.killing import kill_when
-from support.recorded import IN_CI, measured_trials
 from support.runner_writer import TRAIN, tiny_protocol  # noqa: E402
+from support.whole_runs import IN_CI, measured_trials
 
 from study.errors import UsageError
 from study.protocol import Protocol

@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from support.recorded import IN_CI
+from support.whole_runs import IN_CI
 from support.xvfb import start_xvfb, stop_xvfb
 
 from analysis.load import load

@@ -14,8 +14,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 from support.killing import kill_when
-from support.recorded import IN_CI, measured_trials
 from support.studies_writer import TRAIN, tiny_plan, tiny_studies_protocol
+from support.whole_runs import IN_CI, measured_trials
 
 from analysis.power import verdict_table
 from study.protocol import with_overrides

@@ -8,9 +8,9 @@ import pandas as pd
 import pytest
 
 from study.protocol import load_protocol, with_overrides
-from study.run.recorded import recorded_of
 from study.run.runner import resume, run
 from study.run.seeds import SURVEY_TAG, rng_of
+from study.run.stored_trials import recorded_of
 from study.store import RunStore
 from study.trial.survey import experience_row, recorded_metrics, synthetic_answers
 

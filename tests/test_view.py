@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from support.recorded import IN_CI
+from support.whole_runs import IN_CI
 from support.xvfb import start_xvfb, stop_xvfb
 
 from analysis.load import load

@@ -33,7 +33,7 @@ from assist.sari import SariAssistant, SariConfig
 
 def recorded_histories(folder: str | Path) -> list[list[Interaction]]:
     """Every participant's interactions of a run folder, in recorded order."""
-    from study.run.recorded import interaction_from_record, recorded_of
+    from study.run.stored_trials import interaction_from_record, recorded_of
     from study.store import RunStore
 
     store = RunStore.open(Path(folder))

@@ -9,7 +9,7 @@
 - :mod:`~study.commands.studies`: ``power`` (``--simulate``; a run's goes to ``study``),
   ``sweep`` (studies of studies).
 
-Each module lists its commands as :class:`~study.commands.command.Command` values (name,
+Each module lists its commands as :class:`~study.commands.command_spec.Command` values (name,
 help line, the function adding its arguments, the handler); :mod:`study.cli` registers
 them. Each handler takes the parsed arguments and returns the exit status.
 """

@@ -15,7 +15,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.errors import UsageError
 
 

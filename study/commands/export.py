@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.commands.flags import renamed
 from study.errors import UsageError
 

@@ -7,7 +7,7 @@ import json
 import time
 from pathlib import Path
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.commands.flags import renamed
 from study.errors import UsageError
 

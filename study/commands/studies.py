@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.commands.flags import workers_option
 from study.errors import UsageError
 

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from study.commands.command import Command
+from study.commands.command_spec import Command
 from study.commands.flags import workers_option
 from study.errors import UsageError
 

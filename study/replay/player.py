@@ -23,7 +23,7 @@ from robot.gui import DebugText, Pacer
 from robot.render import Camera, render, save_gif
 from robot.scene import Scene
 from study.errors import UsageError
-from study.replay.recorded import RecordedTrial
+from study.replay.recorded_trial import RecordedTrial
 from study.trial.tasks import Held, get_task, kind_of
 
 GRIPPER_CLOSED, GRIPPER_OPEN = 0.0, 0.08

@@ -26,7 +26,7 @@ from analysis.schema import N_JOINTS, vector_columns
 from robot.render import Camera, render
 from robot.scene import Scene, SceneConfig
 from study.replay.player import GRIPPER_OPEN, Replayer
-from study.replay.recorded import RecordedTrial
+from study.replay.recorded_trial import RecordedTrial
 
 WIDTH, HEIGHT = 320, 240
 """Size of the exported pictures [px] (even, as yuv420p needs)."""

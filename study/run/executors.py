@@ -26,7 +26,7 @@ from typing import Any
 
 from study.errors import UsageError
 from study.run.messages import Done, Message, QueueSink
-from study.run.recorded import Recorded
+from study.run.stored_trials import Recorded
 
 BACKENDS: tuple[str, ...] = ("process", "ray")
 _GUARD_HINT = (

@@ -33,7 +33,10 @@ from robot.safety import SafetyFilter
 from robot.scene import Scene
 from study.errors import UsageError
 from study.protocol import Phase, Protocol, condition_order, trial_schedule
-from study.run.hooks import (
+from study.run.learners import Model, assistant_for, new_learner
+from study.run.messages import Sink
+from study.run.seeds import MODEL_TAG, PARTICIPANT_TAG, SURVEY_TAG, rng_of, seed_of, trial_id
+from study.run.session_hooks import (
     SessionHooks,
     SessionStopped,
     TrialInfo,
@@ -41,10 +44,7 @@ from study.run.hooks import (
     check_started,
     wanted_phases,
 )
-from study.run.learners import Model, assistant_for, new_learner
-from study.run.messages import Sink
-from study.run.recorded import Recorded, interaction_from_record
-from study.run.seeds import MODEL_TAG, PARTICIPANT_TAG, SURVEY_TAG, rng_of, seed_of, trial_id
+from study.run.stored_trials import Recorded, interaction_from_record
 from study.trial.loop import TrialResult, run_trial
 from study.trial.participants import SimulatedParticipant
 from study.trial.survey import experience_row, recorded_metrics, synthetic_answers

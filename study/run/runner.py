@@ -10,7 +10,7 @@ they are used (:mod:`study.run.seeds`); nothing global. Models are fit from
 scratch with a seed of their own, so a fit depends only on its data and its seed.
 
 Resume: a journaled trial is not run again; its interaction is rebuilt from
-the recorded steps (:mod:`study.run.recorded`), so the models a resumed run
+the recorded steps (:mod:`study.run.stored_trials`), so the models a resumed run
 trains are fit on exactly the data of an uninterrupted run. A model round
 already committed is only refit when a trial still to run needs it.
 
@@ -44,11 +44,11 @@ from study.protocol import (
 )
 from study.protocol.scene import check_reachable
 from study.run.finished import mark_finished
-from study.run.hooks import SessionHooks, check_phases
 from study.run.learners import DEFAULT_PROFILE
 from study.run.messages import Done, StoreSink, TrialRecord, record
 from study.run.participant import ParticipantSession
-from study.run.recorded import recorded_of
+from study.run.session_hooks import SessionHooks, check_phases
+from study.run.stored_trials import recorded_of
 from study.store import RunStore
 from study.store.integrity import check_resumable
 from study.trial.teleop import Participant

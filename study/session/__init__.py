@@ -23,13 +23,13 @@ for a participant with nothing recorded is refused, so a mistyped pseudonym
 neither overwrites nor silently starts a second session.
 
 Inside: ``console`` (the experimenter's terminal: prompts, answers, survey
-items), ``hooks`` (:class:`ExperimenterHooks`, what the runner asks around each
+items), ``experimenter`` (:class:`ExperimenterHooks`, what the runner asks around each
 trial), ``run_folder`` (pseudonym, :func:`participant_index`, the rules for
 opening a run folder and resuming) and ``loop`` (:func:`run_session`,
 :class:`SessionResult`).
 """
 
-from study.session.hooks import ExperimenterHooks, ParticipantFactory
+from study.session.experimenter import ExperimenterHooks, ParticipantFactory
 from study.session.loop import SessionResult, run_session
 from study.session.run_folder import HASHED_INDICES, participant_index
 

@@ -3,7 +3,7 @@
 :func:`run_session` (``sari session``) checks the protocol, pseudonym, input
 and options before anything is made, opens the run folder by the rules of
 :mod:`study.session.run_folder`, and runs the participant's phases through the
-runner with :class:`study.session.hooks.ExperimenterHooks`. However the session
+runner with :class:`study.session.experimenter.ExperimenterHooks`. However the session
 ends (complete, stopped by the experimenter or by the end of input, or on an
 error), the store is finalized and the terminal says where the data is and,
 for a stopped session, the command that continues it.
@@ -21,9 +21,9 @@ from typing import Any, TextIO
 from study.errors import UsageError
 from study.protocol import INPUTS, Protocol, load_protocol
 from study.run.finished import mark_finished
-from study.run.hooks import PhaseOrderError, SessionStopped
 from study.run.runner import run_participant
-from study.session.hooks import ExperimenterHooks, ParticipantFactory
+from study.run.session_hooks import PhaseOrderError, SessionStopped
+from study.session.experimenter import ExperimenterHooks, ParticipantFactory
 from study.session.quiet import native_output_to_log
 from study.session.run_folder import check_pseudonym, open_store, participant_index, ran_phases
 from study.store import RunStore

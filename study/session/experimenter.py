@@ -23,7 +23,7 @@ import pandas as pd
 from robot.scene import Scene
 from robot.view import FREE_CAMERA_KEY
 from study.protocol import Phase, Protocol, Survey
-from study.run.hooks import Decision, SessionHooks, SessionStopped, TrialInfo
+from study.run.session_hooks import Decision, SessionHooks, SessionStopped, TrialInfo
 from study.session.console import Console
 from study.trial.devices import JoystickDevice, KeyboardDevice
 from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, SLOW_FRACTION, DisplaySpec
