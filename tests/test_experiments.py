@@ -16,7 +16,7 @@ from analysis.figures import experiment_figure, save
 from assist.networks import auc as network_auc
 from study.cli import main
 from study.experiments.claims import against, all_of, auc, paired
-from study.experiments.common import TUNING_SEEDS, evaluation_seeds
+from study.experiments.seeds import TUNING_SEEDS, evaluation_seeds
 from study.experiments.suite import check_claims, run_experiment
 
 CLAIM_KEYS = {"holds", "estimate", "ci", "test", "p", "n"}

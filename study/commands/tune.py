@@ -23,7 +23,7 @@ def tune_arguments(p: argparse.ArgumentParser) -> None:
 def tune(args: argparse.Namespace) -> int:
     """Run the search; write ``DIR/tune_METHOD.json`` (the log and the chosen values)."""
     from study.errors import UsageError
-    from study.experiments.common import TUNING_SEEDS
+    from study.experiments.seeds import TUNING_SEEDS
     from study.experiments.tune import tune as search
 
     if not 1 <= args.seeds <= len(TUNING_SEEDS):

@@ -15,6 +15,8 @@
 - :mod:`~study.experiments.claims`: every claim's paired t-test and 95 % CI over seeds.
 - :mod:`~study.experiments.suite`: :func:`run_experiment` on the evaluation seeds.
 - :mod:`~study.experiments.tune`: ``sari tune``, the equal search budget on tuning seeds.
-- :mod:`~study.experiments.common`: seeds, scripted participants, learner settings.
+- :mod:`~study.experiments.seeds`: tuning and evaluation seeds, one worker per seed.
+- :mod:`~study.experiments.scripted`: scripted people and assistants, recorded demonstrations.
+- :mod:`~study.experiments.learner_settings`: the learners' training settings per seed.
 - :mod:`~study.experiments.reach`: the scripted reach through the safety filter (``sari reach``).
 """

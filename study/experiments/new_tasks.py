@@ -4,7 +4,7 @@ The learned assistant is fit on five drawer openings. Fig. 8: the participant
 alternates between the drawer and the soup can (never seen) at the paper's
 noise :data:`FIG8_SIGMA`; effort with the assistant is compared to No Assist
 on each. Fig. 9: the participant only opens the drawer, at every noise level
-of :data:`study.experiments.common.SIGMAS`. The new task at every noise level
+of :data:`SIGMAS`. The new task at every noise level
 is this harness's extension, reported apart (``extension``). Effort is input
 time over the mean No-Assist duration of that task, seed and noise level.
 
@@ -26,9 +26,13 @@ from assist.authors import AuthorsAssistant, AuthorsConfig
 from assist.base import Assistant, NoAssist
 from assist.sari import SariAssistant
 from study.experiments.claims import all_of, paired
-from study.experiments.common import SIGMAS, configs, record_demos
+from study.experiments.learner_settings import configs
+from study.experiments.scripted import record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
+
+SIGMAS = (0.05, 0.1, 0.2, 0.3)
+"""Noise levels of the Fig. 9 sweep [full joystick deflection]."""
 
 SEEN, NEW = "drawer", "soup_can"
 FIG8_SIGMA = 0.1

@@ -36,13 +36,8 @@ from assist.dagger import DAgger, DaggerConfig
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.authors_human import Hands, JointLead, RandomHome
 from study.experiments.claims import paired
-from study.experiments.common import (
-    Autonomous,
-    LeadThenLetGo,
-    authors_config,
-    configs,
-    record_demos,
-)
+from study.experiments.learner_settings import authors_config, configs
+from study.experiments.scripted import Autonomous, LeadThenLetGo, record_demos
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import get_task
 

@@ -55,7 +55,7 @@ def auc_seed(seed: int, variants: dict[str, dict[str, Any]], quick: bool = False
     from assist.sari import SariAssistant
     from robot.scene import Scene
     from study.experiments.claims import auc
-    from study.experiments.common import configs
+    from study.experiments.learner_settings import configs
     from study.experiments.returning import glass_data, signals
     from study.protocol.assistants import learner_config
 
@@ -83,7 +83,7 @@ def auc_table(seeds: int, workers: int = 1, quick: bool = False, skip: int = 0) 
     """Per-variant AUC on ``seeds`` evaluation seeds after the first ``skip``: mean, 95 % t CI."""
     from scipy import stats
 
-    from study.experiments.common import evaluation_seeds, map_seeds
+    from study.experiments.seeds import evaluation_seeds, map_seeds
 
     variants = variant_overrides()
     chosen = list(evaluation_seeds(skip + seeds))[skip:]

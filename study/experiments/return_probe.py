@@ -256,7 +256,7 @@ def probe(
     """
     from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.experiments.common import record_demos
+    from study.experiments.scripted import record_demos
     from study.trial.loop import run_trial
     from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task

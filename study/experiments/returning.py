@@ -31,14 +31,9 @@ from assist.deform import DeformConfig, negatives_with_onset
 from assist.dropout import DEFAULT_DROPOUT, DropoutDAgger
 from assist.sari import SariAssistant, SariConfig
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import (
-    Detour,
-    configs,
-    detour_trial,
-    record_demos,
-    replayed_confidences,
-)
+from study.experiments.learner_settings import configs
 from study.experiments.returning_authors import authors_return, authors_return_table
+from study.experiments.scripted import Detour, detour_trial, record_demos, replayed_confidences
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 
 TRUST_SHARE = 0.1

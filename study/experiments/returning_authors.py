@@ -26,7 +26,8 @@ import numpy as np
 
 from assist.authors import AuthorsAssistant, AuthorsDropout
 from study.experiments.claims import against, auc, paired, roc
-from study.experiments.common import authors_config, detour_trial, replayed_confidences
+from study.experiments.learner_settings import authors_config
+from study.experiments.scripted import detour_trial, replayed_confidences
 
 AUTHORS_MODELS = ("authors", "authors_dropout")
 """The authors' rows of the table."""

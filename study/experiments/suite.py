@@ -1,7 +1,7 @@
 """Running an experiment on its evaluation seeds: the JSON table and the claims it decides.
 
-Every experiment runs on evaluation seeds (:func:`study.experiments.common.evaluation_seeds`)
-disjoint from the seeds ``sari tune`` searched on (:data:`~study.experiments.common.TUNING_SEEDS`);
+Every experiment runs on evaluation seeds (:func:`study.experiments.seeds.evaluation_seeds`)
+disjoint from the seeds ``sari tune`` searched on (:data:`~study.experiments.seeds.TUNING_SEEDS`);
 both lists go into the table, with the wall time and the machine's load. Each
 claim is decided over the seeds by :mod:`study.experiments.claims`.
 """
@@ -14,10 +14,13 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-from study.experiments.common import EXPERIMENTS, TUNING_SEEDS, evaluation_seeds, map_seeds
 from study.experiments.new_tasks import new_tasks_seed, new_tasks_table
 from study.experiments.recognition import recognition_seed, recognition_table
 from study.experiments.returning import return_seed, return_table
+from study.experiments.seeds import TUNING_SEEDS, evaluation_seeds, map_seeds
+
+EXPERIMENTS = ("recognition", "return", "new-tasks")
+"""The experiments ``sari experiment`` runs."""
 
 SEEDS = {"recognition": recognition_seed, "return": return_seed, "new-tasks": new_tasks_seed}
 TABLES = {"recognition": recognition_table, "return": return_table, "new-tasks": new_tasks_table}

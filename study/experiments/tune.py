@@ -3,7 +3,7 @@
 Each method searches its own hyperparameters (:data:`SPACES`) with the same
 number of trials: trial 0 is the shipped default, the others are drawn at
 random from the space (a seeded generator, so the search is reproducible).
-Every trial is scored on the tuning seeds (:data:`~study.experiments.common.TUNING_SEEDS`),
+Every trial is scored on the tuning seeds (:data:`~study.experiments.seeds.TUNING_SEEDS`),
 never on evaluation seeds, by the method's objective (lower is better):
 
 - ``sari``, ``dagger``: the recognition task (E1) with 3 demonstrations per
@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from study.experiments.common import TUNING_SEEDS, worker_init
+from study.experiments.seeds import TUNING_SEEDS, worker_init
 
 METHODS = ("bayes", "dagger", "dropout", "sari")
 
@@ -88,7 +88,7 @@ def score(method: str, params: dict[str, Any], seed: int) -> float:
     """The objective of one configuration on one tuning seed (lower is better)."""
     from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.experiments.common import configs
+    from study.experiments.learner_settings import configs
     from study.trial.loop import run_trial
     from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task

@@ -1,37 +1,22 @@
-"""What the paper's simulations share: scripted participants, learner settings, seeds in workers."""
+"""Scripted people and assistants of the paper's simulations, and demonstrations recorded with them.
+
+:class:`Detour` starts a trial from another pose, :class:`LeadThenLetGo`
+pushes briefly then lets go, :class:`Autonomous` takes over once the person
+stops; :func:`record_demos` records unassisted demonstrations and
+:func:`replayed_confidences` replays recorded inputs through a model.
+"""
 
 from __future__ import annotations
 
-import dataclasses
-import multiprocessing as mp
-from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from assist.authors import AuthorsConfig
 from assist.base import Assistant, NoAssist
-from assist.dagger import DaggerConfig
 from assist.data import Interaction
-from assist.sari import SariConfig
 from study.trial.participants import SimulatedConfig, SimulatedParticipant
 from study.trial.tasks import Task, get_task
 from study.trial.teleop import IDLE, JoystickCommand, Observation, Participant
-
-EXPERIMENTS = ("recognition", "return", "new-tasks")
-SIGMAS = (0.05, 0.1, 0.2, 0.3)
-"""Noise levels of the Fig. 9 sweep in ``new-tasks`` [full joystick deflection]."""
-
-TUNING_SEEDS = tuple(range(10))
-"""Seeds that ``sari tune`` searches hyperparameters on (never evaluated on)."""
-
-EVALUATION_BASE = 1000
-"""The evaluation seeds of an experiment are EVALUATION_BASE, EVALUATION_BASE + 1, ..."""
-
-
-def evaluation_seeds(n: int) -> tuple[int, ...]:
-    """The first ``n`` evaluation seeds (disjoint from :data:`TUNING_SEEDS`)."""
-    return tuple(range(EVALUATION_BASE, EVALUATION_BASE + n))
 
 
 class Detour(Participant):
@@ -119,29 +104,6 @@ class Autonomous(Assistant):
         return a_r, 1.0 if (self.started and not active) else 0.0
 
 
-def configs(seed: int, quick: bool) -> tuple[SariConfig, DaggerConfig]:
-    """Training settings of the learners for one seed (``quick``: fewer steps, for smoke runs).
-
-    DAgger and Dropout share the learned assistant's recipe (steps included), so a
-    quick run shortens all of them alike.
-    """
-    sari, dagger = SariConfig(seed=seed), DaggerConfig(seed=seed)
-    if quick:
-        sari = dataclasses.replace(sari, steps=900, disc_steps=500, warm_steps=150)
-        dagger = dataclasses.replace(dagger, steps=900)
-    return sari, dagger
-
-
-QUICK_EPOCHS = 50
-"""Epochs of each of the authors' networks in a quick (smoke) run; theirs are 500."""
-
-
-def authors_config(seed: int, quick: bool) -> AuthorsConfig:
-    """The authors' recipe for one seed (``quick``: :data:`QUICK_EPOCHS`, for smoke runs only)."""
-    theirs = AuthorsConfig(seed=seed)
-    return dataclasses.replace(theirs, epochs=QUICK_EPOCHS) if quick else theirs
-
-
 def replayed_confidences(model: Any, inter: Interaction, onset: int = 0) -> np.ndarray:
     """``model.confidence`` after every human-input step of ``inter`` from ``onset`` (replayed)."""
     model.reset()
@@ -151,25 +113,6 @@ def replayed_confidences(model: Any, inter: Interaction, onset: int = 0) -> np.n
         if k >= onset and np.any(a_h != 0.0):
             out.append(model.confidence)
     return np.asarray(out)
-
-
-def worker_init() -> None:
-    """Set up a worker process: one torch thread."""
-    import torch
-
-    torch.set_num_threads(1)
-
-
-def map_seeds(
-    fn: Callable[[int], dict[str, Any]], seeds: Sequence[int], workers: int
-) -> list[dict[str, Any]]:
-    """``fn`` of every seed, on ``workers`` spawned processes (1: in this process)."""
-    if workers <= 1 or len(seeds) <= 1:
-        worker_init()
-        return [fn(s) for s in seeds]
-    ctx = mp.get_context("spawn")
-    with ctx.Pool(min(workers, len(seeds)), initializer=worker_init) as pool:
-        return pool.map(fn, seeds)
 
 
 def record_demos(
