@@ -135,3 +135,24 @@ def test_config_from_plain_data_round_trips_and_rejects_unknown_keys() -> None:
         SceneConfig.from_mapping({"fridge": {"x": 0.1, "y": 0.1}})
     with pytest.raises(SceneConfigError, match="scene.cup"):
         SceneConfig.from_mapping({"cup": {"x": 0.25}})
+
+
+def test_goal_configurations_put_the_hand_on_each_target(scene: Scene) -> None:
+    """The authors' simulated human leads towards these (study.experiments.recognition)."""
+    for name in ("notepad", "tape", "soup_can", "cup", "glass", "drawer"):
+        q = scene.goal_configuration(name)
+        assert scene.panda.limits.contains(q, margin=0.02)
+        np.testing.assert_allclose(scene.panda.forward_kinematics(q), scene.target(name), atol=0.01)
+    with pytest.raises(RobotError, match="no target 'fridge'"):
+        scene.goal_configuration("fridge")
+
+
+def test_each_task_part_answers_for_its_kind(fresh_scene: Scene) -> None:
+    drawer, glass, cup = (fresh_scene.part(n) for n in ("drawer", "glass", "cup"))
+    assert (drawer.kind, glass.kind, cup.kind) == ("drawer", "glass", "reach")
+    np.testing.assert_array_equal(cup.reach_point(), fresh_scene.target("cup"))
+    np.testing.assert_array_equal(drawer.target(), fresh_scene.target("drawer"))
+    assert drawer.achieved() == pytest.approx(0.0, abs=1e-9) and cup.achieved() == 0.0
+    np.testing.assert_allclose(np.linalg.norm(drawer.direction()), 1.0)
+    with pytest.raises(RobotError, match="no task part 'fridge'"):
+        fresh_scene.part("fridge")
