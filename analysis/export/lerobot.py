@@ -237,37 +237,9 @@ def export_lerobot(
     if missing:
         raise ExportError(f"{run_dir}: the step tables lack schema columns {missing}")
 
-    sentences: dict[str, int] = {}
-    per_episode: list[dict[str, np.ndarray]] = []
-    rows: list[dict[str, Any]] = []
-    for ep, (_, row) in enumerate(trials.iterrows()):
-        record = {str(k): v for k, v in row.items()}
-        arrays = _episode_arrays(steps[f"{row['participant']}/{row['trial_id']}"], record, dt)
-        task_index = sentences.setdefault(task_sentence(row["task"]), len(sentences))
-        n = len(arrays["frame_index"])
-        arrays["episode_index"] = np.full((n, 1), ep, dtype=np.int64)
-        arrays["task_index"] = np.full((n, 1), task_index, dtype=np.int64)
-        per_episode.append(arrays)
-        rows.append(
-            {**row, "episode_index": ep, "length": n, "sentence": task_sentence(row["task"])}
-        )
-
+    per_episode, rows, sentences = _episodes(trials, steps, dt)
     names = [*(f.name for f in FEATURES), DONE, *INDEX_FEATURES]
-    first = per_episode[0]
-    bytes_per_frame = 8 + sum(first[k].shape[1] * first[k].itemsize for k in names if k in first)
-    budget = max(1, (DATA_FILE_MB * 2**20) // bytes_per_frame)
-    files: list[list[int]] = [[]]
-    start = 0
-    for ep, arrays in enumerate(per_episode):
-        n = len(arrays["frame_index"])
-        in_file = sum(len(per_episode[e]["frame_index"]) for e in files[-1])
-        if files[-1] and in_file + n > budget:
-            files.append([])
-        files[-1].append(ep)
-        arrays["index"] = np.arange(start, start + n, dtype=np.int64)[:, None]
-        rows[ep]["dataset_from_index"], rows[ep]["dataset_to_index"] = start, start + n
-        start += n
-    total = start
+    files, total = _data_files(per_episode, rows, names)
 
     with AtomicFolder(out_dir, overwrite=overwrite) as folder:
         for number, eps in enumerate(files):
@@ -295,35 +267,103 @@ def export_lerobot(
             features[VIDEO_KEY] = video_feature(video.height, video.width, fps, codec)
         folder.write_bytes(STATS_PATH, _json_bytes(stats))
         info = {
-            "codebase_version": CODEBASE_VERSION,
-            "robot_type": "franka_panda",
-            "total_episodes": len(rows),
-            "total_frames": total,
-            "total_tasks": len(sentences),
-            "chunks_size": CHUNKS_SIZE,
-            "data_files_size_in_mb": DATA_FILE_MB,
-            "video_files_size_in_mb": VIDEO_FILE_MB,
-            "fps": fps,
-            "splits": {"train": f"0:{len(rows)}"},
-            "data_path": DATA_PATH,
-            "video_path": VIDEO_PATH if video is not None else None,
+            **_info(len(rows), total, len(sentences), fps, video is not None),
             "features": features,
-            "sari": {
-                "run": run_dir.name,
-                "study": (meta.get("protocol") or {}).get("study"),
-                "seed": meta.get("seed"),
-                "protocol_sha256": meta.get("protocol_sha256"),
-                "versions": meta.get("versions"),
-                "code_revision": meta.get("code_revision"),
-                "exported_by": dict(exported_by) if exported_by is not None else None,
-                "dt": dt,
-                "left_out": left_out,
-                "docs": {f.name: f.doc for f in FEATURES},
-            },
+            "sari": _provenance(run_dir, meta, exported_by, dt, left_out),
         }
         folder.write_bytes(INFO_PATH, _json_bytes(info))  # last: a folder with it is whole
         path = folder.commit()
     return ExportSummary(path, len(rows), total, fps, tuple(sentences), tuple(left_out))
+
+
+def _episodes(
+    trials: pd.DataFrame, steps: Mapping[str, pd.DataFrame], dt: float
+) -> tuple[list[dict[str, np.ndarray]], list[dict[str, Any]], dict[str, int]]:
+    """Every trial as an episode: its frame arrays, its row of metadata, and the task sentences.
+
+    Returns:
+        The arrays per episode, the rows (with ``episode_index``, ``length`` and
+        ``sentence``), and every task sentence's index, in order of first use.
+    """
+    sentences: dict[str, int] = {}
+    per_episode: list[dict[str, np.ndarray]] = []
+    rows: list[dict[str, Any]] = []
+    for ep, (_, row) in enumerate(trials.iterrows()):
+        record = {str(k): v for k, v in row.items()}
+        arrays = _episode_arrays(steps[f"{row['participant']}/{row['trial_id']}"], record, dt)
+        task_index = sentences.setdefault(task_sentence(row["task"]), len(sentences))
+        n = len(arrays["frame_index"])
+        arrays["episode_index"] = np.full((n, 1), ep, dtype=np.int64)
+        arrays["task_index"] = np.full((n, 1), task_index, dtype=np.int64)
+        per_episode.append(arrays)
+        rows.append(
+            {**row, "episode_index": ep, "length": n, "sentence": task_sentence(row["task"])}
+        )
+    return per_episode, rows, sentences
+
+
+def _data_files(
+    per_episode: list[dict[str, np.ndarray]], rows: list[dict[str, Any]], names: list[str]
+) -> tuple[list[list[int]], int]:
+    """The episodes of each data file (at most :data:`DATA_FILE_MB`) and the number of frames.
+
+    Numbers the frames: every episode's ``index`` array, its row's ``dataset_*_index``.
+    """
+    first = per_episode[0]
+    bytes_per_frame = 8 + sum(first[k].shape[1] * first[k].itemsize for k in names if k in first)
+    budget = max(1, (DATA_FILE_MB * 2**20) // bytes_per_frame)
+    files: list[list[int]] = [[]]
+    start = 0
+    for ep, arrays in enumerate(per_episode):
+        n = len(arrays["frame_index"])
+        in_file = sum(len(per_episode[e]["frame_index"]) for e in files[-1])
+        if files[-1] and in_file + n > budget:
+            files.append([])
+        files[-1].append(ep)
+        arrays["index"] = np.arange(start, start + n, dtype=np.int64)[:, None]
+        rows[ep]["dataset_from_index"], rows[ep]["dataset_to_index"] = start, start + n
+        start += n
+    return files, start
+
+
+def _info(episodes: int, frames: int, tasks: int, fps: int | float, video: bool) -> dict[str, Any]:
+    """LeRobot's own keys of ``meta/info.json`` (the features and sari's provenance apart)."""
+    return {
+        "codebase_version": CODEBASE_VERSION,
+        "robot_type": "franka_panda",
+        "total_episodes": episodes,
+        "total_frames": frames,
+        "total_tasks": tasks,
+        "chunks_size": CHUNKS_SIZE,
+        "data_files_size_in_mb": DATA_FILE_MB,
+        "video_files_size_in_mb": VIDEO_FILE_MB,
+        "fps": fps,
+        "splits": {"train": f"0:{episodes}"},
+        "data_path": DATA_PATH,
+        "video_path": VIDEO_PATH if video else None,
+    }
+
+
+def _provenance(
+    run_dir: Path,
+    meta: Mapping[str, Any],
+    exported_by: Mapping[str, Any] | None,
+    dt: float,
+    left_out: list[str],
+) -> dict[str, Any]:
+    """``info["sari"]``: the run, its protocol and code, the exporting code, what was left out."""
+    return {
+        "run": run_dir.name,
+        "study": (meta.get("protocol") or {}).get("study"),
+        "seed": meta.get("seed"),
+        "protocol_sha256": meta.get("protocol_sha256"),
+        "versions": meta.get("versions"),
+        "code_revision": meta.get("code_revision"),
+        "exported_by": dict(exported_by) if exported_by is not None else None,
+        "dt": dt,
+        "left_out": left_out,
+        "docs": {f.name: f.doc for f in FEATURES},
+    }
 
 
 def _episode_table(
