@@ -11,6 +11,7 @@ are the tests of a trend that a plan can pre-specify.
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -78,36 +79,10 @@ def mixed_model_trend(
     name = "mixed_model_trend"
     check_alternative(alternative, name)
     check_alpha(alpha, name)
-    require_columns(frame, [dv, time, subject], name)
-    data = pd.DataFrame(
-        {
-            "y": pd.to_numeric(frame[dv], errors="coerce").astype(float),
-            "t": pd.to_numeric(frame[time], errors="coerce").astype(float),
-            "g": frame[subject].astype(str),
-        }
-    )
-    complete = np.isfinite(data["y"]) & np.isfinite(data["t"])
-    n_rows_dropped = int((~complete).sum())
-    data = data[complete].reset_index(drop=True)
+    data, n_rows_dropped = _trend_data(frame, dv, time, subject, name)
     n = int(data["g"].nunique())
-    if n < MIN_PARTICIPANTS:
-        raise InsufficientDataError(
-            f"{name}: {n} participant(s) with data, need at least {MIN_PARTICIPANTS}"
-        )
-    if data["t"].nunique() < 2:
-        raise InsufficientDataError(f"{name}: {time!r} takes a single value; no trend to fit")
-    check_not_constant(data["y"].to_numpy(), name, f"value of {dv!r}")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            model = smf.mixedlm(
-                "y ~ t", data, groups=data["g"], re_formula="~t" if random_slope else None
-            )
-            fit = model.fit(reml=True)
-        except (np.linalg.LinAlgError, ValueError) as err:
-            raise ConvergenceError(f"{name}: the fit failed ({type(err).__name__}: {err})") from err
+    fit, messages = _fit(data, random_slope, name)
     slope, se, z = float(fit.params["t"]), float(fit.bse["t"]), float(fit.tvalues["t"])
-    messages = sorted({str(w.message).splitlines()[0] for w in caught})
     failed = any("converge" in m.lower() or "singular" in m.lower() for m in messages)
     if require_converged and (not fit.converged or failed or not np.isfinite(se)):
         why = messages[0] if messages else "no finite standard error"
@@ -146,6 +121,55 @@ def mixed_model_trend(
         ci=ci,
         details=details,
     )
+
+
+def _trend_data(
+    frame: pd.DataFrame, dv: str, time: str, subject: str, name: str
+) -> tuple[pd.DataFrame, int]:
+    """The complete rows as ``y``, ``t``, ``g`` (participant), and how many rows were dropped.
+
+    Raises:
+        StatsError: On a missing column.
+        InsufficientDataError: With too few participants or a single time.
+        DegenerateDataError: If ``y`` does not vary.
+    """
+    require_columns(frame, [dv, time, subject], name)
+    data = pd.DataFrame(
+        {
+            "y": pd.to_numeric(frame[dv], errors="coerce").astype(float),
+            "t": pd.to_numeric(frame[time], errors="coerce").astype(float),
+            "g": frame[subject].astype(str),
+        }
+    )
+    complete = np.isfinite(data["y"]) & np.isfinite(data["t"])
+    data = data[complete].reset_index(drop=True)
+    n = int(data["g"].nunique())
+    if n < MIN_PARTICIPANTS:
+        raise InsufficientDataError(
+            f"{name}: {n} participant(s) with data, need at least {MIN_PARTICIPANTS}"
+        )
+    if data["t"].nunique() < 2:
+        raise InsufficientDataError(f"{name}: {time!r} takes a single value; no trend to fit")
+    check_not_constant(data["y"].to_numpy(), name, f"value of {dv!r}")
+    return data, int((~complete).sum())
+
+
+def _fit(data: pd.DataFrame, random_slope: bool, name: str) -> tuple[Any, list[str]]:
+    """The REML fit of ``y ~ t`` grouped by ``g``, and the first lines of its warnings (sorted).
+
+    Raises:
+        ConvergenceError: If the fit fails numerically.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            model = smf.mixedlm(
+                "y ~ t", data, groups=data["g"], re_formula="~t" if random_slope else None
+            )
+            fit = model.fit(reml=True)
+        except (np.linalg.LinAlgError, ValueError) as err:
+            raise ConvergenceError(f"{name}: the fit failed ({type(err).__name__}: {err})") from err
+    return fit, sorted({str(w.message).splitlines()[0] for w in caught})
 
 
 def participant_slopes(frame: pd.DataFrame, dv: str, time: str, subject: str) -> pd.Series:
