@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from study.errors import UsageError
-from study.protocol import INPUTS, Protocol, load_protocol
+from study.protocol import INPUTS, Protocol, RealSpec, load_protocol
 from study.run.finished import mark_finished
 from study.run.runner import run_participant
 from study.run.session_hooks import PhaseOrderError, SessionStopped
@@ -99,21 +99,10 @@ def run_session(
         DeviceError: If the input device is missing or fails.
     """
     loaded = protocol if isinstance(protocol, Protocol) else load_protocol(protocol)
-    real = loaded.participants.real
-    if real is None:
-        raise UsageError(
-            f"{loaded.source} has simulated participants: run them with `sari run`; "
-            "`sari session` is for real participants (participants.real)"
-        )
-    kind = input_kind or real.input
-    if kind not in INPUTS:
-        raise UsageError(f"unknown input {kind!r} (choices: {', '.join(INPUTS)})")
-    check_pseudonym(participant, kind)
-    index = participant_index(loaded, participant)
-    if kind == "keyboard" and not gui and make_participant is None:
-        raise UsageError("keyboard input reads keys from the PyBullet window: it needs the GUI")
-    if countdown < 0:
-        raise UsageError(f"countdown must be >= 0 s, got {countdown}")
+    kind = input_kind or _real(loaded).input
+    index = _check_request(
+        loaded, participant, kind, gui or make_participant is not None, countdown
+    )
     folder = Path(out) if out is not None else Path("runs") / loaded.study
     joystick = JoystickDevice() if kind == "joystick" and make_participant is None else None
     try:
@@ -166,6 +155,49 @@ def run_session(
             trials = sum(1 for p, _ in store.done() if p == participant)
             _report(console_out, loaded, folder, participant, kind, complete, resumable, store)
     return SessionResult(folder, participant, index, complete, hooks.stopped_at, trials)
+
+
+def _real(protocol: Protocol) -> RealSpec:
+    """The protocol's real participants.
+
+    Raises:
+        UsageError: For a protocol of simulated participants.
+    """
+    real = protocol.participants.real
+    if real is None:
+        raise UsageError(
+            f"{protocol.source} has simulated participants: run them with `sari run`; "
+            "`sari session` is for real participants (participants.real)"
+        )
+    return real
+
+
+def _check_request(
+    protocol: Protocol, participant: str, kind: str, has_keys: bool, countdown: float
+) -> int:
+    """The participant's index in the protocol, once the session's request is checked.
+
+    Args:
+        protocol: The protocol, with real participants.
+        participant: The pseudonym.
+        kind: The input device.
+        has_keys: Whether keyboard input has keys to read: the GUI's window is
+            open, or the participant is made otherwise (e.g. replayed).
+        countdown: Wait between "start" and the trial [s].
+
+    Raises:
+        UsageError: For an unknown input, a malformed or unknown pseudonym, keyboard
+            input without the GUI, or a negative countdown.
+    """
+    if kind not in INPUTS:
+        raise UsageError(f"unknown input {kind!r} (choices: {', '.join(INPUTS)})")
+    check_pseudonym(participant, kind)
+    index = participant_index(protocol, participant)
+    if kind == "keyboard" and not has_keys:
+        raise UsageError("keyboard input reads keys from the PyBullet window: it needs the GUI")
+    if countdown < 0:
+        raise UsageError(f"countdown must be >= 0 s, got {countdown}")
+    return index
 
 
 def _report(
