@@ -6,10 +6,16 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from study.commands.command_spec import Command
 from study.commands.flags import renamed
 from study.errors import UsageError
+
+if TYPE_CHECKING:
+    from robot.scene import Scene
+    from study.trial.loop import TrialResult
+    from study.trial.teleop import Participant
 
 
 def render_arguments(p: argparse.ArgumentParser) -> None:
@@ -145,9 +151,9 @@ def trial(args: argparse.Namespace) -> int:
     from robot.scene import Scene
     from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, DisplaySpec
     from study.trial.loop import run_trial
-    from study.trial.participants import DeviceParticipant, SimulatedConfig, SimulatedParticipant
+    from study.trial.participants import SimulatedConfig, SimulatedParticipant
     from study.trial.tasks import get_task
-    from study.trial.teleop import InterfaceConfig, Participant
+    from study.trial.teleop import InterfaceConfig
 
     task = get_task(args.task)
     config = SimulatedConfig(
@@ -181,18 +187,7 @@ def trial(args: argparse.Namespace) -> int:
             if k % every == 0:
                 frames.append(render(s.client, camera))
 
-        participant: Participant
-        if args.input == "simulated":
-            participant = simulated()
-        else:
-            from study.trial import devices
-
-            device = (
-                devices.KeyboardDevice(scene.client)
-                if args.input == "keyboard"
-                else devices.JoystickDevice()
-            )
-            participant = DeviceParticipant(device)
+        participant = simulated() if args.input == "simulated" else _person(args.input, scene)
         if args.input == "simulated" and not args.gui and not args.gif:
             result = reference  # the unassisted trial is the trial itself
         else:
@@ -218,25 +213,7 @@ def trial(args: argparse.Namespace) -> int:
         if args.gif and frames:
             frames.append(render(scene.client, camera))
             save_gif(frames, args.gif, fps=args.fps)
-    m = result.metrics(ref_time)
-    summary = {
-        "task": task.name,
-        "outcome": result.outcome,
-        "success": result.success,
-        "duration_s": round(result.duration_s, 3),
-        "input_time_s": round(m["input_time_s"], 3),
-        "effort": None if np.isnan(m["effort"]) else round(m["effort"], 4),
-        "final_error_m": round(result.final_error_m, 4),
-        "mean_beta": round(m["mean_beta"], 4),
-        "motion_effort_rad": round(m["motion_effort"], 4),
-        "conflict_fraction": round(m["conflict_fraction"], 4),
-        "faults": result.faults,
-        "reference_time_s": None if np.isnan(ref_time) else round(ref_time, 3),
-        "seed": args.seed,
-    }
-    if result.achieved_hz is not None:
-        summary["achieved_hz"] = round(result.achieved_hz, 1)
-        summary["control_hz"] = round(1.0 / result.dt, 1)
+    summary = _summary(result, ref_time, args.seed)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -245,6 +222,43 @@ def trial(args: argparse.Namespace) -> int:
         if args.gif:
             print(f"{'gif':>18}: {args.gif}")
     return 0
+
+
+def _person(kind: str, scene: Scene) -> Participant:
+    """A person at the keyboard (keys from the scene's window) or the joystick."""
+    from study.trial import devices
+    from study.trial.participants import DeviceParticipant
+
+    device = (
+        devices.KeyboardDevice(scene.client) if kind == "keyboard" else devices.JoystickDevice()
+    )
+    return DeviceParticipant(device)
+
+
+def _summary(result: TrialResult, ref_time: float, seed: int) -> dict[str, Any]:
+    """The trial's metrics as ``sari trial`` prints them (rounded; NaN as None)."""
+    import math
+
+    m = result.metrics(ref_time)
+    summary: dict[str, Any] = {
+        "task": result.task,
+        "outcome": result.outcome,
+        "success": result.success,
+        "duration_s": round(result.duration_s, 3),
+        "input_time_s": round(m["input_time_s"], 3),
+        "effort": None if math.isnan(m["effort"]) else round(m["effort"], 4),
+        "final_error_m": round(result.final_error_m, 4),
+        "mean_beta": round(m["mean_beta"], 4),
+        "motion_effort_rad": round(m["motion_effort"], 4),
+        "conflict_fraction": round(m["conflict_fraction"], 4),
+        "faults": result.faults,
+        "reference_time_s": None if math.isnan(ref_time) else round(ref_time, 3),
+        "seed": seed,
+    }
+    if result.achieved_hz is not None:
+        summary["achieved_hz"] = round(result.achieved_hz, 1)
+        summary["control_hz"] = round(1.0 / result.dt, 1)
+    return summary
 
 
 REACH = Command(
