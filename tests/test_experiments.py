@@ -17,7 +17,7 @@ from assist.networks import auc as network_auc
 from study.cli import main
 from study.experiments.claims import against, all_of, auc, paired
 from study.experiments.seeds import TUNING_SEEDS, evaluation_seeds
-from study.experiments.suite import check_claims, run_experiment
+from study.experiments.suite import run_experiment
 
 CLAIM_KEYS = {"holds", "estimate", "ci", "test", "p", "n"}
 
@@ -88,7 +88,7 @@ def test_the_experiment_command_writes_the_claims_the_seeds_and_a_figure(
     assert written["tuning_seeds"] == list(TUNING_SEEDS)
     for claim in written["claims"].values():
         assert set(claim) >= CLAIM_KEYS
-    assert set(check_claims(written)) == set(written["claims"])
+    assert all(isinstance(claim["holds"], bool) for claim in written["claims"].values())
     # both signals were calibrated to trust the same share of unseen steps
     for m in ("sari", "dropout"):
         assert written["unseen_trusted"][m] == pytest.approx(written["trust_share"], abs=0.02)

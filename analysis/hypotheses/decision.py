@@ -145,21 +145,6 @@ def below_test(
     return replace(test, phase=phases[0], conditions=conditions, reference_phase=phases[1])
 
 
-def magnitude_check(
-    h: HypothesisPlan, cond: np.ndarray, na: np.ndarray, label: str
-) -> dict[str, Any]:
-    """The magnitude criterion: the estimated reduction of ``cond`` against No Assist."""
-    reduction = 1.0 - float(np.mean(cond)) / float(np.mean(na))
-    magnitude = h.magnitude
-    return {
-        "criterion": f"{label}: reduction of the mean {h.dv} against No Assist",
-        "value": reduction,
-        "required": magnitude.min_reduction,
-        "met": bool(reduction >= magnitude.min_reduction),
-        "reason": magnitude.reason,
-    }
-
-
 def other_p(test: TestResult) -> float:
     """The sensitivity test's p of a contrast test (the other one than the pre-specified)."""
     details = test.details

@@ -65,8 +65,3 @@ def run_experiment(
     table["workers"] = workers
     table["load_average"] = [round(x, 2) for x in os.getloadavg()]
     return table
-
-
-def check_claims(table: dict[str, Any]) -> dict[str, bool]:
-    """Which of the table's claims hold (the full records are ``table["claims"]``)."""
-    return {name: bool(claim["holds"]) for name, claim in table["claims"].items()}

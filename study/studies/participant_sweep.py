@@ -217,30 +217,6 @@ def variants_figure(hypotheses: pd.DataFrame, effort: pd.DataFrame, title: str =
     return fig
 
 
-def course_figure(courses: dict[str, pd.DataFrame], title: str = "") -> Any:
-    """Each course's duration ratio by session trial (geometric mean over participants)."""
-    from analysis.figures.style import subplots
-
-    fig, axes = subplots(1, 1, figsize=(9, 3.6), squeeze=False)
-    ax = axes[0][0]
-    for name, course in courses.items():
-        per = np.log(course["ratio"]).groupby(course["session_trial"])
-        ax.plot(per.mean().index, np.exp(per.mean().to_numpy()), marker=".", lw=1, label=name)
-    edges = courses[next(iter(courses))].groupby("phase", sort=False)["session_trial"].min()
-    top = ax.get_ylim()[1]
-    for i, (phase, first) in enumerate(edges.items()):
-        ax.axvline(first - 0.5, color="grey", lw=0.6)
-        ax.text(first, top, f" {phase}", va="top" if i % 2 == 0 else "bottom", fontsize=8)
-    ax.axhline(1.0, color="black", lw=0.6)
-    ax.set_xlabel("trial of the session")
-    ax.set_ylabel("duration against the same trial without (ratio)")
-    ax.legend(fontsize=8, loc="lower right")
-    if title:
-        ax.set_title(title)
-    fig.tight_layout()
-    return fig
-
-
 def main(argv: list[str] | None = None) -> None:
     """``SWEEP_FOLDER OUT.png [BASE FATIGUED]``: print the tables, draw the figure."""
     from analysis.figures import figure_png
