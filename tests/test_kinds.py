@@ -18,7 +18,8 @@ from assist.base import Assistant
 from assist.dagger import DAgger, DaggerConfig
 from assist.recipe_config import RECIPE_KEYS, Recipe, flat, nested
 from assist.sari import SariAssistant, SariConfig
-from study.experiments.common import authors_config, replayed_confidences
+from study.experiments.learner_settings import authors_config
+from study.experiments.scripted import replayed_confidences
 from study.protocol import ProtocolError, parse_protocol
 from study.protocol.assistants import AssistantVariant, learner_config
 from study.protocol.errors import Problem

@@ -6,8 +6,24 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
+from study.commands.command_spec import Command
+from study.commands.flags import renamed
 from study.errors import UsageError
+
+if TYPE_CHECKING:
+    from robot.scene import Scene
+    from study.trial.loop import TrialResult
+    from study.trial.teleop import Participant
+
+
+def render_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari render``."""
+    p.add_argument("--out", default="scene.png", help="PNG path (default: scene.png)")
+    p.add_argument("--top", action="store_true", help="top-down view")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
 
 
 def render(args: argparse.Namespace) -> int:
@@ -24,6 +40,11 @@ def render(args: argparse.Namespace) -> int:
         path = save_png(render(scene.client, camera), args.out)
     print(f"wrote {path}")
     return 0
+
+
+def reach_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari reach``."""
+    p.add_argument("--out", default="runs/reach", help="output folder (default: runs/reach)")
 
 
 def reach(args: argparse.Namespace) -> int:
@@ -72,6 +93,54 @@ def reach(args: argparse.Namespace) -> int:
     return 0
 
 
+def trial_arguments(p: argparse.ArgumentParser) -> None:
+    """The arguments of ``sari trial``."""
+    p.add_argument("--task", required=True, help="notepad, tape, soup_can, cup, drawer or glass")
+    p.add_argument("--style", default="direct", help="simulated style: direct, arc or cautious")
+    p.add_argument("--sigma", type=float, default=0.1, help="joystick noise [full deflection]")
+    p.add_argument(
+        "--deadband", type=float, default=0.05, help="joystick deadband [full deflection]"
+    )
+    p.add_argument("--delay", type=float, default=0.2, help="reaction delay [s]")
+    p.add_argument(
+        "--max-speed",
+        type=float,
+        default=0.15,
+        help="hand speed at full deflection [m/s] (protocol: interface.max_speed; the "
+        "participant's cruise deflection is participants.simulated.speed)",
+    )
+    p.add_argument(
+        "--speed",
+        nargs="?",
+        action=renamed(
+            "--speed",
+            "--max-speed",
+            "the hand's speed at full deflection [m/s] (protocol interface.max_speed), "
+            "not participants.simulated.speed, which is a deflection in (0, 1]",
+        ),
+        help=argparse.SUPPRESS,
+    )
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--input", choices=["simulated", "keyboard", "joystick"], default="simulated")
+    p.add_argument(
+        "--gui", action="store_true", help="open the PyBullet window, paced to real time"
+    )
+    p.add_argument(
+        "--countdown",
+        type=float,
+        default=3.0,
+        help="with --gui and a person: countdown in the window before the trial [s]",
+    )
+    p.add_argument(
+        "--hold", type=float, default=2.0, help="with --gui: keep the end message on screen [s]"
+    )
+    p.add_argument(
+        "--gif", default=None, help="write an animated GIF of the trial (rendered headless)"
+    )
+    p.add_argument("--fps", type=float, default=10.0, help="GIF frames per second (> 0)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
 def trial(args: argparse.Namespace) -> int:
     """One trial of one task by a simulated participant or a person; prints its metrics."""
     import numpy as np
@@ -85,7 +154,7 @@ def trial(args: argparse.Namespace) -> int:
     from study.trial.display import JOYSTICK_KEYS, KEYBOARD_KEYS, DisplaySpec
     from study.trial.loop import run_trial
     from study.trial.tasks import get_task
-    from study.trial.teleop import DeviceParticipant, InterfaceConfig, Participant
+    from study.trial.teleop import InterfaceConfig
 
     task = get_task(args.task)
     config = SimulatedConfig(
@@ -119,18 +188,7 @@ def trial(args: argparse.Namespace) -> int:
             if k % every == 0:
                 frames.append(render(s.client, camera))
 
-        participant: Participant
-        if args.input == "simulated":
-            participant = simulated()
-        else:
-            from study.trial import devices
-
-            device = (
-                devices.KeyboardDevice(scene.client)
-                if args.input == "keyboard"
-                else devices.JoystickDevice()
-            )
-            participant = DeviceParticipant(device)
+        participant = simulated() if args.input == "simulated" else _person(args.input, scene)
         if args.input == "simulated" and not args.gui and not args.gif:
             result = reference  # the unassisted trial is the trial itself
         else:
@@ -156,25 +214,7 @@ def trial(args: argparse.Namespace) -> int:
         if args.gif and frames:
             frames.append(render(scene.client, camera))
             save_gif(frames, args.gif, fps=args.fps)
-    m = result.metrics(ref_time)
-    summary = {
-        "task": task.name,
-        "outcome": result.outcome,
-        "success": result.success,
-        "duration_s": round(result.duration_s, 3),
-        "input_time_s": round(m["input_time_s"], 3),
-        "effort": None if np.isnan(m["effort"]) else round(m["effort"], 4),
-        "final_error_m": round(result.final_error_m, 4),
-        "mean_beta": round(m["mean_beta"], 4),
-        "motion_effort_rad": round(m["motion_effort"], 4),
-        "conflict_fraction": round(m["conflict_fraction"], 4),
-        "faults": result.faults,
-        "reference_time_s": None if np.isnan(ref_time) else round(ref_time, 3),
-        "seed": args.seed,
-    }
-    if result.achieved_hz is not None:
-        summary["achieved_hz"] = round(result.achieved_hz, 1)
-        summary["control_hz"] = round(1.0 / result.dt, 1)
+    summary = _summary(result, ref_time, args.seed)
     if args.json:
         print(json.dumps(summary))
     else:
@@ -183,3 +223,68 @@ def trial(args: argparse.Namespace) -> int:
         if args.gif:
             print(f"{'gif':>18}: {args.gif}")
     return 0
+
+
+def _person(kind: str, scene: Scene) -> Participant:
+    """A person at the keyboard (keys from the scene's window) or the joystick."""
+    from study.trial import devices
+    from study.trial.teleop import DeviceParticipant
+
+    device = (
+        devices.KeyboardDevice(scene.client) if kind == "keyboard" else devices.JoystickDevice()
+    )
+    return DeviceParticipant(device)
+
+
+def _summary(result: TrialResult, ref_time: float, seed: int) -> dict[str, Any]:
+    """The trial's metrics as ``sari trial`` prints them (rounded; NaN as None)."""
+    import math
+
+    m = result.metrics(ref_time)
+    summary: dict[str, Any] = {
+        "task": result.task,
+        "outcome": result.outcome,
+        "success": result.success,
+        "duration_s": round(result.duration_s, 3),
+        "input_time_s": round(m["input_time_s"], 3),
+        "effort": None if math.isnan(m["effort"]) else round(m["effort"], 4),
+        "final_error_m": round(result.final_error_m, 4),
+        "mean_beta": round(m["mean_beta"], 4),
+        "motion_effort_rad": round(m["motion_effort"], 4),
+        "conflict_fraction": round(m["conflict_fraction"], 4),
+        "faults": result.faults,
+        "reference_time_s": None if math.isnan(ref_time) else round(ref_time, 3),
+        "seed": seed,
+    }
+    if result.achieved_hz is not None:
+        summary["achieved_hz"] = round(result.achieved_hz, 1)
+        summary["control_hz"] = round(1.0 / result.dt, 1)
+    return summary
+
+
+REACH = Command(
+    "reach",
+    "scripted reach through the safety filter, down to the table's margin and held "
+    "there; writes a picture with the margin drawn",
+    reach_arguments,
+    reach,
+)
+"""``sari reach``."""
+
+
+RENDER = Command(
+    "render",
+    "render the scene headless to a PNG",
+    render_arguments,
+    render,
+)
+"""``sari render``."""
+
+
+TRIAL = Command(
+    "trial",
+    "one trial of one task; prints its metrics",
+    trial_arguments,
+    trial,
+)
+"""``sari trial``."""

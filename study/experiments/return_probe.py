@@ -256,7 +256,7 @@ def probe(
     """
     from robot.safety import SafetyFilter
     from robot.scene import Scene
-    from study.experiments.common import record_demos
+    from study.experiments.scripted import record_demos
     from study.people.config import SimulatedConfig
     from study.people.simulated import SimulatedParticipant
     from study.trial.loop import run_trial

@@ -3,7 +3,7 @@
 Each method searches its own hyperparameters (:data:`SPACES`) with the same
 number of trials: trial 0 is the shipped default, the others are drawn at
 random from the space (a seeded generator, so the search is reproducible).
-Every trial is scored on the tuning seeds (:data:`~study.experiments.common.TUNING_SEEDS`),
+Every trial is scored on the tuning seeds (:data:`~study.experiments.seeds.TUNING_SEEDS`),
 never on evaluation seeds, by the method's objective (lower is better):
 
 - ``sari``, ``dagger``: the recognition task (E1) with 3 demonstrations per
@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from study.experiments.common import TUNING_SEEDS, worker_init
+from study.experiments.seeds import TUNING_SEEDS, worker_init
 from study.protocol.assistants import learner_config
 from study.protocol.kinds import Goals, kind_of
 
