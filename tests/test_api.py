@@ -119,10 +119,7 @@ def test_no_module_imports_a_forbidden_package_or_another_packages_private_modul
 # The arrows that close an import circle or point up a layer today, each named: (importer,
 # imported). The list may only shrink: a new circle or upward arrow fails, and so does a listed
 # arrow that is gone or harmless (take it off).
-KNOWN_OFFENDERS = {
-    # Typing only: the bounds check names the protocol it checks.
-    ("study.protocol.plausible", "study.protocol.schema"),
-}
+KNOWN_OFFENDERS: set[tuple[str, str]] = set()
 
 # The layers of the subpackages (a module right under a package is its own node), top first.
 # An arrow may point down or sideways, never up. A new subpackage is placed here.

@@ -16,14 +16,49 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from study.errors import UsageError
 from study.protocol.bounds import BOUNDS, MAX_TRIALS, bound_of
 from study.protocol.errors import Problem, format_path
 
-if TYPE_CHECKING:
-    from study.protocol.schema import Protocol
+
+class _Simulated(Protocol):
+    """What the derived checks read of the simulated participants."""
+
+    @property
+    def count(self) -> int: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def deadband(self) -> float: ...
+
+
+class _Participants(Protocol):
+    @property
+    def simulated(self) -> _Simulated | None: ...
+
+
+class _Interface(Protocol):
+    @property
+    def max_speed(self) -> float: ...
+
+
+class _Checked(Protocol):
+    """What the checks read of a protocol.
+
+    The schema's ``Protocol`` has it; the type stays structural so that this
+    module, which the schema imports, does not import the schema back.
+    """
+
+    @property
+    def participants(self) -> _Participants: ...
+    @property
+    def interface(self) -> _Interface: ...
+    @property
+    def trials_per_participant(self) -> int: ...
+    def model_dump(self, *, mode: str) -> dict[str, Any]: ...
+
 
 _CRUISE_USUAL = (0.02, 0.5)
 """Usual hand speed while cruising (max_speed times the cruise deflection) [m/s]."""
@@ -56,7 +91,7 @@ def _finite(value: float) -> str | None:
     return None if math.isfinite(value) else f"expected a finite number, got {value!r}"
 
 
-def check_plausible(protocol: Protocol) -> None:
+def check_plausible(protocol: _Checked) -> None:
     """Refuse a non-finite number, a value outside its row's range, or a derived quantity.
 
     Raises:
@@ -70,7 +105,7 @@ def check_plausible(protocol: Protocol) -> None:
     _derived(protocol)
 
 
-def _derived(protocol: Protocol) -> None:
+def _derived(protocol: _Checked) -> None:
     sim = protocol.participants.simulated
     if sim is None:
         return
@@ -103,7 +138,7 @@ def _derived(protocol: Protocol) -> None:
         )
 
 
-def unusual(protocol: Protocol) -> list[str]:
+def unusual(protocol: _Checked) -> list[str]:
     """Warnings: values outside their usual range, and unusual derived quantities."""
     out = []
     for loc, value in numbers(protocol.model_dump(mode="python")):
