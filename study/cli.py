@@ -68,9 +68,23 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
     p.add_argument(
         "--studies",
         type=int,
-        default=96,
+        default=None,
         help="studies per cell (default 96: a Wilson 95%% interval of P(supported) at most "
         "about +-0.1 wide on each side)",
+    )
+    p.add_argument(
+        "--precision",
+        type=float,
+        default=None,
+        help="instead of --studies: add studies in rounds of 10 to each point and n until "
+        "every interval of P(supported) is at most +-PRECISION (half the Wilson 95%% "
+        "interval's width), or --max-studies",
+    )
+    p.add_argument(
+        "--max-studies",
+        type=int,
+        default=None,
+        help="with --precision: the most studies per point and n (default 200)",
     )
     p.add_argument(
         "--training",

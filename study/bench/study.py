@@ -149,13 +149,17 @@ def bench_study(
         participants: Simulated participants per setting.
         seed: The run seed (the same for every setting).
         protocol: The protocol file (default: ``protocols/paper.yaml``).
-        profiles: Training profiles to run; the first is the reference (old).
+        profiles: Training profiles to run (one or more); the first is the reference
+            (old) of the comparisons and CPU ratios (none with one profile).
         workers: Run the profiles in this many spawned processes at once (1: one
             after the other in this process); each process measures its own CPU time.
 
     Returns:
-        One entry per profile under ``settings``, the comparison of the first with
-        each other under ``compare``, the CPU ratio and the machine.
+        One entry per profile under ``settings``; each profile's control step over
+        its physics (``control_over_physics``: the simulation's CPU minus the arm's
+        ``apply``, over the ``apply``, in the same run) and CPU seconds per
+        participant; the comparison of the first with each other under ``compare``,
+        the CPU ratio and the machine.
     """
     import tempfile
 
@@ -183,6 +187,10 @@ def bench_study(
         "participants": participants,
         "seed": seed,
         "settings": settings,
+        "control_over_physics": {p: settings[p]["control_over_physics"] for p in profiles},
+        "cpu_s_per_participant": {
+            p: settings[p]["cpu_s_per_participant"]["total"] for p in profiles
+        },
         "compare": {p: compare(ref, settings[p]) for p in profiles[1:]},
         "cpu_ratio": {
             p: round(float(settings[p]["cpu_s_per_participant"]["total"]) / total, 3)

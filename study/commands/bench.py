@@ -38,7 +38,7 @@ def bench(args: argparse.Namespace) -> int:
         if args.participants < 1:
             raise UsageError(f"--participants must be >= 1, got {args.participants}")
         result = bench_study(
-            participants=args.participants, seed=args.seed or 1, profiles=_profiles(args)
+            participants=args.participants, seed=args.seed or 1, profiles=_profiles(args, 1)
         )
     elif args.what == "fit":
         result = _bench_fit(args)
@@ -54,15 +54,17 @@ def bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _profiles(args: argparse.Namespace) -> tuple[str, ...]:
+def _profiles(args: argparse.Namespace, least: int = 2) -> tuple[str, ...]:
+    """The ``--profiles`` names: at least ``least`` (``bench fit`` compares two, ``study`` one)."""
     from study.run.learners import TRAINING_PROFILES
 
     names = tuple(n.strip() for n in str(args.profiles).split(",") if n.strip())
     unknown = [n for n in names if n not in TRAINING_PROFILES]
-    if len(names) < 2 or unknown:
+    if len(names) < least or len(set(names)) < len(names) or unknown:
+        count = "one or more" if least == 1 else "two or more"
         raise UsageError(
-            f"--profiles needs two or more of {', '.join(sorted(TRAINING_PROFILES))}, "
-            f"got {args.profiles!r}"
+            f"--profiles needs {count} different names of "
+            f"{', '.join(sorted(TRAINING_PROFILES))}, got {args.profiles!r}"
         )
     return names
 

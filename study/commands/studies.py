@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from study.errors import UsageError
 
@@ -27,6 +27,21 @@ def _ns(text: str) -> list[int]:
 
 def _train(args: argparse.Namespace) -> dict[str, str]:
     return {"profile": args.training} if args.training else {}
+
+
+def _sizing(args: argparse.Namespace) -> dict[str, Any]:
+    """``studies`` and ``precision`` of the plan: a fixed count, or a precision and its cap."""
+    from study.studies.plan import MAX_STUDIES
+
+    precision = getattr(args, "precision", None)
+    cap = getattr(args, "max_studies", None)
+    if precision is None:
+        if cap is not None:
+            raise UsageError("--max-studies caps --precision; give --studies without it")
+        return {"studies": 96 if args.studies is None else args.studies, "precision": None}
+    if args.studies is not None:
+        raise UsageError("--precision sizes the studies itself; cap them with --max-studies")
+    return {"studies": MAX_STUDIES if cap is None else cap, "precision": precision}
 
 
 def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
@@ -66,7 +81,7 @@ def power(args: argparse.Namespace) -> int:
 
     protocol = load_protocol(args.simulate)
     plan = new_plan(
-        "power", protocol, ns=_ns(args.n), studies=args.studies, seed=args.seed, train=_train(args)
+        "power", protocol, ns=_ns(args.n), seed=args.seed, train=_train(args), **_sizing(args)
     )
     out = Path(args.out) if args.out else Path("runs") / f"power-{protocol.study}"
     return _execute(args, plan, out)
@@ -79,17 +94,13 @@ def sweep(args: argparse.Namespace) -> int:
 
     protocol = load_protocol(args.protocol)
     points = expand_grid(args.vary or [])
+    sizing = _sizing(args)
     plan = new_plan(
-        "sweep",
-        protocol,
-        ns=[args.n],
-        studies=args.studies,
-        seed=args.seed,
-        points=points,
-        train=_train(args),
+        "sweep", protocol, ns=[args.n], seed=args.seed, points=points, train=_train(args), **sizing
     )
+    count = sizing["studies"] if plan.precision is None else f"up to {plan.studies}"
     print(
-        f"{len(points)} grid points x {args.studies} studies x {args.n} participants",
+        f"{len(points)} grid points x {count} studies x {args.n} participants",
         file=sys.stderr,
     )
     out = Path(args.out) if args.out else Path("runs") / f"sweep-{protocol.study}"

@@ -14,38 +14,41 @@ finishes, by this process alone: a kill at any moment loses at most the
 studies in flight, and none is journaled twice. ``drop=True`` deletes a study's
 run folder once its records are journaled.
 
-Backends: ``process`` with one worker runs the studies here, one after the
-other; with more, on a pool of spawned processes; ``ray`` runs each study as a
-Ray task (one CPU, torch on one thread) on a local instance or the cluster at
-``address`` (whose nodes must see the results folder: a shared file system).
-Every study's recording depends only on its seed, so every backend and worker
-count journals the same records (in another order); the table sorts them.
+The studies run on a backend of :mod:`study.studies.backends`. Every study's
+recording depends only on its seed, so every backend and worker count journals
+the same records (in another order); the table sorts them.
+
+A plan with a precision runs in rounds instead (:mod:`study.studies.rounds`),
+on the same backends.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from study.errors import StudyError, UsageError
+from study.errors import UsageError
 from study.store import atomic_write_json
+from study.studies.backends import (
+    BACKENDS,
+    Runner,
+    StudiesFailed,
+    backend_of,
+    failed,
+    journal_results,
+)
 from study.studies.journal import ResultsJournal
 from study.studies.plan import StudiesPlan, study_seed
+from study.studies.rounds import execute_rounds
 from study.studies.work import StudyJob, StudyResult, run_study, study_folder
+
+__all__ = ["BACKENDS", "PLAN", "StudiesFailed", "execute", "open_folder"]
 
 PLAN = "plan.json"
 """File name of the plan in the results folder."""
-
-BACKENDS: tuple[str, ...] = ("process", "ray")
-"""Where the studies run."""
-
-
-class StudiesFailed(StudyError):
-    """Some studies raised; the others are journaled and a rerun resumes the rest."""
 
 
 def open_folder(out: Path, plan: StudiesPlan) -> ResultsJournal:
@@ -96,64 +99,6 @@ def _jobs(plan: StudiesPlan, out: Path, journal: ResultsJournal) -> list[StudyJo
     return jobs
 
 
-def _init_worker() -> None:
-    import torch
-
-    torch.set_num_threads(1)
-
-
-def _in_processes(jobs: Sequence[StudyJob], workers: int) -> Iterator[StudyResult]:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-
-    ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker) as pool:
-        futures = {pool.submit(run_study, job): job for job in jobs}
-        for future in as_completed(futures):
-            job = futures[future]
-            exc = future.exception()
-            if exc is not None:
-                yield StudyResult(job.point, job.study, error=f"the worker failed: {exc!r}")
-            else:
-                yield future.result()
-
-
-def _on_ray(jobs: Sequence[StudyJob], workers: int, address: str | None) -> Iterator[StudyResult]:
-    try:
-        import ray
-    except ImportError:
-        raise UsageError("the ray backend needs Ray: pip install 'sari-study[ray]'") from None
-    address = address or os.environ.get("RAY_ADDRESS") or None
-    started = not ray.is_initialized()
-    if started:
-        options: dict[str, Any] = {"log_to_driver": False, "configure_logging": False}
-        if address is None:
-            ray.init(num_cpus=workers, include_dashboard=False, **options)
-        else:
-            ray.init(address=address, **options)
-    try:
-
-        @ray.remote(num_cpus=1, max_retries=0)
-        def study_task(job: StudyJob) -> StudyResult:
-            import torch
-
-            torch.set_num_threads(1)
-            return run_study(job)
-
-        refs = {study_task.remote(job): job for job in jobs}
-        waiting = list(refs)
-        while waiting:
-            ready, waiting = ray.wait(waiting, num_returns=1)
-            job = refs[ready[0]]
-            try:
-                yield ray.get(ready[0])
-            except Exception as exc:
-                yield StudyResult(job.point, job.study, error=f"the Ray task failed: {exc!r}")
-    finally:
-        if started:
-            ray.shutdown()
-
-
 def execute(
     plan: StudiesPlan,
     out: str | Path,
@@ -164,6 +109,7 @@ def execute(
     drop: bool = False,
     progress: bool | None = None,
     on_result: Callable[[StudyResult], None] | None = None,
+    runner: Runner = run_study,
 ) -> list[dict[str, Any]]:
     """Run every study of ``plan`` that ``out`` lacks; return every journaled record.
 
@@ -176,6 +122,8 @@ def execute(
         drop: Delete each study's run folder once its records are journaled.
         progress: Show a tqdm bar over the studies (default: when stderr is a terminal).
         on_result: Called with each finished study's result (after journaling).
+        runner: What runs one study (default :func:`~study.studies.work.run_study`;
+            it must pickle for the process and Ray backends).
 
     Returns:
         The records of the whole plan, in journal order.
@@ -192,6 +140,16 @@ def execute(
         raise UsageError(f"workers must be >= 1, got {workers}")
     out = Path(out)
     journal = open_folder(out, plan)
+    if plan.precision is not None:
+        return execute_rounds(
+            plan,
+            out,
+            journal,
+            lambda: backend_of(workers, backend, address, runner),
+            drop=drop,
+            progress=progress,
+            on_result=on_result,
+        )
     jobs = _jobs(plan, out, journal)
     if drop:  # a study journaled just before a kill keeps its folder until now
         pending = {(job.point, job.study) for job in jobs}
@@ -206,32 +164,16 @@ def execute(
         unit="study",
         disable=None if progress is None else not progress,
     )
-    if not jobs:
-        results: Iterator[StudyResult] = iter(())
-    elif backend == "ray":
-        results = _on_ray(jobs, workers, address)
-    elif workers == 1:
-        results = (run_study(job) for job in jobs)
-    else:
-        results = _in_processes(jobs, workers)
-    failures = []
     try:
-        for result in results:
-            if result.error is not None:
-                failures.append(f"study {result.study} of point {result.point}:\n{result.error}")
-            for record in result.records:
-                if (record["point"], record["study"], record["n"]) not in journal:
-                    journal.append(record)
-            if drop and result.error is None:
-                shutil.rmtree(study_folder(out, result.point, result.study), ignore_errors=True)
-            bar.update(1)
-            if on_result is not None:
-                on_result(result)
+        if not jobs:
+            failures: list[str] = []
+        else:
+            with backend_of(workers, backend, address, runner) as dispatch:
+                failures = journal_results(
+                    dispatch(jobs), journal, out, drop=drop, bar=bar, on_result=on_result
+                )
     finally:
         bar.close()
     if failures:
-        raise StudiesFailed(
-            f"{len(failures)} of {len(jobs)} studies failed in {out} (the others are "
-            "journaled; the same command again resumes):\n" + "\n".join(failures)
-        )
+        raise failed(out, failures, len(jobs))
     return list(journal.records)

@@ -11,6 +11,10 @@ Seeds: study ``k`` runs with the run seed ``seed_of(S, STUDY_TAG, k)``
 compare on common random numbers (the same simulated people, the same trial
 noise, only the varied assumption differs).
 
+Precision: with ``precision`` set, ``studies`` is a cap, and studies are added
+in rounds of ``batch`` to each (point, n) until its intervals are at most
+``+-precision`` (:mod:`analysis.power.precision`; :mod:`study.studies.rounds`).
+
 Nesting: study ``k`` of a point runs once with ``max(ns)`` participants and is
 analysed at each ``n`` on its first ``n`` participants. A participant's
 recordings depend only on the run seed and its index (:mod:`study.run.seeds`;
@@ -40,6 +44,13 @@ STUDY_TAG = 1_000_101
 KINDS: tuple[str, ...] = ("power", "sweep")
 """What a plan is for: a power curve over ``n``, or a sweep over protocol overrides."""
 
+ROUND = 10
+"""Studies per round of a plan sized by its precision (a fixed number, so the studies
+each cell counts do not depend on the workers)."""
+
+MAX_STUDIES = 200
+"""The default cap of studies per cell of a plan sized by its precision."""
+
 
 def study_seed(seed: int, study: int) -> int:
     """The run seed of study ``study`` (0-based) of a plan with base seed ``seed``."""
@@ -64,10 +75,13 @@ class StudiesPlan:
         points: The overrides of each grid point (dotted key -> value); ``({},)``
             for a power run.
         ns: Participant numbers at which every study is analysed, increasing.
-        studies: Studies per point (K).
+        studies: Studies per point (K); with ``precision``, the most per point and n.
         seed: The base seed (S).
         train: Learner config overrides handed to the runner, with the training
             profile under ``"profile"`` (:data:`study.run.learners.TRAINING_PROFILES`).
+        precision: None (run ``studies`` studies), or the largest half-width of
+            every interval of P(supported), in (0, 0.5]: studies are added in rounds.
+        batch: Studies per round (with ``precision``).
     """
 
     kind: str
@@ -78,6 +92,8 @@ class StudiesPlan:
     studies: int
     seed: int
     train: dict[str, Any] = field(default_factory=dict)
+    precision: float | None = None
+    batch: int = ROUND
 
     def __post_init__(self) -> None:
         """Check the numbers (the protocols are checked by :meth:`protocol_of`)."""
@@ -93,6 +109,10 @@ class StudiesPlan:
             raise UsageError("a plan needs at least one grid point")
         if self.seed < 0:
             raise UsageError(f"the seed must be >= 0, got {self.seed}")
+        if self.precision is not None and not 0.0 < self.precision <= 0.5:
+            raise UsageError(f"the precision must be in (0, 0.5], got {self.precision}")
+        if self.batch < 1:
+            raise UsageError(f"studies per round must be >= 1, got {self.batch}")
 
     @property
     def n_max(self) -> int:
@@ -111,8 +131,8 @@ class StudiesPlan:
             for i, point in enumerate(self.points)
         }
 
-    def protocol_of(self, point: int) -> Protocol:
-        """The protocol of grid point ``point``, with ``n_max`` simulated participants.
+    def protocol_of(self, point: int, count: int | None = None) -> Protocol:
+        """The protocol of grid point ``point``, with ``count`` (default ``n_max``) participants.
 
         Raises:
             ProtocolError: If the point's overrides name a key that does not
@@ -123,7 +143,7 @@ class StudiesPlan:
             raise UsageError(f"{self.source}: studies of studies need simulated participants")
         changes = {
             **point_overrides(self.points[point]),
-            "participants.simulated.count": self.n_max,
+            "participants.simulated.count": self.n_max if count is None else count,
         }
         return with_overrides(base, **changes)
 
@@ -132,13 +152,15 @@ class StudiesPlan:
         return [(p, k) for p in range(len(self.points)) for k in range(self.studies)]
 
     def to_dict(self) -> dict[str, Any]:
-        """The plan as JSON-able data (``plan.json`` of the results folder)."""
+        """The plan as JSON-able data (``plan.json``; a plan without precision has no such keys)."""
+        sized = {"precision": self.precision, "batch": self.batch} if self.precision else {}
         return {
             "kind": self.kind,
             "source": self.source,
             "points": [dict(p) for p in self.points],
             "ns": list(self.ns),
             "studies": self.studies,
+            **sized,
             "seed": self.seed,
             "train": dict(self.train),
             "protocol": self.protocol,
@@ -161,6 +183,8 @@ class StudiesPlan:
                 studies=int(data["studies"]),
                 seed=int(data["seed"]),
                 train={"profile": "paper", **(data.get("train") or {})},
+                precision=None if data.get("precision") is None else float(data["precision"]),
+                batch=int(data.get("batch", ROUND)),
             )
         except KeyError as exc:
             raise UsageError(f"a studies plan lacks {exc.args[0]!r}") from None
@@ -185,6 +209,8 @@ def new_plan(
     seed: int | None = None,
     points: Sequence[Mapping[str, Any]] = ({},),
     train: Mapping[str, Any] | None = None,
+    precision: float | None = None,
+    batch: int = ROUND,
 ) -> StudiesPlan:
     """A plan over ``protocol``, every grid point's protocol validated now.
 
@@ -192,11 +218,13 @@ def new_plan(
         kind: ``power`` or ``sweep``.
         protocol: The base protocol (with simulated participants).
         ns: Participant numbers (any order; sorted, duplicates refused).
-        studies: Studies per point.
+        studies: Studies per point (with ``precision``: the cap per point and n).
         seed: Base seed (default: the protocol's seed).
         points: Overrides of each grid point.
         train: Learner config overrides handed to the runner; its ``"profile"``
             is the training profile (default :data:`study.run.learners.DEFAULT_PROFILE`).
+        precision: Size each (point, n) by its intervals' half-width (see the module).
+        batch: Studies per round with ``precision``.
 
     Raises:
         UsageError: For bad numbers or a protocol without simulated participants.
@@ -213,6 +241,8 @@ def new_plan(
         studies=int(studies),
         seed=protocol.seed if seed is None else int(seed),
         train={"profile": DEFAULT_PROFILE, **(train or {})},
+        precision=None if precision is None else float(precision),
+        batch=int(batch),
     )
     for i in range(len(plan.points)):
         plan.protocol_of(i)

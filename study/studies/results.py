@@ -7,6 +7,11 @@ results folder as ``table.csv`` and ``table.json`` with the figure:
 ``power.png`` (the power curve of a power run) or ``verdict_map.png`` (a
 sweep over one or two keys; more keys get the table only). Every file is
 written atomically, so a rerun of a finished plan rewrites them identically.
+
+A plan sized by its precision counts at each (point, n) only the studies up
+to where that cell stopped (:mod:`study.studies.rounds`); its table adds
+``stopped`` (``precision`` or ``cap``) and ``half_width`` (the widest "+-" of
+the cell's intervals), and its text says how many studies each cell took.
 """
 
 from __future__ import annotations
@@ -32,6 +37,12 @@ NESTING_NOTE = (
 )
 """What the output says about the nested design."""
 
+ROUNDS_NOTE = (
+    "each study ran once with the largest n still open and was analysed on its first n "
+    "at every open n: the curve's points share participants (common random numbers)"
+)
+"""The same of a plan sized by its precision."""
+
 
 @dataclass(frozen=True)
 class Summary:
@@ -55,9 +66,12 @@ def _figure(plan: StudiesPlan, table: pd.DataFrame, out: Path) -> tuple[Path | N
 
     keys = plan.keys
     per = "n" if plan.kind == "power" else "grid point"
-    title = (
-        f"{Path(plan.source).name}: {plan.studies} simulated studies per {per}, seed {plan.seed}"
+    count = (
+        f"{plan.studies}"
+        if plan.precision is None
+        else f"up to {plan.studies} (to +-{plan.precision:g})"
     )
+    title = f"{Path(plan.source).name}: {count} simulated studies per {per}, seed {plan.seed}"
     if plan.kind == "power" or not keys:
         fig, name = power_curve_figure(table, TARGET, title=title), "power.png"
     elif len(keys) <= 2:
@@ -80,7 +94,18 @@ def summarize(
     from analysis.power import smallest_n, verdict_table
 
     out = Path(out)
+    stops = None
+    if plan.precision is not None:
+        from analysis.power.precision import counted
+        from study.studies.rounds import stops_of
+
+        stops = stops_of(plan, list(records))
+        records = counted(records, stops)
     table = verdict_table(records, labels=plan.labels() if plan.keys else None)
+    if stops is not None:
+        cells = list(zip(table["point"], table["n"], strict=True))
+        table["stopped"] = [stops[int(p), int(n)].reason for p, n in cells]
+        table["half_width"] = [stops[int(p), int(n)].widest for p, n in cells]
     needs = smallest_n(table, TARGET)
     csv = io.StringIO()
     table.to_csv(csv, index=False, float_format="%.4f")
@@ -92,9 +117,14 @@ def summarize(
         "seed": plan.seed,
         "ns": list(plan.ns),
         "points": [dict(p) for p in plan.points],
+        **(
+            {}
+            if plan.precision is None
+            else {"precision": plan.precision, "round": plan.batch, "max_studies": plan.studies}
+        ),
         "interval": "Wilson 95 %",
         "target": TARGET,
-        "nesting": NESTING_NOTE,
+        "nesting": NESTING_NOTE if plan.precision is None else ROUNDS_NOTE,
         "table": json.loads(table.to_json(orient="records")),
         "smallest_n": json.loads(needs.to_json(orient="records")),
     }
@@ -110,6 +140,26 @@ def summarize(
 
 def _reached(n: int | None, row: pd.Series) -> str:
     return f"from n = {n}" if n is not None else f"not reached up to n = {row['n_max']}"
+
+
+def _sizes(plan: StudiesPlan, table: pd.DataFrame) -> list[str]:
+    """How many studies each (point, n) took, and why it stopped."""
+    lines = [
+        f"precision: studies added in rounds of {plan.batch} until every interval at a point "
+        f"and n is at most +-{plan.precision:g} (half the Wilson 95 % interval's width), "
+        f"or {plan.studies} studies"
+    ]
+    for _, rows in table.groupby(["point", "n"], sort=True):
+        first = rows.iloc[0]
+        point, n = int(first["point"]), int(first["n"])
+        why = (
+            f"every interval within +-{first['half_width']:.3f}"
+            if first["stopped"] == "precision"
+            else f"the cap; widest +-{first['half_width']:.3f}"
+        )
+        where = f"point {point}, " if plan.keys else ""
+        lines.append(f"  {where}n = {n:>3}: {int(first['studies'])} studies ({why})")
+    return lines
 
 
 def render_text(plan: StudiesPlan, summary: Summary) -> str:
@@ -137,8 +187,10 @@ def render_text(plan: StudiesPlan, summary: Summary) -> str:
                     f"  {r['hypothesis']:>7}: {TARGET:.0%} power {_reached(r['n_target'], r)} "
                     f"(by the interval's lower bound: {_reached(r['n_target_low'], r)})"
                 )
+    if plan.precision is not None:
+        lines.extend(_sizes(plan, table))
     if plan.kind == "power" and len(plan.ns) > 1:
-        lines.append(f"note: {NESTING_NOTE}")
+        lines.append(f"note: {NESTING_NOTE if plan.precision is None else ROUNDS_NOTE}")
     if plan.kind == "sweep":
         lines.append(
             "note: every point ran the same study seeds (common random numbers across points)"

@@ -1,0 +1,173 @@
+"""Power studies sized by their precision: the stopping rule and its resumable rounds."""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from scipy import stats
+from support.fake_studies import fake_study, fake_verdicts
+from support.studies_writer import tiny_studies_protocol
+
+from analysis.power.precision import half_width, round_ends, stopping
+from study.cli import main
+from study.studies import JOURNAL, execute, new_plan, render_text, study_seed, summarize
+from study.studies.plan import StudiesPlan
+
+SMOKE = Path(__file__).resolve().parents[1] / "protocols" / "smoke.yaml"
+
+
+def _wilson_half(k: int, n: int) -> float:
+    """Half the Wilson 95 % interval's width, by hand (clipped to [0, 1] at k = 0 and k = n)."""
+    z = stats.norm.ppf(0.975)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    low = 0.0 if k == 0 else centre - half
+    high = 1.0 if k == n else centre + half
+    return (high - low) / 2
+
+
+@pytest.mark.parametrize(("k", "n"), [(5, 10), (0, 16), (16, 16), (30, 96), (48, 96), (7, 13)])
+def test_the_half_width_is_half_the_wilson_interval(k: int, n: int) -> None:
+    assert half_width(k, n) == pytest.approx(_wilson_half(k, n), abs=1e-12)
+
+
+def test_the_half_width_of_5_of_10_is_the_textbook_interval() -> None:
+    assert half_width(5, 10) == pytest.approx((0.7634 - 0.2366) / 2, abs=1e-4)
+
+
+def _records(verdicts: list[str], n: int = 4, point: int = 0) -> list[dict]:
+    return [
+        {"point": point, "study": k, "n": n, "seed": k, "verdicts": {"H1": v}}
+        for k, v in enumerate(verdicts)
+    ]
+
+
+def test_a_cell_always_supported_stops_where_the_hand_computation_says() -> None:
+    # k = n: low = n / (n + z^2), so half-width z^2 / (2 (n + z^2)) <= 0.1 iff n >= 4 z^2 = 15.37
+    z2 = stats.norm.ppf(0.975) ** 2
+    first = math.ceil(4 * z2)
+    assert first == 16
+    records = _records(["supported"] * 40)
+    (stop,) = stopping(records, [(0, 4)], precision=0.1, batch=1, cap=40).values()
+    assert (stop.studies, stop.reason) == (16, "precision")
+    assert stop.widest == pytest.approx(z2 / (2 * (16 + z2)))
+    # in rounds of 10 it is judged at 10 (0.139 > 0.1) and stops at 20
+    (stop,) = stopping(records, [(0, 4)], precision=0.1, batch=10, cap=40).values()
+    assert (stop.studies, stop.reason) == (20, "precision")
+    assert stop.widest == pytest.approx(_wilson_half(20, 20))
+
+
+def test_a_cell_near_one_half_runs_to_the_cap_and_says_so() -> None:
+    records = _records(["supported", "not supported"] * 30)
+    (stop,) = stopping(records, [(0, 4)], precision=0.1, batch=10, cap=55).values()
+    assert round_ends(10, 55) == [10, 20, 30, 40, 50, 55]
+    assert (stop.studies, stop.reason) == (55, "cap")
+    assert stop.widest == pytest.approx(_wilson_half(28, 55))
+
+
+def test_the_widest_hypothesis_decides_and_only_a_complete_prefix_is_judged() -> None:
+    two = [
+        {"point": 0, "study": k, "n": 4, "seed": k, "verdicts": {"H1": "supported", "H2": v}}
+        for k, v in enumerate(["supported", "not supported"] * 20)
+    ]
+    (stop,) = stopping(two, [(0, 4)], precision=0.1, batch=10, cap=40).values()
+    assert stop.reason == "cap"  # H1 is precise from 20, H2 never
+    gap = [r for r in _records(["supported"] * 40) if r["study"] != 13]
+    (stop,) = stopping(gap, [(0, 4)], precision=0.1, batch=10, cap=40).values()
+    assert (stop.studies, stop.reason, stop.next_end) == (10, "", 20)  # study 13 is missing
+
+
+def _plan(batch: int = 7) -> StudiesPlan:
+    return new_plan(
+        "power",
+        tiny_studies_protocol(),
+        ns=[3, 4],
+        studies=100,
+        seed=5,
+        precision=0.15,
+        batch=batch,
+    )
+
+
+def _sorted(records: list[dict]) -> list[dict]:
+    return sorted(records, key=lambda r: (r["point"], r["study"], r["n"]))
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, list[dict]]:
+    out = tmp_path_factory.mktemp("precision") / "whole"
+    return out, execute(_plan(), out, runner=fake_study, progress=False)
+
+
+def test_each_n_stops_on_its_own_and_later_rounds_run_only_the_open_n(whole) -> None:
+    out, records = whole
+    table = summarize(_plan(), records, out, figure=False).table
+    took = dict(zip(table["n"], table["studies"], strict=False))
+    assert table["stopped"].tolist() == ["precision"] * 4
+    assert took[4] < took[3] < 100  # P = 0.97 at n = 4 is precise long before P = 0.5 at n = 3
+    assert all(s % 7 == 0 for s in took.values())  # judged at round ends only
+    assert (table["half_width"] <= 0.15).all()
+    for r in records:  # the verdicts are the fake study's, and nothing beyond a stop counts
+        assert r["verdicts"] == fake_verdicts(study_seed(5, r["study"]), r["n"])
+        assert r["participants"] == (4 if r["study"] < took[4] else 3)
+    assert sorted((r["study"], r["n"]) for r in records) == sorted(
+        (k, n) for n in (3, 4) for k in range(took[n])
+    )
+    text = render_text(_plan(), summarize(_plan(), records, out, figure=False))
+    assert f"n =   4: {took[4]} studies (every interval within +-" in text
+    assert "rounds of 7" in text
+    document = json.loads((out / "table.json").read_text())
+    assert document["precision"] == 0.15 and document["max_studies"] == 100
+
+
+@pytest.mark.parametrize("cut", [0, 1, 5, 18, 37, -1])
+def test_a_run_killed_after_any_journal_line_resumes_to_the_same_table(whole, tmp_path, cut):
+    out, records = whole
+    lines = (out / JOURNAL).read_bytes().split(b"\n")[:-1]
+    cut = len(lines) - 1 if cut == -1 else cut
+    part = tmp_path / "part"
+    part.mkdir()
+    shutil.copy(out / "plan.json", part / "plan.json")
+    (part / JOURNAL).write_bytes(b"".join(line + b"\n" for line in lines[:cut]) + b'{"poi')
+    resumed = execute(_plan(), part, runner=fake_study, progress=False)
+    assert _sorted(resumed) == _sorted(records)
+    pd.testing.assert_frame_equal(
+        summarize(_plan(), resumed, part, figure=False).table,
+        summarize(_plan(), records, out, figure=False).table,
+    )
+
+
+def test_two_workers_count_the_same_studies_as_one(whole, tmp_path) -> None:
+    _, records = whole
+    two = execute(_plan(), tmp_path / "two", runner=fake_study, workers=2, progress=False)
+    assert _sorted(two) == _sorted(records)
+
+
+def test_a_plan_without_precision_stores_no_precision_keys() -> None:
+    fixed = new_plan("power", tiny_studies_protocol(), ns=[3, 4], studies=2, seed=5).to_dict()
+    assert "precision" not in fixed and "batch" not in fixed
+    sized = _plan().to_dict()
+    assert (sized["precision"], sized["batch"], sized["studies"]) == (0.15, 7, 100)
+    assert StudiesPlan.from_dict(sized) == _plan()
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--precision", "0.1", "--studies", "5"], "cap them with --max-studies"),
+        (["--max-studies", "50"], "--max-studies caps --precision"),
+        (["--precision", "0.7"], "precision must be in (0, 0.5]"),
+    ],
+)
+def test_precision_options_that_do_not_fit_are_refused(extra, message, tmp_path, capsys) -> None:
+    out = tmp_path / "power"
+    code = main(["power", "--simulate", str(SMOKE), "--n", "3", "--out", str(out), *extra])
+    assert code == 2
+    assert message in capsys.readouterr().err
+    assert not out.exists()
