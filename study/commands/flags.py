@@ -31,6 +31,7 @@ _ROWS = {
     "delay": "participants.simulated.delay",
     "max_speed": "interface.max_speed",
     "studies": "--studies",
+    "max_studies": "--studies",
     "seeds": "--seeds",
     "trials": "--trials",
     "width": "--width",
