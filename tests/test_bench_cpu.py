@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+from argparse import Namespace
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from support.runner_writer import TRAIN, tiny_protocol
 
 from analysis.schema import WALL_COLUMNS
 from study.bench.cpu import PARTS, CpuLedger
 from study.bench.study import compare
+from study.commands.bench import _profiles
+from study.errors import UsageError
 from study.run.learners import Model
 from study.run.runner import run
 
@@ -55,3 +59,14 @@ def test_the_comparison_flags_intervals_that_do_not_overlap() -> None:
     assert out["verdicts_agree"] is True
     assert [c["overlap"] for c in out["effort"]] == [True, False]  # type: ignore[index]
     assert out["efforts_agree"] is False
+
+
+def test_bench_study_takes_one_profile_and_bench_fit_two() -> None:
+    assert _profiles(Namespace(profiles="fast"), 1) == ("fast",)
+    assert _profiles(Namespace(profiles="paper, fast")) == ("paper", "fast")
+    with pytest.raises(UsageError, match="two or more"):
+        _profiles(Namespace(profiles="fast"))
+    with pytest.raises(UsageError, match="different names"):
+        _profiles(Namespace(profiles="fast,fast"), 1)
+    with pytest.raises(UsageError, match="one or more"):
+        _profiles(Namespace(profiles="quick"), 1)

@@ -10,6 +10,9 @@
 - :mod:`~analysis.power.simulated`: power from whole simulated studies
   (``sari power --simulate``, ``sari sweep``): the verdict table with intervals
   (:func:`verdict_table`) and the smallest n reaching a target (:func:`smallest_n`).
+- :mod:`~analysis.power.precision`: when a simulated power study sized by its
+  precision has run enough studies at a point and n (:func:`stopping`, the
+  interval's :func:`half_width`).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ from analysis.power.closed_form import (
     t_sample_size,
     wilcoxon_min_n,
 )
+from analysis.power.precision import Stop, counted, half_width, round_ends, stopping
 from analysis.power.rules import N_GRID, RULE_COLUMNS, rule_power, simulate
 from analysis.power.simulated import (
     COUNT_COLUMNS,
@@ -58,14 +62,19 @@ __all__ = [
     "BinomialError",
     "PowerError",
     "SimulatedPowerError",
+    "Stop",
     "clopper_pearson_interval",
+    "counted",
     "f_power",
     "first_settled",
+    "half_width",
     "power_analysis",
     "proportion_interval",
+    "round_ends",
     "rule_power",
     "simulate",
     "smallest_n",
+    "stopping",
     "t_power",
     "t_sample_size",
     "verdict_table",

@@ -6,8 +6,9 @@
 - :mod:`~study.studies.work`: one study run (or resumed) and analysed at each n
   (:func:`run_study`).
 - :mod:`~study.studies.journal`: the results journal, one fsynced line per (study, n).
-- :mod:`~study.studies.execute`: the resumable results folder and the backends
-  (:func:`execute`).
+- :mod:`~study.studies.backends`: where the studies run (here, processes, Ray).
+- :mod:`~study.studies.execute`: the resumable results folder (:func:`execute`).
+- :mod:`~study.studies.rounds`: a plan sized by its precision, run in rounds.
 - :mod:`~study.studies.results`: the verdict table, smallest n, figure and text
   (:func:`summarize`).
 
