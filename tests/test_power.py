@@ -327,8 +327,10 @@ def test_observed_power_carries_an_interval_that_shows_it_is_not_the_true_power(
 def test_the_default_number_of_simulated_studies_gives_a_0_1_interval() -> None:
     from analysis.stats.binomial import wilson_interval
     from study.cli import build_parser
+    from study.commands.studies import sizing
 
     args = build_parser().parse_args(["power", "--simulate", "protocols/paper.yaml"])
-    low, high = wilson_interval(args.studies // 2, args.studies)  # the widest: p = 0.5
+    studies = sizing(args)["studies"]  # what the command plans without --studies or --precision
+    low, high = wilson_interval(studies // 2, studies)  # the widest: p = 0.5
     assert high - 0.5 <= 0.1 and 0.5 - low <= 0.1
-    assert args.studies >= 1.96**2 * 0.25 / 0.1**2 - 0.5  # the normal approximation's 96
+    assert studies >= 1.96**2 * 0.25 / 0.1**2 - 0.5  # the normal approximation's 96

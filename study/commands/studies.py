@@ -27,11 +27,16 @@ def _ns(text: str) -> list[int]:
         raise UsageError(f"--n: expected integers separated by commas, got {text!r}") from None
 
 
+DEFAULT_STUDIES = 96
+"""Studies per cell without ``--precision``: a Wilson 95 % interval of P(supported) at most
+about +-0.1 on each side at P = 0.5."""
+
+
 def _train(args: argparse.Namespace) -> dict[str, str]:
     return {"profile": args.training} if args.training else {}
 
 
-def _sizing(args: argparse.Namespace) -> dict[str, Any]:
+def sizing(args: argparse.Namespace) -> dict[str, Any]:
     """``studies`` and ``precision`` of the plan: a fixed count, or a precision and its cap."""
     from study.studies.plan import MAX_STUDIES
 
@@ -40,7 +45,10 @@ def _sizing(args: argparse.Namespace) -> dict[str, Any]:
     if precision is None:
         if cap is not None:
             raise UsageError("--max-studies caps --precision; give --studies without it")
-        return {"studies": 96 if args.studies is None else args.studies, "precision": None}
+        return {
+            "studies": DEFAULT_STUDIES if args.studies is None else args.studies,
+            "precision": None,
+        }
     if args.studies is not None:
         raise UsageError("--precision sizes the studies itself; cap them with --max-studies")
     return {"studies": MAX_STUDIES if cap is None else cap, "precision": precision}
@@ -143,7 +151,7 @@ def power(args: argparse.Namespace) -> int:
 
     protocol = load_protocol(args.simulate)
     plan = new_plan(
-        "power", protocol, ns=_ns(args.n), seed=args.seed, train=_train(args), **_sizing(args)
+        "power", protocol, ns=_ns(args.n), seed=args.seed, train=_train(args), **sizing(args)
     )
     out = Path(args.out) if args.out else Path("runs") / f"power-{protocol.study}"
     return _execute(args, plan, out)
@@ -171,11 +179,11 @@ def sweep(args: argparse.Namespace) -> int:
 
     protocol = load_protocol(args.protocol)
     points = expand_grid(args.vary or [])
-    sizing = _sizing(args)
+    size = sizing(args)
     plan = new_plan(
-        "sweep", protocol, ns=[args.n], seed=args.seed, points=points, train=_train(args), **sizing
+        "sweep", protocol, ns=[args.n], seed=args.seed, points=points, train=_train(args), **size
     )
-    count = sizing["studies"] if plan.precision is None else f"up to {plan.studies}"
+    count = size["studies"] if plan.precision is None else f"up to {plan.studies}"
     print(
         f"{len(points)} grid points x {count} studies x {args.n} participants",
         file=sys.stderr,
