@@ -71,6 +71,22 @@ def test_h3_with_fifty_percent_more_effort_is_not_supported_at_the_default_margi
     assert by_name(evaluate(trials, plan=wide))["H3"].verdict == "supported"
 
 
+def test_each_margin_is_reported_at_values_of_its_own_kind() -> None:
+    """Why: H1's ratio margin was tested at its share values 0.1, 0.3, 0.5 read as ratios."""
+    h1 = by_name(evaluate(make_trials()))["H1"]
+    lines = {
+        t.comparison: t.details.sensitivity
+        for t in h1.tests
+        if isinstance(t.details, ContrastDetails) and t.details.sensitivity
+    }
+    (share,) = [line for claim, line in lines.items() if "(ratio" not in claim]
+    (ratio,) = [line for claim, line in lines.items() if "(ratio" in claim]
+    values = [part.split(":")[0] for part in share.split("uncorrected: ", 1)[1].split("; ")]
+    assert values == ["share 0.1", "share 0.2", "share 0.3", "share 0.5"]
+    assert "share" not in ratio and "ratio 1.5: p" in ratio and "registered" in ratio
+    assert "ratio 0.1" not in ratio
+
+
 def test_h1_with_ours_keeping_little_of_bayes_benefit_is_not_supported() -> None:
     """Why: Ours 0.73 vs Bayes 0.65 vs No Assist 0.84 read "supported"."""
     cells = {("known", "sari"): 0.73, ("known", "bayes"): 0.65, ("known_demos", "noassist"): 0.84}

@@ -70,7 +70,12 @@ def sensitivity_line(
 ) -> str:
     """The pre-specified test at every margin of the plan (uncorrected), registered one marked."""
     rule = h.decision
-    others = rule.sensitivity if isinstance(rule, NoninferiorityRule | LearningRule) else ()
+    # the plan's other values are of its registered margin's kind: a second margin of
+    # another kind (H1's ratio beside its share) is reported at its own value only
+    same_kind = isinstance(rule, NoninferiorityRule | LearningRule) and (
+        rule.margin.kind == margin.kind
+    )
+    others = rule.sensitivity if same_kind else ()
     values = sorted({margin.value, *others})
     parts = []
     for v in values:
