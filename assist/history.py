@@ -134,6 +134,18 @@ def batch_features(
     return out
 
 
+_TAILS: list[float] = [0.0]
+"""The count feature by input-step count, ``np.log1p(count) / 5.0`` (0 for none), as computed."""
+
+
+def _tail(count: int) -> float:
+    """The last feature after ``count`` input steps (each value computed once per process)."""
+    tails = _TAILS
+    while len(tails) <= count:
+        tails.append(float(np.log1p(len(tails)) / 5.0))
+    return tails[count]
+
+
 class History:
     """The incremental form of :func:`batch_features` for one running interaction."""
 
@@ -156,8 +168,7 @@ class History:
         Kept until the next input step changes it (idle steps leave it as it is).
         """
         if self._features is None:
-            tail = np.log1p(self.count) / 5.0 if self.count else 0.0
-            features = np.append(self._state, tail)
+            features = np.append(self._state, _tail(self.count))
             features.setflags(write=False)
             self._features = features
         return self._features
@@ -176,6 +187,13 @@ class History:
     def update_normalized(self, qn: np.ndarray, an: np.ndarray) -> None:
         """Add one input step given as ``norm.q(q)`` and ``norm.a(a_h)`` (not checked for idle)."""
         x = np.concatenate((qn, an) * len(DECAYS))  # np.tile of the two, in one copy
-        self._state = self._decay * self._state + self._rate * x
+        # the summary is written in place of a new feature vector: decay * state, then
+        # += rate * x (the products and the sum of ``decay * state + rate * x``, bit for bit)
+        features = np.empty(FEATURES)
+        state = features[:-1]
+        np.multiply(self._decay, self._state, out=state)
+        state += self._rate * x
         self.count += 1
-        self._features = None
+        features[-1] = _tail(self.count)
+        features.setflags(write=False)
+        self._state, self._features = state, features

@@ -118,14 +118,27 @@ class TaskRun:
         self.part = scene.part(task.name)
         self.grasped = False
         self._grasp_point: np.ndarray | None = None
+        # the part's reach point at the physics state since the last step (read-only)
+        self._reach_point: np.ndarray | None = None
         self._start_distance = max(
             float(np.linalg.norm(self.reach_target() - scene.panda.point("ee"))), 1e-6
         )
 
     # ------------------------------------------------------------------ geometry
     def reach_target(self) -> np.ndarray:
-        """Where the hand goes first: the goal point, or the part to grasp [m]."""
-        return self.part.reach_point()
+        """Where the hand goes first: the goal point, or the part to grasp [m] (a copy).
+
+        Read from the scene once per physics state: the loop's :meth:`step` after the
+        physics forgets it (the target, progress and the next step's view share one read).
+        """
+        return self._reached().copy()
+
+    def _reached(self) -> np.ndarray:
+        point = self._reach_point
+        if point is None:
+            point = self._reach_point = self.part.reach_point()
+            point.setflags(write=False)
+        return point
 
     def direction(self) -> np.ndarray:
         """Unit vector along which a skill pulls or lifts once grasped."""
@@ -146,7 +159,7 @@ class TaskRun:
 
     def _reach(self) -> float:
         ee = self.scene.panda.point("ee")
-        reach = 1.0 - _distance(self.reach_target(), ee) / self._start_distance
+        reach = 1.0 - _distance(self._reached(), ee) / self._start_distance
         return min(1.0, max(0.0, reach))
 
     def progress(self) -> float:
@@ -156,14 +169,16 @@ class TaskRun:
     def succeeded(self) -> bool:
         """Whether the hand is within the tolerance of the goal."""
         ee = self.scene.panda.point("ee")
-        return _distance(self.reach_target(), ee) <= self.task.tolerance
+        return _distance(self._reached(), ee) <= self.task.tolerance
 
     def final_error(self) -> float:
         """Distance of the hand from :meth:`final_target` [m]."""
         return float(np.linalg.norm(self.final_target() - self.scene.panda.point("ee")))
 
     def step(self) -> None:
-        """Nothing to do after the physics: a goal is only reached."""
+        """After the physics: forget the reach point read at the state before (a goal is only
+        reached)."""
+        self._reach_point = None
 
     # ------------------------------------------------------------------ replays
     @classmethod
@@ -209,10 +224,11 @@ class SkillRun(TaskRun):
 
     def step(self) -> None:
         """Close the automatic grasp when the hand reaches the part."""
+        self._reach_point = None  # the physics moved on
         if self.grasped:
             return
         ee = self.scene.panda.point("ee")
-        part = self.reach_target()
+        part = self._reached()
         if _distance(part, ee) <= self.task.tolerance:
             self.scene.grasp(self.task.name)
             self.grasped = True
