@@ -154,18 +154,28 @@ def _plain(value: object) -> float:
 
 
 class _Recorder:
-    """Preallocated step arrays, trimmed at the end."""
+    """Each field's per-step values in a list, made into arrays at the end.
 
-    def __init__(self, capacity: int) -> None:
-        self.arrays: dict[str, np.ndarray] = {f.name: f.empty(capacity) for f in STEP_FIELDS}
-        self.n = 0
+    A value is kept by reference: the loop appends only objects nothing changes later
+    (fresh arrays, read-only ones, floats and bools), so the arrays hold the values
+    each step had, as preallocated rows written in place would.
+    """
+
+    def __init__(self) -> None:
+        self.columns: dict[str, list[object]] = {f.name: [] for f in STEP_FIELDS}
+
+    @property
+    def n(self) -> int:
+        """Steps recorded."""
+        return len(self.columns["t"])
 
     def trimmed(self) -> dict[str, np.ndarray]:
         out = {}
-        for name, arr in self.arrays.items():
-            view = arr[: self.n].copy()
-            view.setflags(write=False)
-            out[name] = view
+        for f in STEP_FIELDS:
+            values = self.columns[f.name]
+            arr = np.array(values, dtype=f.dtype) if values else f.empty(0)
+            arr.setflags(write=False)
+            out[f.name] = arr
         return out
 
 
@@ -214,10 +224,19 @@ def run_trial(
     assistant.reset()
     q_start = panda.q
     capacity = int(np.ceil(task.timeout / dt)) + 1
-    rec = _Recorder(capacity)
-    arr = rec.arrays
+    rec = _Recorder()
+    cols = rec.columns
+    t_col, q_col, u_col, button_col, a_h_col = (
+        cols["t"], cols["q"], cols["u_h"], cols["button"], cols["a_h"]
+    )
+    a_r_col, beta_col, a_col, safe_col, status_col = (
+        cols["a_r"], cols["beta"], cols["a"], cols["a_safe"], cols["filter_status"]
+    )
+    ee_col, progress_col, grasped_col = cols["ee"], cols["progress"], cols["grasped"]
+    fault_code = int(FilterStatus.FAULT)
     a_prev = np.zeros(7)
     ee = panda.point("ee")
+    ee.setflags(write=False)
     ee_velocity = np.zeros(3)
     progress = run.progress()
     outcome: Outcome = "timeout"
@@ -231,8 +250,9 @@ def run_trial(
             break
         q = panda.q
         a_h = joystick_to_joint(panda, cmd, iface)
+        a_h.setflags(write=False)  # recorded as it is: the assistant reads it, never changes it
         a_r, beta = assistant.act(q, a_h)
-        a_r = np.asarray(a_r, dtype=float)
+        a_r = np.array(a_r, dtype=float)  # the loop's own copy (recorded)
         if a_r.shape != (7,):
             raise StudyError(
                 f"{assistant.name}.act returned a_R of shape {a_r.shape}, expected (7,)"
@@ -246,36 +266,37 @@ def run_trial(
         result = safety(panda.filter_state(a_prev), a)
         panda.apply(result.safe)
         a_prev = result.command
+        a_prev.setflags(write=False)  # recorded, and the next step's filter state
         run.step()
         ee_new = panda.point("ee")
+        ee_new.setflags(write=False)  # recorded, and what the participant sees next
         ee_velocity = (ee_new - ee) / dt
         ee = ee_new
-        i = rec.n
-        arr["t"][i] = t + dt
-        arr["q"][i] = panda.q
-        arr["u_h"][i] = cmd.translation
-        arr["button"][i] = cmd.button
-        arr["a_h"][i] = a_h
-        arr["a_r"][i] = a_r
-        arr["beta"][i] = beta
-        arr["a"][i] = a
-        arr["a_safe"][i] = result.command
-        arr["filter_status"][i] = int(FilterStatus.FAULT if assistant_fault else result.status)
-        arr["ee"][i] = ee
+        t_col.append(t + dt)
+        q_col.append(panda.q)
+        u_col.append(cmd.translation)
+        button_col.append(cmd.button)
+        a_h_col.append(a_h)
+        a_r_col.append(a_r)
+        beta_col.append(beta)
+        a_col.append(a)
+        safe_col.append(result.command)
+        status_col.append(fault_code if assistant_fault else int(result.status))
+        ee_col.append(ee)
         progress = run.progress()  # also what the participant sees at the next step
-        arr["progress"][i] = progress
-        arr["grasped"][i] = run.grasped
-        rec.n += 1
+        progress_col.append(progress)
+        grasped_col.append(run.grasped)
         if observer is not None:
             observer(k, scene)
         if screen is not None and pacer is not None:
-            screen.update(t + dt, beta, rec.n, pacer)
+            screen.update(t + dt, beta, len(t_col), pacer)
             pacer.wait(k + 1)
         if run.succeeded():
             outcome = "success"
             break
     steps = rec.trimmed()
-    duration = float(steps["t"][-1]) if rec.n else 0.0
+    n = len(t_col)
+    duration = float(steps["t"][-1]) if n else 0.0
     result_trial = TrialResult(
         task=task.name,
         outcome=outcome,
@@ -285,7 +306,7 @@ def run_trial(
         q_start=q_start,
         target=run.final_target(),
         final_error_m=run.final_error(),
-        achieved_hz=None if pacer is None else pacer.achieved_hz(rec.n),
+        achieved_hz=None if pacer is None else pacer.achieved_hz(n),
     )
     participant.end_trial(
         result_trial.success, assisted=result_trial.mean_beta > 0.05, task=task.name

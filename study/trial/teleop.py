@@ -51,15 +51,15 @@ class JoystickCommand:
         u = np.array(self.translation, dtype=float)
         if u.shape != (3,):
             raise StudyError(f"JoystickCommand.translation: expected 3 values, got shape {u.shape}")
-        values = u.tolist()
-        if not all(map(math.isfinite, values)):
+        x, y, z = u.tolist()
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
             raise StudyError(f"JoystickCommand.translation must be finite, got {u}")
-        if max(values) > 1.0 or min(values) < -1.0:  # in range: clipping changes nothing
-            u = np.clip(u, -1.0, 1.0)
+        if not (-1.0 <= x <= 1.0 and -1.0 <= y <= 1.0 and -1.0 <= z <= 1.0):
+            u = np.clip(u, -1.0, 1.0)  # in range: clipping changes nothing
         u.setflags(write=False)
         object.__setattr__(self, "translation", u)
         # clipping keeps an axis's sign, so the unclipped values tell (not a field: not compared)
-        object.__setattr__(self, "_active", any(x != 0.0 for x in values))
+        object.__setattr__(self, "_active", x != 0.0 or y != 0.0 or z != 0.0)
 
     @property
     def active(self) -> bool:
