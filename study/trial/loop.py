@@ -227,10 +227,18 @@ def run_trial(
     rec = _Recorder()
     cols = rec.columns
     t_col, q_col, u_col, button_col, a_h_col = (
-        cols["t"], cols["q"], cols["u_h"], cols["button"], cols["a_h"]
+        cols["t"],
+        cols["q"],
+        cols["u_h"],
+        cols["button"],
+        cols["a_h"],
     )
     a_r_col, beta_col, a_col, safe_col, status_col = (
-        cols["a_r"], cols["beta"], cols["a"], cols["a_safe"], cols["filter_status"]
+        cols["a_r"],
+        cols["beta"],
+        cols["a"],
+        cols["a_safe"],
+        cols["filter_status"],
     )
     ee_col, progress_col, grasped_col = cols["ee"], cols["progress"], cols["grasped"]
     fault_code = int(FilterStatus.FAULT)

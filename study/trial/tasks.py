@@ -176,8 +176,7 @@ class TaskRun:
         return float(np.linalg.norm(self.final_target() - self.scene.panda.point("ee")))
 
     def step(self) -> None:
-        """After the physics: forget the reach point read at the state before (a goal is only
-        reached)."""
+        """After the physics: forget the reach point read before (a goal is only reached)."""
         self._reach_point = None
 
     # ------------------------------------------------------------------ replays
