@@ -111,7 +111,7 @@ class SariAssistant(Assistant):
             if window > 0:  # judge the interaction so far, not this step alone
                 last = logit if self._logit is None else self._logit
                 logit = self._logit = last + (logit - last) / window
-            self.confidence = 1.0 / (1.0 + np.exp(-logit))
+            self.confidence = 1.0 / (1.0 + float(np.exp(-logit)))  # numpy exp; float arithmetic
             # agreement in the normalized action space (two dot products: cheaper than norm)
             size = math.sqrt(float(an.dot(an))) * math.sqrt(float(predicted.dot(predicted)))
             cosine = float(an @ predicted) / size if size > 1e-12 else None
