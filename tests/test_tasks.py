@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from robot.command import SafeCommand
+from robot.parts import Glass
 from robot.scene import Scene
 from study.errors import StudyError
 from study.trial.tasks import KINDS, TASKS, DrawerRun, GlassRun, TaskRun, get_task
@@ -109,3 +110,27 @@ def test_a_task_whose_kind_disagrees_with_its_part_is_refused(scene: Scene) -> N
     goal_on_the_glass = dataclasses.replace(get_task("cup"), name="glass")
     with pytest.raises(StudyError, match="task glass is a goal, but its part is a glass part"):
         goal_on_the_glass.begin(scene)
+
+
+@pytest.mark.parametrize("name", ["drawer", "glass", "cup"])
+def test_the_reach_target_is_the_parts_point_at_every_state_stepped(
+    fresh_scene: Scene, name: str
+) -> None:
+    # read once per physics state: after each step it is the part's point read afresh, and
+    # a caller may change its copy without changing what the run reads next
+    run = get_task(name).begin(fresh_scene)
+    part, panda = fresh_scene.part(name), fresh_scene.panda
+    mine = run.reach_target()
+    mine += 1.0
+    assert np.array_equal(run.reach_target(), part.reach_point())
+    goal = part.reach_point() + np.array([0.0, 0.0, 0.05])
+    for k in range(40):
+        if isinstance(part, Glass) and k % 10 == 5:  # the part moves between two states
+            part.place(part.reach_point() + np.array([0.002, 0.0, 0.0]))
+        v = np.clip(2.0 * (goal - panda.point("ee")), -0.15, 0.15)
+        joint = panda.cartesian_to_joint(v, posture_gain=1.0, orientation=panda.home_orientation)
+        panda.apply(SafeCommand.unfiltered(panda, joint))
+        run.step()
+        assert np.array_equal(run.reach_target(), part.reach_point())
+        distance = float(np.linalg.norm(part.reach_point() - panda.point("ee")))
+        assert run.succeeded() == (not run.skill and distance <= run.task.tolerance)

@@ -174,3 +174,42 @@ def test_simulated_skills_open_the_drawer_and_lift_the_glass(scene: Scene) -> No
         rng=np.random.default_rng(0),
     )
     assert glass.success and scene.part("glass").achieved() >= 0.10
+
+
+class _OneBuffer(Assistant):
+    """Returns the same array every step, rewritten in place with the step's number."""
+
+    name = "one_buffer"
+
+    def __init__(self) -> None:
+        self.buffer, self.k, self.seen = np.zeros(7), 0, []
+
+    def reset(self) -> None:
+        self.k = 0
+
+    def act(self, q: np.ndarray, a_h: np.ndarray) -> tuple[np.ndarray, float]:
+        self.seen.append(a_h)
+        self.buffer[:] = 1e-3 * self.k
+        self.k += 1
+        return self.buffer, 0.0
+
+
+def test_each_step_records_the_values_it_had_when_an_assistant_reuses_its_array(
+    scene: Scene,
+) -> None:
+    assistant = _OneBuffer()
+    result = run_trial(
+        scene,
+        get_task("cup"),
+        _Scripted(12),
+        assistant,
+        SafetyFilter(),
+        rng=np.random.default_rng(0),
+    )
+    steps = result.steps
+    assert np.array_equal(steps["a_r"][:, 3], 1e-3 * np.arange(result.n_steps))
+    # the human's command the assistant saw is the one recorded, and it cannot be changed
+    assert all(np.array_equal(a, row) for a, row in zip(assistant.seen, steps["a_h"], strict=True))
+    with pytest.raises(ValueError):
+        assistant.seen[0][0] = 1.0
+    assert all(not arr.flags.writeable for arr in steps.values())

@@ -198,7 +198,7 @@ def run_trial(
         scene: The scene; it is reset first.
         task: The task the participant has in mind (the assistant is not told).
         participant: Produces the joystick commands.
-        assistant: Proposes ``a_R`` and ``beta``.
+        assistant: Proposes ``a_R`` and ``beta`` (given ``a_H`` read-only: it is recorded).
         safety: The safety filter every command passes.
         rng: The participant's randomness for this trial.
         interface: Joystick-to-arm mapping.
