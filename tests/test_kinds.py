@@ -214,9 +214,10 @@ def test_loading_the_protocol_package_and_the_registry_does_not_load_torch() -> 
     code = (
         "import sys\n"
         "import study.protocol, study.protocol.kinds, study.protocol.assistants\n"
-        "print('torch' in sys.modules)"
+        "print(sorted(m for m in ('torch', 'pandas', 'scipy', 'pybullet') if m in sys.modules))"
     )
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=ROOT
     )
-    assert out.stdout.strip() == "False"
+    # reading a protocol needs neither the learners nor the analysis' tables and statistics
+    assert out.stdout.strip() == "[]"

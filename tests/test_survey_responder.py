@@ -12,10 +12,9 @@ from analysis.hypotheses.likert import likert
 from analysis.plan import default_plan
 from analysis.stats import DegenerateDataError, TestResult, contrast_test, likert_differences
 from study.errors import StudyError
+from study.trial.responder_config import EXPERIENCE_SCALES, ResponderConfig
 from study.trial.survey import (
-    EXPERIENCE_SCALES,
     Experience,
-    ResponderConfig,
     experience_answers,
     experience_of,
     ordinal,

@@ -72,10 +72,9 @@ def sensitivity_line(
     rule = h.decision
     # the plan's other values are of its registered margin's kind: a second margin of
     # another kind (H1's ratio beside its share) is reported at its own value only
-    same_kind = isinstance(rule, NoninferiorityRule | LearningRule) and (
-        rule.margin.kind == margin.kind
-    )
-    others = rule.sensitivity if same_kind else ()
+    others: tuple[float, ...] = ()
+    if isinstance(rule, NoninferiorityRule | LearningRule) and rule.margin.kind == margin.kind:
+        others = rule.sensitivity
     values = sorted({margin.value, *others})
     parts = []
     for v in values:

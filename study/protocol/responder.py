@@ -13,7 +13,7 @@ from typing import Literal
 from pydantic import Field
 
 from study.protocol.base import StrictModel
-from study.trial.survey import EXPERIENCE_SCALES, ResponderConfig
+from study.trial.responder_config import EXPERIENCE_SCALES, ResponderConfig
 
 __all__ = ["EXPERIENCE_SCALES", "Responder"]
 

@@ -69,11 +69,8 @@ from analysis.metrics import effort, reference_times, trial_metrics
 from analysis.schema import BASELINE
 from analysis.stats import participant_slopes
 from study.errors import StudyError
+from study.trial.responder_config import EXPERIENCE_SCALES, ResponderConfig
 
-RESPONDERS: tuple[str, ...] = ("experience", "uniform")
-"""Names of the synthetic responders."""
-EXPERIENCE_SCALES: tuple[str, ...] = ("recognize", "replicate", "return", "improve", "prefer")
-"""The scales the experience responder answers."""
 EXPERIENCE_COLUMNS: tuple[str, ...] = (
     "p",
     "trial",
@@ -87,39 +84,6 @@ EXPERIENCE_COLUMNS: tuple[str, ...] = (
     "success",
 )
 """Columns of a trial's experience (``p``: the phase's index; ``trial``: its index in the phase)."""
-_GAINS = ("effort_gain", "conflict_gain", "wait_gain", "improve_gain")
-
-
-@dataclass(frozen=True)
-class ResponderConfig:
-    """How a simulated participant answers the survey (see the module docstring).
-
-    Attributes:
-        model: ``experience`` or ``uniform``.
-        bias_sd: SD of the person-level bias [Likert points].
-        noise_sd: SD of the item noise [Likert points].
-        effort_gain: Likert points per unit effort benefit.
-        conflict_gain: Likert points per unit conflict fraction.
-        wait_gain: Likert points per unit slowdown.
-        improve_gain: Likert points per unit improvement over rounds.
-    """
-
-    model: str = "uniform"
-    bias_sd: float = 0.5
-    noise_sd: float = 0.7
-    effort_gain: float = 3.0
-    conflict_gain: float = 4.0
-    wait_gain: float = 2.0
-    improve_gain: float = 3.0
-
-    def __post_init__(self) -> None:
-        """Refuse an unknown model and negative or non-finite parameters."""
-        if self.model not in RESPONDERS:
-            raise StudyError(f"unknown responder {self.model!r} (known: {', '.join(RESPONDERS)})")
-        for name in ("bias_sd", "noise_sd", *_GAINS):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0.0):
-                raise StudyError(f"responder {name} must be finite and >= 0, got {value}")
 
 
 @dataclass(frozen=True)
