@@ -31,6 +31,22 @@ class _Scripted(Participant):
         return JoystickCommand(np.array([1.0, 0.0, 0.0]))
 
 
+def test_a_trial_stopped_before_its_first_step_has_measures_and_no_steps(scene: Scene) -> None:
+    """Why: a person pressing stop at once crashed the session's summary (empty steps table)."""
+    rng = np.random.default_rng(0)
+    result = run_trial(
+        scene, get_task("notepad"), _Scripted(0), NoAssist(), SafetyFilter(), rng=rng
+    )
+    assert result.outcome == "aborted" and result.n_steps == 0
+    metrics = result.metrics(reference_time_s=10.0)
+    assert metrics["input_time_s"] == 0.0 and metrics["duration_s"] == 0.0
+    assert metrics["success"] == 0.0 and metrics["faults"] == 0.0
+    assert np.isnan(metrics["effort"]) and np.isnan(metrics["mean_beta"])
+    assert metrics["final_error_m"] == result.final_error_m > 0
+    ran = run_trial(scene, get_task("notepad"), _Scripted(3), NoAssist(), SafetyFilter(), rng=rng)
+    assert set(ran.metrics(reference_time_s=10.0)) == set(metrics)  # the same measures
+
+
 def test_every_step_is_recorded_with_consistent_shapes(scene: Scene) -> None:
     result = run_trial(
         scene,

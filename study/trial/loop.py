@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 import pandas as pd
 
-from analysis.metrics import trial_metrics
+from analysis.metrics import METRIC_COLUMNS, trial_metrics
 from analysis.schema import STEP_FIELDS, STEP_KEY
 from assist.base import Assistant
 from assist.data import Interaction
@@ -128,7 +128,18 @@ class TrialResult:
         return row
 
     def metrics(self, reference_time_s: float = float("nan")) -> dict[str, float]:
-        """DESIGN §9 metrics of this trial alone; effort is against ``reference_time_s`` [s]."""
+        """DESIGN §9 metrics of this trial alone; effort is against ``reference_time_s`` [s].
+
+        A trial stopped before its first step (the person pressed stop at once) did
+        nothing: no input, no time, no success, and no measure of how it went (NaN).
+        """
+        if not self.n_steps:
+            nothing = {"input_time_s": 0.0, "duration_s": 0.0, "faults": 0.0, "success": 0.0}
+            return {
+                **dict.fromkeys(METRIC_COLUMNS, float("nan")),
+                **nothing,
+                "final_error_m": float(self.final_error_m),
+            }
         trials = pd.DataFrame([{**self.trial_row(0), "reference_time_s": reference_time_s}])
         table = trial_metrics(self.step_frame(trial=0), trials)
         return {str(key): _plain(value) for key, value in table.iloc[0].items()}
