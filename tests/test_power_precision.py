@@ -171,3 +171,24 @@ def test_precision_options_that_do_not_fit_are_refused(extra, message, tmp_path,
     assert code == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_a_round_runs_study_by_study_across_the_points(tmp_path) -> None:
+    from study.studies.journal import ResultsJournal
+    from study.studies.rounds import round_jobs, stops_of
+
+    plan = new_plan(
+        "sweep",
+        tiny_studies_protocol(),
+        ns=[3],
+        studies=100,
+        seed=5,
+        points=({}, {}, {}),
+        precision=0.15,
+        batch=4,
+    )
+    journal = ResultsJournal(tmp_path)
+    jobs = round_jobs(plan, tmp_path, journal, stops_of(plan, journal.records), {})
+    order = [(job.point, job.study) for job in jobs]
+    # stopped after any k jobs, no point is more than one study ahead of another
+    assert order == [(p, s) for s in range(4) for p in range(3)]

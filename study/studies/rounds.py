@@ -46,7 +46,11 @@ def round_jobs(
     stops: dict[Cell, Stop],
     protocols: dict[tuple[int, int], dict[str, Any]],
 ) -> list[StudyJob]:
-    """The jobs of the next round: every study an open cell lacks up to its next round end."""
+    """The jobs of the next round: every study an open cell lacks up to its next round end.
+
+    They come study by study across the points (study 0 of every point, then study 1,
+    ...), so a run stopped in the middle of a round has as many studies of each point.
+    """
     wanted: dict[tuple[int, int], list[int]] = {}
     for (point, n), stop in stops.items():
         if stop.reason:
@@ -55,7 +59,8 @@ def round_jobs(
             if (point, study, n) not in journal:
                 wanted.setdefault((point, study), []).append(n)
     jobs = []
-    for (point, study), ns in sorted(wanted.items()):
+    # study-major: a round stopped part-way leaves every point with the same first studies
+    for (point, study), ns in sorted(wanted.items(), key=lambda item: (item[0][1], item[0][0])):
         count = max(ns)
         if (point, count) not in protocols:
             protocols[point, count] = plan.protocol_of(point, count).model_dump(mode="json")
