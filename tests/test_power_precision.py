@@ -192,3 +192,64 @@ def test_a_round_runs_study_by_study_across_the_points(tmp_path) -> None:
     order = [(job.point, job.study) for job in jobs]
     # stopped after any k jobs, no point is more than one study ahead of another
     assert order == [(p, s) for s in range(4) for p in range(3)]
+
+
+def _partial_sweep(out: Path, studies: int) -> list[str]:
+    """A sweep folder of two points with the first ``studies`` studies journaled; its command."""
+    from study.protocol import load_protocol
+    from study.studies import expand_grid
+
+    argv = ["sweep", str(SMOKE), "--vary", "agree_cos=0.7,0.9", "--n", "3", "--seed", "5",
+            "--precision", "0.15", "--out", str(out)]  # fmt: skip
+    plan = new_plan(
+        "sweep", load_protocol(SMOKE), ns=[3], studies=200, seed=5,
+        points=expand_grid(["agree_cos=0.7,0.9"]), precision=0.15,
+    )  # fmt: skip
+    out.mkdir()
+    (out / "plan.json").write_text(json.dumps(plan.to_dict()))
+    lines = []
+    for study in range(studies):
+        for point in (0, 1):
+            seed = study_seed(5, study)
+            verdicts = fake_verdicts(seed, 3)
+            if point == 1 and study % 4 == 0:  # the second setting flips H1 in every 4th study
+                flipped = "not supported" if verdicts["H1"] == "supported" else "supported"
+                verdicts = {**verdicts, "H1": flipped}
+            record = {"point": point, "study": study, "n": 3, "seed": seed, "verdicts": verdicts}
+            lines.append(json.dumps(record))
+    (out / JOURNAL).write_text("".join(line + "\n" for line in lines))
+    return argv
+
+
+def test_report_only_tables_each_points_whole_rounds_and_pairs_the_points(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    argv = _partial_sweep(out, 14)  # round 1 (10) whole, round 2 begun
+    journal = (out / JOURNAL).read_bytes()
+    assert main([*argv, "--report-only", "--reference", "1"]) == 0
+    text = capsys.readouterr().out
+    assert (out / JOURNAL).read_bytes() == journal and not (out / "runs").exists()
+    table = pd.read_csv(out / "table.csv")
+    assert set(table["studies"]) == {10} and set(table["stopped"]) == {"open"}
+    assert "n =   3: 10 studies (open: widest +-" in text
+    paired = pd.read_csv(out / "paired.csv")
+    h1 = paired[paired["hypothesis"] == "H1"].iloc[0]
+    supported0 = [fake_verdicts(study_seed(5, s), 3)["H1"] == "supported" for s in range(10)]
+    lost = sum(supported0[s] for s in range(0, 10, 4))  # studies 0, 4, 8 flip at point 1
+    assert (h1["point"], h1["reference"], h1["studies"]) == (0, 1, 10)
+    assert (h1["only_point"], h1["only_reference"]) == (lost, 3 - lost)
+    assert h1["difference"] == pytest.approx((2 * lost - 3) / 10)
+    assert "against point 1, study by study" in text
+    assert (out / "paired.png").read_bytes().startswith(b"\x89PNG")
+
+
+def test_report_only_refuses_a_folder_with_nothing_whole_or_no_plan(tmp_path, capsys):
+    out = tmp_path / "sweep"
+    argv = _partial_sweep(out, 6)
+    assert main([*argv, "--report-only"]) == 2
+    assert "nothing to report yet (12 studies journaled" in capsys.readouterr().err
+    missing = tmp_path / "none"
+    assert main([*argv[:-1], str(missing), "--report-only"]) == 2
+    assert "holds no studies of studies" in capsys.readouterr().err
+    assert not missing.exists()
+    assert main([*argv, "--report-only", "--reference", "2"]) == 2
+    assert "--reference 2: the sweep has points 0..1" in capsys.readouterr().err

@@ -18,6 +18,7 @@ carry units.
 - :mod:`~analysis.figures.variants`: effort per round of every assistant (the ablation).
 - :mod:`~analysis.figures.study`: every study figure of a run.
 - :mod:`~analysis.figures.power_curve`: P(supported) against n of simulated studies.
+- :mod:`~analysis.figures.paired_power`: a sweep's settings against a reference, study by study.
 - :mod:`~analysis.figures.verdict_map`: P(supported) over a sweep's varied assumptions.
 """
 
@@ -36,6 +37,7 @@ from analysis.figures.learning import learning_curve_figure
 from analysis.figures.likert import likert_counts, likert_figure
 from analysis.figures.marks import SignificanceMark, SignificanceTest, significance_marks
 from analysis.figures.output import figure_png, save
+from analysis.figures.paired_power import paired_power_figure
 from analysis.figures.power_curve import power_curve_figure
 from analysis.figures.study import study_figures
 from analysis.figures.style import (
@@ -75,6 +77,7 @@ __all__ = [
     "likert_figure",
     "mean_ci",
     "new_tasks_figure",
+    "paired_power_figure",
     "participant_means",
     "phase_title",
     "power_curve_figure",

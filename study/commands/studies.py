@@ -55,18 +55,30 @@ def sizing(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
-    from study.studies import execute, render_text, summarize
+    from analysis.power import SimulatedPowerError
+    from study.studies import execute, read_folder, render_text, summarize
 
-    print(f"results folder: {out} (the same command again resumes it)", file=sys.stderr)
-    records = execute(
-        plan,
-        out,
-        workers=args.workers,
-        backend=args.backend,
-        address=args.address,
-        drop=args.drop_recordings,
-    )
-    summary = summarize(plan, records, out)
+    if args.report_only:
+        records = read_folder(out, plan).records
+    else:
+        print(f"results folder: {out} (the same command again resumes it)", file=sys.stderr)
+        records = execute(
+            plan,
+            out,
+            workers=args.workers,
+            backend=args.backend,
+            address=args.address,
+            drop=args.drop_recordings,
+        )
+    try:
+        summary = summarize(plan, records, out, reference=getattr(args, "reference", 0))
+    except SimulatedPowerError as exc:
+        if not args.report_only:
+            raise
+        raise UsageError(
+            f"{out}: nothing to report yet ({len(records)} studies journaled; {exc}). A plan "
+            f"sized by --precision counts a point once its first round of {plan.batch} is whole"
+        ) from None
     if args.json:
         print((out / "table.json").read_text())
     else:
@@ -124,6 +136,12 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
     )
     p.add_argument("--backend", choices=["process", "ray"], default="process")
     p.add_argument("--address", default=None, help="Ray cluster to join (default: local)")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="run no study: write and print the tables of what the results folder holds "
+        "now (with --precision, each point's last whole round)",
+    )
 
 
 def power_arguments(p: argparse.ArgumentParser) -> None:
@@ -169,6 +187,12 @@ def sweep_arguments(p: argparse.ArgumentParser) -> None:
         "named participant variants",
     )
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.add_argument(
+        "--reference",
+        type=int,
+        default=0,
+        help="the point the others are compared with, study by study (default 0)",
+    )
     _studies_options(p, simulate=False)
 
 
@@ -183,11 +207,14 @@ def sweep(args: argparse.Namespace) -> int:
     plan = new_plan(
         "sweep", protocol, ns=[args.n], seed=args.seed, points=points, train=_train(args), **size
     )
+    if not 0 <= args.reference < len(points):
+        raise UsageError(f"--reference {args.reference}: the sweep has points 0..{len(points) - 1}")
     count = size["studies"] if plan.precision is None else f"up to {plan.studies}"
-    print(
-        f"{len(points)} grid points x {count} studies x {args.n} participants",
-        file=sys.stderr,
-    )
+    if not args.report_only:
+        print(
+            f"{len(points)} grid points x {count} studies x {args.n} participants",
+            file=sys.stderr,
+        )
     out = Path(args.out) if args.out else Path("runs") / f"sweep-{protocol.study}"
     return _execute(args, plan, out)
 

@@ -17,7 +17,14 @@ Used by ``sari power --simulate`` and ``sari sweep`` (:mod:`study.commands.studi
 
 from __future__ import annotations
 
-from study.studies.execute import BACKENDS, PLAN, StudiesFailed, execute, open_folder
+from study.studies.execute import (
+    BACKENDS,
+    PLAN,
+    StudiesFailed,
+    execute,
+    open_folder,
+    read_folder,
+)
 from study.studies.grid import expand_grid, full_key, parse_vary, split_values
 from study.studies.journal import JOURNAL, JournalError, ResultsJournal
 from study.studies.plan import KINDS, STUDY_TAG, StudiesPlan, new_plan, study_seed
@@ -47,6 +54,7 @@ __all__ = [
     "new_plan",
     "open_folder",
     "parse_vary",
+    "read_folder",
     "render_text",
     "run_study",
     "split_values",

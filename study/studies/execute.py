@@ -45,7 +45,7 @@ from study.studies.plan import StudiesPlan, study_seed
 from study.studies.rounds import execute_rounds
 from study.studies.work import StudyJob, StudyResult, run_study, study_folder
 
-__all__ = ["BACKENDS", "PLAN", "StudiesFailed", "execute", "open_folder"]
+__all__ = ["BACKENDS", "PLAN", "StudiesFailed", "execute", "open_folder", "read_folder"]
 
 PLAN = "plan.json"
 """File name of the plan in the results folder."""
@@ -74,6 +74,21 @@ def open_folder(out: Path, plan: StudiesPlan) -> ResultsJournal:
         out.mkdir(parents=True, exist_ok=True)
         atomic_write_json(path, plan.to_dict())
     return ResultsJournal(out)
+
+
+def read_folder(out: Path, plan: StudiesPlan) -> ResultsJournal:
+    """The journal of a results folder that already holds ``plan`` (nothing is run or started).
+
+    Raises:
+        UsageError: If ``out`` holds no plan, or another plan.
+    """
+    out = Path(out)
+    if not (out / PLAN).is_file():
+        raise UsageError(
+            f"{out} holds no studies of studies (no {PLAN}); run the command without "
+            "--report-only first"
+        )
+    return open_folder(out, plan)
 
 
 def _jobs(plan: StudiesPlan, out: Path, journal: ResultsJournal) -> list[StudyJob]:

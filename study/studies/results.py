@@ -53,12 +53,15 @@ class Summary:
         needs: The smallest n reaching :data:`TARGET` per point and hypothesis.
         files: The files written (tables, figure).
         note: Why there is no figure, or "".
+        paired: A sweep's points against its reference point, study by study
+            (:func:`analysis.power.paired.paired_table`; empty for a power run).
     """
 
     table: pd.DataFrame
     needs: pd.DataFrame
     files: tuple[Path, ...]
     note: str = ""
+    paired: pd.DataFrame | None = None
 
 
 def _figure(plan: StudiesPlan, table: pd.DataFrame, out: Path) -> tuple[Path | None, str]:
@@ -83,15 +86,40 @@ def _figure(plan: StudiesPlan, table: pd.DataFrame, out: Path) -> tuple[Path | N
     return path, ""
 
 
+def _paired_figure(plan: StudiesPlan, paired: pd.DataFrame, out: Path) -> Path:
+    from analysis.figures import figure_png, paired_power_figure
+
+    names = {i: ", ".join(label.values()) or f"point {i}" for i, label in plan.labels().items()}
+    reference = names.get(int(paired["reference"].iloc[0]), "the reference")
+    title = f"{Path(plan.source).name}: each setting against {reference}, on the same study seeds"
+    path = out / "paired.png"
+    atomic_write_bytes(path, figure_png(paired_power_figure(paired, names, title), dpi=120))
+    return path
+
+
 def summarize(
-    plan: StudiesPlan, records: Sequence[dict[str, Any]], out: str | Path, figure: bool = True
+    plan: StudiesPlan,
+    records: Sequence[dict[str, Any]],
+    out: str | Path,
+    figure: bool = True,
+    reference: int = 0,
 ) -> Summary:
     """The tables of ``records``, written into the results folder ``out`` with the figure.
 
+    A sweep of two or more points also gets ``paired.csv``: every point's
+    P(supported) against point ``reference``'s on the study seeds both ran.
+
     Raises:
-        analysis.power.SimulatedPowerError: For no records or a malformed one.
+        analysis.power.SimulatedPowerError: For no records or a malformed one, or
+            a reference point that is not in the plan.
     """
-    from analysis.power import smallest_n, verdict_table
+    from analysis.power import SimulatedPowerError, smallest_n, verdict_table
+    from analysis.power.paired import paired_table
+
+    if plan.kind == "sweep" and not 0 <= reference < len(plan.points):
+        raise SimulatedPowerError(
+            f"reference point {reference} is not in the sweep (points 0..{len(plan.points) - 1})"
+        )
 
     out = Path(out)
     stops = None
@@ -104,7 +132,7 @@ def summarize(
     table = verdict_table(records, labels=plan.labels() if plan.keys else None)
     if stops is not None:
         cells = list(zip(table["point"], table["n"], strict=True))
-        table["stopped"] = [stops[int(p), int(n)].reason for p, n in cells]
+        table["stopped"] = [stops[int(p), int(n)].reason or "open" for p, n in cells]
         table["half_width"] = [stops[int(p), int(n)].widest for p, n in cells]
     needs = smallest_n(table, TARGET)
     csv = io.StringIO()
@@ -128,14 +156,29 @@ def summarize(
         "table": json.loads(table.to_json(orient="records")),
         "smallest_n": json.loads(needs.to_json(orient="records")),
     }
-    atomic_write_json(out / "table.json", document)
     files = [out / "table.csv", out / "table.json"]
+    paired = None
+    if plan.kind == "sweep" and len(plan.points) > 1:
+        paired = paired_table(records, reference)
+        text = io.StringIO()
+        paired.to_csv(text, index=False, float_format="%.4f")
+        atomic_write_bytes(out / "paired.csv", text.getvalue().encode())
+        document["paired"] = {
+            "reference": reference,
+            "interval": "Newcombe 95 % (paired Wilson)",
+            "test": "McNemar exact, Holm over the table",
+            "table": json.loads(paired.to_json(orient="records")),
+        }
+        files.append(out / "paired.csv")
+    atomic_write_json(out / "table.json", document)
     note = ""
     if figure:
         path, note = _figure(plan, table, out)
         if path is not None:
             files.append(path)
-    return Summary(table, needs, tuple(files), note)
+        if paired is not None and len(paired):
+            files.append(_paired_figure(plan, paired, out))
+    return Summary(table, needs, tuple(files), note, paired)
 
 
 def _reached(n: int | None, row: pd.Series) -> str:
@@ -152,13 +195,27 @@ def _sizes(plan: StudiesPlan, table: pd.DataFrame) -> list[str]:
     for _, rows in table.groupby(["point", "n"], sort=True):
         first = rows.iloc[0]
         point, n = int(first["point"]), int(first["n"])
-        why = (
-            f"every interval within +-{first['half_width']:.3f}"
-            if first["stopped"] == "precision"
-            else f"the cap; widest +-{first['half_width']:.3f}"
-        )
+        why = {
+            "precision": f"every interval within +-{first['half_width']:.3f}",
+            "cap": f"the cap; widest +-{first['half_width']:.3f}",
+        }.get(first["stopped"], f"open: widest +-{first['half_width']:.3f} so far")
         where = f"point {point}, " if plan.keys else ""
         lines.append(f"  {where}n = {n:>3}: {int(first['studies'])} studies ({why})")
+    return lines
+
+
+def _paired_lines(paired: pd.DataFrame) -> list[str]:
+    """Each point against the reference, on the studies both ran."""
+    reference = int(paired["reference"].iloc[0])
+    lines = [f"against point {reference}, study by study (the same seeds at both points):"]
+    for _, r in paired.iterrows():
+        lines.append(
+            f"  point {int(r['point'])} n = {int(r['n']):>3} {r['hypothesis']:>7}: "
+            f"{r['difference']:+.2f} [{r['ci_low']:+.2f}, {r['ci_high']:+.2f}] "
+            f"({int(r['only_point'])} only here, {int(r['only_reference'])} only there, "
+            f"of {int(r['studies'])}; McNemar p = {r['p']:.3f}, Holm {r['p_holm']:.3f})"
+        )
+    lines.append("  intervals: Newcombe 95 % for paired proportions")
     return lines
 
 
@@ -195,6 +252,8 @@ def render_text(plan: StudiesPlan, summary: Summary) -> str:
         lines.append(
             "note: every point ran the same study seeds (common random numbers across points)"
         )
+    if summary.paired is not None and len(summary.paired):
+        lines.extend(_paired_lines(summary.paired))
     lines.append("intervals: Wilson 95 %; not evaluable and not evidence count as not supported")
     if summary.note:
         lines.append(f"figure: {summary.note}")
