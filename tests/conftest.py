@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from pathlib import Path
+from support import numerics
 
-import pytest
-from support.smoke_run import smoke_run_folder
+numerics.pin()  # before anything imports NumPy: the goldens' code paths (support.numerics)
 
-from robot.panda import Panda
-from robot.scene import Scene
+from collections.abc import Iterator  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import pytest  # noqa: E402
+from support.smoke_run import smoke_run_folder  # noqa: E402
+
+from robot.panda import Panda  # noqa: E402
+from robot.scene import Scene  # noqa: E402
 
 
 @pytest.fixture(scope="module")

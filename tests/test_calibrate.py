@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import numerics
 
 from study.calibrate.machine import count_mismatches, seen_of
 from study.calibrate.motor import fit_motor
@@ -233,6 +234,7 @@ STREAM_GOLDEN = Path(__file__).parent / "data" / "participant_stream_golden.npz"
 
 
 def test_default_participants_command_exactly_as_on_main() -> None:
+    numerics.require_pinned()
     golden = np.load(STREAM_GOLDEN)
     for i, cfg in enumerate(
         (SimulatedConfig(), SimulatedConfig(style="arc", sigma=0.2, trust_rate=0.3))

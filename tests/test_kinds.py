@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from support import numerics
 from support.assist_data import dataset, replayed
 
 from assist.authors import AuthorsAssistant, AuthorsDropout
@@ -184,6 +185,7 @@ def test_the_protocols_authors_dropout_is_the_experiments_authors_dropout() -> N
 
 
 def test_checkpoints_written_before_the_recipe_was_nested_still_load(tmp_path: Path) -> None:
+    numerics.require_pinned()
     stored = np.load(MAIN / "main_checkpoints_rollouts.npz")
     sari = SariAssistant.load(MAIN / "main_sari.pt")
     assert sari.config.recipe == Recipe(

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from support import numerics
 
 from assist.errors import AssistError
 from assist.history import FEATURES, Normalizer, batch_features
@@ -22,6 +23,7 @@ GOLDEN = Path(__file__).parent / "data" / "stack_golden.npz"
 
 @pytest.fixture(scope="module")
 def golden() -> dict[str, np.ndarray]:
+    numerics.require_pinned()
     with np.load(GOLDEN) as data:
         return dict(data)
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support import numerics
 
 from assist.base import NoAssist
 from robot.safety import SafetyFilter
@@ -104,6 +105,7 @@ def test_off_the_participant_is_todays_bit_for_bit(scene: Scene) -> None:
     # trials of every style) against today's with every spread, gain and rate at 0, over a
     # sequence of trials (counts advance). The trials run PyBullet, so the arrays are
     # compared to a tolerance (1e-9) far below a control step's motion, not bit for bit.
+    numerics.require_pinned()
     golden = np.load(GOLDEN)
     for style in STYLES:
         new = SimulatedParticipant(SimulatedConfig(style=style, sigma=0.1))
