@@ -221,7 +221,7 @@ def _partial_sweep(out: Path, studies: int) -> list[str]:
     return argv
 
 
-def test_report_only_tables_each_points_whole_rounds_and_pairs_the_points(tmp_path, capsys):
+def test_report_only_tables_each_points_whole_prefix_and_pairs_the_points(tmp_path, capsys):
     out = tmp_path / "sweep"
     argv = _partial_sweep(out, 14)  # round 1 (10) whole, round 2 begun
     journal = (out / JOURNAL).read_bytes()
@@ -229,24 +229,38 @@ def test_report_only_tables_each_points_whole_rounds_and_pairs_the_points(tmp_pa
     text = capsys.readouterr().out
     assert (out / JOURNAL).read_bytes() == journal and not (out / "runs").exists()
     table = pd.read_csv(out / "table.csv")
-    assert set(table["studies"]) == {10} and set(table["stopped"]) == {"open"}
-    assert "n =   3: 10 studies (open: widest +-" in text
+    assert set(table["studies"]) == {14} and set(table["stopped"]) == {"open"}
+    assert "n =   3: 14 studies (open: widest +-" in text
     paired = pd.read_csv(out / "paired.csv")
     h1 = paired[paired["hypothesis"] == "H1"].iloc[0]
-    supported0 = [fake_verdicts(study_seed(5, s), 3)["H1"] == "supported" for s in range(10)]
-    lost = sum(supported0[s] for s in range(0, 10, 4))  # studies 0, 4, 8 flip at point 1
-    assert (h1["point"], h1["reference"], h1["studies"]) == (0, 1, 10)
-    assert (h1["only_point"], h1["only_reference"]) == (lost, 3 - lost)
-    assert h1["difference"] == pytest.approx((2 * lost - 3) / 10)
+    supported0 = [fake_verdicts(study_seed(5, s), 3)["H1"] == "supported" for s in range(14)]
+    lost = sum(supported0[s] for s in range(0, 14, 4))  # studies 0, 4, 8, 12 flip at point 1
+    assert (h1["point"], h1["reference"], h1["studies"]) == (0, 1, 14)
+    assert (h1["only_point"], h1["only_reference"]) == (lost, 4 - lost)
+    assert h1["difference"] == pytest.approx((2 * lost - 4) / 14, abs=1e-4)  # csv: 4 decimals
     assert "against point 1, study by study" in text
     assert (out / "paired.png").read_bytes().startswith(b"\x89PNG")
 
 
+def test_an_open_cell_counts_its_prefix_up_to_the_first_gap_and_a_stopped_one_its_stop() -> None:
+    from analysis.power.precision import Stop, with_prefixes
+
+    records = [
+        {"point": 0, "study": k, "n": 4, "seed": k, "verdicts": {"H1": "supported"}}
+        for k in (0, 1, 2, 3, 4, 5, 7)
+    ]
+    stops = {(0, 4): Stop(0, "", 1.0, 10), (1, 4): Stop(16, "precision", 0.09, 16)}
+    out = with_prefixes(records, stops)
+    assert out[0, 4].studies == 6 and out[0, 4].reason == "" and out[0, 4].next_end == 10
+    assert out[0, 4].widest == pytest.approx(half_width(6, 6))
+    assert out[1, 4] == stops[1, 4]
+
+
 def test_report_only_refuses_a_folder_with_nothing_whole_or_no_plan(tmp_path, capsys):
     out = tmp_path / "sweep"
-    argv = _partial_sweep(out, 6)
+    argv = _partial_sweep(out, 0)
     assert main([*argv, "--report-only"]) == 2
-    assert "nothing to report yet (12 studies journaled" in capsys.readouterr().err
+    assert "nothing to report yet (0 studies journaled" in capsys.readouterr().err
     missing = tmp_path / "none"
     assert main([*argv[:-1], str(missing), "--report-only"]) == 2
     assert "holds no studies of studies" in capsys.readouterr().err

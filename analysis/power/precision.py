@@ -137,3 +137,34 @@ def counted(records: Iterable[Mapping[str, Any]], stops: Mapping[Cell, Stop]) ->
         if (cell := (int(r["point"]), int(r["n"]))) in stops
         and int(r["study"]) < stops[cell].studies
     ]
+
+
+def with_prefixes(
+    records: Iterable[Mapping[str, Any]],
+    stops: Mapping[Cell, Stop],
+    level: float = 0.95,
+    method: str = "wilson",
+) -> dict[Cell, Stop]:
+    """The stops with each open cell counting its whole prefix of studies, round end or not.
+
+    For a report of a run still going (or stopped for time): an open cell's
+    studies ``0 .. K-1`` with none missing are a sample of fixed size ``K``
+    whatever their verdicts, so they estimate P(supported) as well as a round
+    end does; the stopping rule itself never reads this. Stopped cells keep
+    their stop.
+    """
+    present: dict[Cell, dict[int, Mapping[str, str]]] = {}
+    for record in records:
+        cell = (int(record["point"]), int(record["n"]))
+        present.setdefault(cell, {})[int(record["study"])] = record["verdicts"]
+    out = dict(stops)
+    for cell, stop in stops.items():
+        if stop.reason:
+            continue
+        studies = present.get(cell, {})
+        k = stop.studies
+        while k in studies:
+            k += 1
+        widest = widest_half_width((studies[i] for i in range(k)), level, method)
+        out[cell] = Stop(k, "", widest, stop.next_end)
+    return out

@@ -71,13 +71,18 @@ def _execute(args: argparse.Namespace, plan: StudiesPlan, out: Path) -> int:
             drop=args.drop_recordings,
         )
     try:
-        summary = summarize(plan, records, out, reference=getattr(args, "reference", 0))
+        summary = summarize(
+            plan,
+            records,
+            out,
+            reference=getattr(args, "reference", 0),
+            prefixes=args.report_only,
+        )
     except SimulatedPowerError as exc:
         if not args.report_only:
             raise
         raise UsageError(
-            f"{out}: nothing to report yet ({len(records)} studies journaled; {exc}). A plan "
-            f"sized by --precision counts a point once its first round of {plan.batch} is whole"
+            f"{out}: nothing to report yet ({len(records)} studies journaled; {exc})"
         ) from None
     if args.json:
         print((out / "table.json").read_text())
@@ -140,7 +145,7 @@ def _studies_options(p: argparse.ArgumentParser, *, simulate: bool) -> None:
         "--report-only",
         action="store_true",
         help="run no study: write and print the tables of what the results folder holds "
-        "now (with --precision, each point's last whole round)",
+        "now (with --precision, an open point counts its studies 0..K-1 that are all there)",
     )
 
 

@@ -103,8 +103,13 @@ def summarize(
     out: str | Path,
     figure: bool = True,
     reference: int = 0,
+    prefixes: bool = False,
 ) -> Summary:
     """The tables of ``records``, written into the results folder ``out`` with the figure.
+
+    With ``prefixes`` (a report of a run still open), an open cell of a plan sized
+    by its precision counts every study of its whole prefix, not only up to its
+    last round end (:func:`analysis.power.precision.with_prefixes`).
 
     A sweep of two or more points also gets ``paired.csv``: every point's
     P(supported) against point ``reference``'s on the study seeds both ran.
@@ -124,10 +129,12 @@ def summarize(
     out = Path(out)
     stops = None
     if plan.precision is not None:
-        from analysis.power.precision import counted
+        from analysis.power.precision import counted, with_prefixes
         from study.studies.rounds import stops_of
 
         stops = stops_of(plan, list(records))
+        if prefixes:
+            stops = with_prefixes(records, stops)
         records = counted(records, stops)
     table = verdict_table(records, labels=plan.labels() if plan.keys else None)
     if stops is not None:
