@@ -1,4 +1,4 @@
-"""Paired proportions across a sweep's points: Newcombe's interval, McNemar's test, the table."""
+"""Paired proportions across a sweep's points: Tango's interval, McNemar's test, the table."""
 
 from __future__ import annotations
 
@@ -31,8 +31,26 @@ def test_the_interval_holds_the_difference_and_mirrors_when_the_settings_swap(c)
 
 
 def test_every_pair_concordant_still_gives_an_interval_around_zero() -> None:
-    low, high = paired_interval(PairedCounts(6, 0, 0, 4))
-    assert low < 0.0 < high  # a Wald interval would be the point [0, 0]
+    for table in ((6, 0, 0, 4), (1, 0, 0, 1)):
+        low, high = paired_interval(PairedCounts(*table))
+        assert low < -0.2 and high > 0.2  # a Wald interval would be the point [0, 0]
+
+
+def test_the_published_example_of_airway_hyper_responsiveness() -> None:
+    # Bentur et al.'s 21 children (1 both, 1 before only, 7 after only, 12 neither), whose
+    # Tango score interval Fagerland, Lydersen and Laake give as -0.517 to -0.026
+    low, high = paired_interval(PairedCounts(1, 1, 7, 12))
+    assert (round(low, 3), round(high, 3)) == (-0.517, -0.026)
+
+
+@given(counts)
+def test_zero_is_outside_exactly_when_mcnemars_asymptotic_test_rejects(c) -> None:
+    a, b, cc, d = c
+    low, high = paired_interval(PairedCounts(a, b, cc, d))
+    z = stats.norm.ppf(0.975)
+    statistic = abs(b - cc) / math.sqrt(b + cc) if b + cc else 0.0
+    if abs(statistic - z) > 1e-9:  # not on the boundary
+        assert (low <= 0.0 <= high) == (statistic < z)
 
 
 def test_at_large_n_it_meets_the_wald_interval() -> None:

@@ -2,7 +2,7 @@
 
 Reads :func:`analysis.power.paired.paired_table`: one panel per hypothesis, one
 row per other grid point, its difference of P(supported) from the reference
-point's (on the study seeds both ran) with Newcombe's 95 % interval, a line at
+point's (on the study seeds both ran) with Tango's 95 % score interval, a line at
 zero, and the count of studies the setting won and lost beside it.
 """
 

@@ -4,7 +4,7 @@ Every point of a sweep runs the same study seeds (the same simulated people and
 trial noise), so a study's verdict at one point and at the reference point form
 a pair (:mod:`analysis.stats.paired_binomial`). :func:`paired_table` gives, per
 point, n and hypothesis, the difference of P(supported) from the reference's on
-the studies both have, Newcombe's 95 % interval of it and McNemar's exact p,
+the studies both have, Tango's 95 % score interval of it and McNemar's exact p,
 Holm-corrected over the table's comparisons. This is sharper than comparing two
 points' own intervals: a setting that flips few verdicts is seen as doing so.
 """

@@ -6,11 +6,13 @@ succeed at both settings, ``first`` only at the first, ``second`` only at the
 second and ``neither`` at neither. The difference of the two shares is
 ``(first - second) / n``; only the discordant pairs carry information about it.
 
-- :func:`paired_interval`: Newcombe's hybrid score interval for a difference of
-  paired proportions (his method 10, Statistics in Medicine 17, 1998): each
-  margin's Wilson interval, combined with the phi correlation of the 2 x 2 table.
-  It stays inside [-1, 1] and, unlike the Wald interval, does not collapse to a
-  point when every pair is concordant.
+- :func:`paired_interval`: Tango's score interval for a difference of paired
+  proportions (Statistics in Medicine 17, 1998; recommended for small samples by
+  Fagerland, Lydersen and Laake, BMC Medical Research Methodology 13, 2013): the
+  differences a score test does not reject, with the nuisance share estimated
+  under each. It stays inside [-1, 1] and keeps a width when every pair is
+  concordant, where the Wald interval and Newcombe's hybrid one can shrink to a
+  point.
 - :func:`mcnemar_exact`: McNemar's exact test, the two-sided binomial test of
   ``first`` against ``first + second`` discordant pairs at one half (p = 1 with
   no discordant pair).
@@ -22,8 +24,9 @@ import math
 from dataclasses import dataclass
 
 from scipy import stats as sps
+from scipy.optimize import brentq
 
-from analysis.stats.binomial import BinomialError, wilson_interval
+from analysis.stats.binomial import BinomialError
 
 
 @dataclass(frozen=True)
@@ -61,31 +64,43 @@ class PairedCounts:
         return (self.first - self.second) / self.n
 
 
-def _phi(c: PairedCounts) -> float:
-    """The phi correlation of the table (0 where a margin is empty or full)."""
-    rows = (c.both + c.first) * (c.second + c.neither)
-    cols = (c.both + c.second) * (c.first + c.neither)
-    if rows == 0 or cols == 0:
-        return 0.0
-    return (c.both * c.neither - c.first * c.second) / math.sqrt(rows * cols)
+def _score(counts: PairedCounts, delta: float) -> float:
+    """Tango's score statistic of the difference ``delta`` (infinite where its variance is 0)."""
+    n, b, c = counts.n, counts.first, counts.second
+    w = -b - c + (2 * n - b + c) * delta
+    # the constrained maximum likelihood estimate of the "second only" share at delta
+    p21 = (math.sqrt(max(w * w + 8 * n * c * delta * (1 - delta), 0.0)) - w) / (4 * n)
+    variance = n * (2 * p21 + delta * (1 - delta))
+    excess = b - c - n * delta
+    if variance <= 0.0:
+        return 0.0 if excess == 0 else math.copysign(math.inf, excess)
+    return excess / math.sqrt(variance)
 
 
 def paired_interval(counts: PairedCounts, level: float = 0.95) -> tuple[float, float]:
-    """Newcombe's interval of :attr:`PairedCounts.difference` at ``level``.
+    """Tango's score interval of :attr:`PairedCounts.difference` at ``level``.
+
+    The differences whose score test does not reject: ``|T(delta)| <= z``. It
+    excludes 0 exactly when McNemar's asymptotic test rejects, since ``T(0)`` is
+    McNemar's ``(first - second) / sqrt(first + second)``.
 
     Returns:
         ``(low, high)``, inside [-1, 1] and around the difference.
     """
-    n = counts.n
-    k1, k2 = counts.both + counts.first, counts.both + counts.second
-    p1, p2 = k1 / n, k2 / n
-    l1, u1 = wilson_interval(k1, n, level)
-    l2, u2 = wilson_interval(k2, n, level)
-    phi = _phi(counts)
-    below = (p1 - l1) ** 2 - 2 * phi * (p1 - l1) * (u2 - p2) + (u2 - p2) ** 2
-    above = (u1 - p1) ** 2 - 2 * phi * (u1 - p1) * (p2 - l2) + (p2 - l2) ** 2
-    d = p1 - p2
-    return max(-1.0, d - math.sqrt(max(below, 0.0))), min(1.0, d + math.sqrt(max(above, 0.0)))
+    if not 0.0 < level < 1.0:
+        raise BinomialError(f"level must be in (0, 1), got {level}")
+    z = float(sps.norm.ppf(0.5 + level / 2))
+    d = counts.difference
+    edge = 1.0 - 1e-12
+
+    def bound(limit: float, sign: float) -> float:
+        # the score falls from +inf to -inf as delta rises; find where it crosses sign * z
+        target = -sign * z
+        if (_score(counts, limit) - target) * (_score(counts, d) - target) > 0:
+            return math.copysign(1.0, limit)
+        return float(brentq(lambda x: _score(counts, x) - target, min(d, limit), max(d, limit)))
+
+    return max(-1.0, bound(-edge, -1.0)), min(1.0, bound(edge, 1.0))
 
 
 def mcnemar_exact(counts: PairedCounts) -> float:

@@ -172,7 +172,7 @@ def summarize(
         atomic_write_bytes(out / "paired.csv", text.getvalue().encode())
         document["paired"] = {
             "reference": reference,
-            "interval": "Newcombe 95 % (paired Wilson)",
+            "interval": "Tango 95 % score interval (paired)",
             "test": "McNemar exact, Holm over the table",
             "table": json.loads(paired.to_json(orient="records")),
         }
@@ -222,7 +222,7 @@ def _paired_lines(paired: pd.DataFrame) -> list[str]:
             f"({int(r['only_point'])} only here, {int(r['only_reference'])} only there, "
             f"of {int(r['studies'])}; McNemar p = {r['p']:.3f}, Holm {r['p_holm']:.3f})"
         )
-    lines.append("  intervals: Newcombe 95 % for paired proportions")
+    lines.append("  intervals: Tango's 95 % score interval for paired proportions")
     return lines
 
 
