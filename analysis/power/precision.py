@@ -81,6 +81,15 @@ def widest_half_width(
     )
 
 
+def _by_cell(records: Iterable[Mapping[str, Any]]) -> dict[Cell, dict[int, Mapping[str, str]]]:
+    """Each cell's verdicts by study index."""
+    out: dict[Cell, dict[int, Mapping[str, str]]] = {}
+    for record in records:
+        cell = (int(record["point"]), int(record["n"]))
+        out.setdefault(cell, {})[int(record["study"])] = record["verdicts"]
+    return out
+
+
 def stopping(
     records: Iterable[Mapping[str, Any]],
     cells: Iterable[Cell],
@@ -109,10 +118,7 @@ def stopping(
     if not 0.0 < precision <= 0.5:
         raise SimulatedPowerError(f"precision must be in (0, 0.5], got {precision}")
     ends = round_ends(batch, cap)
-    by_cell: dict[Cell, dict[int, Mapping[str, str]]] = {}
-    for record in records:
-        cell = (int(record["point"]), int(record["n"]))
-        by_cell.setdefault(cell, {})[int(record["study"])] = record["verdicts"]
+    by_cell = _by_cell(records)
     out: dict[Cell, Stop] = {}
     for cell in cells:
         studies = by_cell.get(cell, {})
@@ -153,10 +159,7 @@ def with_prefixes(
     end does; the stopping rule itself never reads this. Stopped cells keep
     their stop.
     """
-    present: dict[Cell, dict[int, Mapping[str, str]]] = {}
-    for record in records:
-        cell = (int(record["point"]), int(record["n"]))
-        present.setdefault(cell, {})[int(record["study"])] = record["verdicts"]
+    present = _by_cell(records)
     out = dict(stops)
     for cell, stop in stops.items():
         if stop.reason:
