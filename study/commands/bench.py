@@ -13,12 +13,12 @@ from study.errors import UsageError
 
 def bench_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``sari bench``."""
-    p.add_argument("what", choices=["safety", "sim", "step", "train", "study", "fit"])
+    p.add_argument("what", choices=["safety", "sim", "step", "train", "study", "fit", "floor"])
     p.add_argument(
         "--participants",
         type=int,
         default=4,
-        help="study: simulated participants of protocols/paper.yaml (default 4)",
+        help="study, floor: simulated participants of protocols/paper.yaml (default 4)",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument(
@@ -35,8 +35,9 @@ def bench_arguments(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--profiles",
-        default="paper,fast",
-        help="study, fit: training profiles to compare, the reference first (default paper,fast)",
+        default=None,
+        help="study, fit: training profiles to compare, the reference first (default "
+        "paper,fast); floor: the one profile sampled (default fast)",
     )
     p.add_argument("--run", default=None, help="fit: the run folder whose recordings are fit")
 
@@ -74,6 +75,13 @@ def bench(args: argparse.Namespace) -> int:
         )
     elif args.what == "fit":
         result = _bench_fit(args)
+    elif args.what == "floor":
+        from study.bench.floor import bench_floor
+
+        if args.participants < 1:
+            raise UsageError(f"--participants must be >= 1, got {args.participants}")
+        (profile,) = _profiles(args, 1, most=1, default="fast")
+        result = bench_floor(participants=args.participants, seed=args.seed or 1, profile=profile)
     else:
         from study.bench.train import bench_train
 
@@ -86,17 +94,24 @@ def bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _profiles(args: argparse.Namespace, least: int = 2) -> tuple[str, ...]:
-    """The ``--profiles`` names: at least ``least`` (``bench fit`` compares two, ``study`` one)."""
+def _profiles(
+    args: argparse.Namespace, least: int = 2, most: int | None = None, default: str = "paper,fast"
+) -> tuple[str, ...]:
+    """The ``--profiles`` names, ``least`` to ``most`` of them (``default`` when not given).
+
+    ``bench fit`` compares two, ``study`` runs one or more, ``floor`` samples one.
+    """
     from study.run.learners import TRAINING_PROFILES
 
-    names = tuple(n.strip() for n in str(args.profiles).split(",") if n.strip())
+    given = default if args.profiles is None else str(args.profiles)
+    names = tuple(n.strip() for n in given.split(",") if n.strip())
     unknown = [n for n in names if n not in TRAINING_PROFILES]
-    if len(names) < least or len(set(names)) < len(names) or unknown:
-        count = "one or more" if least == 1 else "two or more"
+    too_many = most is not None and len(names) > most
+    if len(names) < least or too_many or len(set(names)) < len(names) or unknown:
+        count = "one name" if most == 1 else "one or more" if least == 1 else "two or more"
+        count += "" if most == 1 else " different names"
         raise UsageError(
-            f"--profiles needs {count} different names of "
-            f"{', '.join(sorted(TRAINING_PROFILES))}, got {args.profiles!r}"
+            f"--profiles needs {count} of {', '.join(sorted(TRAINING_PROFILES))}, got {given!r}"
         )
     return names
 
