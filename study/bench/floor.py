@@ -28,6 +28,7 @@ carry a binomial error of about ``1/sqrt(samples)``; the samples are reported.
 
 from __future__ import annotations
 
+import json
 import math
 import re
 import shutil
@@ -237,8 +238,6 @@ def bench_floor(
         UsageError: Without py-spy, or if the sampled run fails.
     """
     spy = py_spy()
-    import json
-
     with tempfile.TemporaryDirectory(prefix="sari-floor-") as tmp:
         raw = Path(tmp) / "stacks.txt"
         child = [sys.executable, "-m", "study.cli", "bench", "study", "--json"]
